@@ -3,9 +3,11 @@
 Nothing is written with status "ok" that has not passed every check here:
 the midpoint equations and u = f_ID at the midpoints hold, velocities and
 torques re-evaluated independently at 1 ms (pinocchio RNEA) stay within
-their limits to ``limit_tol``, positions stay within the joint limits, and,
-when a collision model is given, the continuous motion is certified at
-clearance >= d_c.
+their limits to ``limit_tol``, positions stay within the joint limits along
+the whole continuous motion (q is quadratic in time on every interval, so its
+extremes are at the interval ends or where qd = 0: see
+:meth:`MidpointTrajectory.interval_extremes`), and, when a collision model is
+given, the continuous motion is certified at clearance >= d_c.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from .verify import dense_limit_ratios
 
 LIMIT_TOL = 0.005  # dense (1 ms) velocity and torque within 0.5% of the limits
 RESIDUAL_TOL = 1e-8  # midpoint equations [rad], [rad/s]
+POSITION_TOL = 1e-9  # continuous positions beyond the joint limits [rad]
 U_REL_TOL = 1e-6  # u against RNEA at the midpoints, relative to u_max
 
 
@@ -34,6 +37,27 @@ class Verdict:
     checks: dict
 
 
+def position_excess(traj: MidpointTrajectory, q_lower, q_upper) -> tuple[int, int, float]:
+    """(interval, joint, rad): the largest excursion of the continuous q beyond its limits (<= 0: inside).
+
+    Exact for the constant-acceleration motion between nodes (the extremes of each interval's
+    quadratic); a trajectory without intervals is judged at its single node (interval 0).
+    """
+    q_lower, q_upper = np.asarray(q_lower, float), np.asarray(q_upper, float)
+    if len(traj.qdd) == 0:
+        bounds = [(traj.q.min(axis=0), traj.q.max(axis=0))]
+    else:
+        h = traj.interval_h
+        bounds = [traj.interval_extremes(k, 0.0, float(h[k])) for k in range(len(traj.qdd))]
+    worst = (0, 0, -np.inf)
+    for k, (lo, hi) in enumerate(bounds):
+        excess = np.maximum(q_lower - lo, hi - q_upper)
+        j = int(np.argmax(excess))
+        if excess[j] > worst[2]:
+            worst = (k, j, float(excess[j]))
+    return worst
+
+
 def judge(robot: Robot, traj: MidpointTrajectory, cm: CollisionModel | None = None) -> Verdict:
     d = dense_limit_ratios(robot.model, traj, robot.qd_max, robot.u_max)
     problems = []
@@ -45,8 +69,10 @@ def judge(robot: Robot, traj: MidpointTrajectory, cm: CollisionModel | None = No
         problems.append(f"velocity reaches {d['velocity_ratio']:.4f} of its limit")
     if d["torque_ratio"] > 1 + LIMIT_TOL:
         problems.append(f"torque reaches {d['torque_ratio']:.4f} of its limit")
-    if np.any(traj.q < robot.q_lower - 1e-9) or np.any(traj.q > robot.q_upper + 1e-9):
-        problems.append("positions leave the joint range")
+    k, j, by = position_excess(traj, robot.q_lower, robot.q_upper)
+    d = d | {"position_excess_rad": by, "position_interval": k, "position_joint": j}
+    if by > POSITION_TOL:
+        problems.append(f"{robot.joint_names[j]} leaves its range by {by:.2e} rad in interval {k}")
     clearance = np.nan
     if cm is not None:
         cert = certify_trajectory(cm, traj)
