@@ -26,10 +26,14 @@ def _plain(x):
     return float(x) if isinstance(x, (np.floating, np.integer)) else x
 
 
-def tiny_cell(directory: Path, environment: list[dict], clearance: float = 0.01) -> CollisionModel:
-    """CollisionModel of the tiny station's robot and tool among ``environment`` (station-file bodies)."""
+def tiny_cell(directory: Path, environment: list[dict], clearance: float = 0.01,
+              tool_collision: list[dict] | None = None) -> CollisionModel:
+    """CollisionModel of the tiny station's robot and tool among ``environment`` (station-file bodies);
+    ``tool_collision`` replaces the tool's collision bodies (flange frame)."""
     d = yaml.safe_load(TINY.read_text())
     d["environment"] = _plain(environment)
+    if tool_collision is not None:
+        d["tool"]["collision"] = _plain(tool_collision)
     p = Path(directory) / "station.yaml"
     p.write_text(yaml.safe_dump(d))
     raw = read_station_file(p)

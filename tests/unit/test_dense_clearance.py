@@ -61,10 +61,16 @@ def test_lever_arm_bound_covers_every_lever(tiny_station):
     assert cm.weights(STRETCHED)[0] <= R_max
 
 
-@pytest.mark.parametrize("case", ["joint 1, stretched arm", "random edges"])
-def test_path_samples_move_no_point_more_than_step(tiny_station, case):
+LANCE = [{"name": "lance", "type": "capsule", "radius": 0.02, "length": 1.5, "xyz": [0, 0, 0.95]}]
+
+
+@pytest.mark.parametrize("case", ["joint 1, stretched arm", "joint 1, stretched arm, 1.7 m lance", "random edges"])
+def test_path_samples_move_no_point_more_than_step(tiny_station, tmp_path, case):
+    """The lance makes the tool, not the chain, the longest lever: the bound must count body extents."""
     robot = tiny_station.robot
-    if case == "joint 1, stretched arm":
+    if "lance" in case:
+        robot = tiny_cell(tmp_path, [], tool_collision=LANCE).robot
+    if case.startswith("joint 1, stretched arm"):
         path = np.vstack([STRETCHED, STRETCHED + [0.3, 0, 0, 0, 0, 0]])
     else:
         rng = np.random.default_rng(6)
@@ -75,7 +81,7 @@ def test_path_samples_move_no_point_more_than_step(tiny_station, case):
     assert np.allclose(qs[0], path[0]) and np.allclose(qs[-1], path[-1])
     moved = largest_move(robot, qs, 0.5 * (qs[:-1] + qs[1:]))
     assert moved <= STEP
-    if case == "joint 1, stretched arm":
+    if case.startswith("joint 1, stretched arm"):
         assert moved > 0.6 * STEP  # the crude bound is not absurdly fine either: a halved R_max fails above
 
 
