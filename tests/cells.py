@@ -27,13 +27,16 @@ def _plain(x):
 
 
 def tiny_cell(directory: Path, environment: list[dict], clearance: float = 0.01,
-              tool_collision: list[dict] | None = None) -> CollisionModel:
+              tool_collision: list[dict] | None = None, self_collision_pairs: list | None = None) -> CollisionModel:
     """CollisionModel of the tiny station's robot and tool among ``environment`` (station-file bodies);
-    ``tool_collision`` replaces the tool's collision bodies (flange frame)."""
+    ``tool_collision`` replaces the tool's collision bodies (flange frame), ``self_collision_pairs`` the
+    robot's list of link pairs checked for self collision ([]: none)."""
     d = yaml.safe_load(TINY.read_text())
     d["environment"] = _plain(environment)
     if tool_collision is not None:
         d["tool"]["collision"] = _plain(tool_collision)
+    if self_collision_pairs is not None:
+        d["robot"]["self_collision_pairs"] = [list(p) for p in self_collision_pairs]
     p = Path(directory) / "station.yaml"
     p.write_text(yaml.safe_dump(d))
     raw = read_station_file(p)

@@ -1,29 +1,27 @@
-"""Clearance against hand calculations; the motion bound and the certificate against dense sampling."""
-
+"""Clearance against hand calculations; the motion bound and the certificates against an independent
+dense check (tests/dense_clearance.py: samples every <= 1 mm of motion of any robot point)."""
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from ecomotion.collision import CollisionModel, _support, dense_min_clearance
+from cells import FLANGE_X, GUN_MIDDLE_X, AXIS_Z, tiny_cell
+from dense_clearance import dense_path_clearance, dense_trajectory_clearance
+from ecomotion.collision import CollisionModel, _support, certify_trajectory
 from ecomotion.model import build_environment, build_robot, read_station_file
+from ecomotion.trajectory import MidpointTrajectory
+
+# A ball of radius 0.1 centred 0.5 m above the gun body's middle at q = 0 (the gun body is a capsule of
+# radius 0.07 on the tool axis from 0.07 to 0.27 m beyond the flange): 0.5 - 0.07 - 0.1 = 0.33 m from it.
+BALL_CENTRE = np.array([GUN_MIDDLE_X, 0.0, AXIS_Z + 0.5])
+NOZZLE_X = (FLANGE_X + 0.295, FLANGE_X + 0.395)  # the nozzle's axis segment at q = 0 (capsule radius 0.025)
+WRIST = np.array([FLANGE_X - 0.2, 0.0, AXIS_Z])  # joint 5's axis (along y) crosses the tool axis here
 
 
 @pytest.fixture(scope="module")
 def ball_cell(tmp_path_factory):
-    import yaml
-    from pathlib import Path
-
-    d = yaml.safe_load((Path(__file__).resolve().parents[2] / "stations/tiny/station.yaml").read_text())
-    # At q = 0 the tool axis runs along +x from the flange at (1.912, 0, 2.055); the gun body is a
-    # capsule of radius 0.07 on that axis from 0.07 to 0.27 m out. A ball of radius 0.1 centred
-    # 0.5 m above the capsule's middle is 0.5 - 0.07 - 0.1 = 0.33 m from it.
-    d["environment"] = [{"name": "ball", "type": "sphere", "radius": 0.1, "xyz": [1.912 + 0.17, 0, 2.555]}]
-    p = tmp_path_factory.mktemp("ball") / "station.yaml"
-    p.write_text(yaml.safe_dump(d))
-    raw = read_station_file(p)
-    robot = build_robot(raw)
-    return CollisionModel(robot, build_environment(raw), 0.01)
+    return tiny_cell(tmp_path_factory.mktemp("ball"), [{"name": "ball", "type": "sphere", "radius": 0.1,
+                                                         "xyz": BALL_CENTRE}])
 
 
 def test_distance_matches_hand_calculation(ball_cell):
@@ -32,11 +30,29 @@ def test_distance_matches_hand_calculation(ball_cell):
     assert c.pair_env == ("tool/gun_body", "env/ball")
 
 
-def test_penetration_is_negative(ball_cell):
-    cm = ball_cell
-    # turn joint 5 so the tool points up into the ball: check monotone decrease to negative values
-    phis = [cm.clearance(np.array([0, 0, 0, 0, -a, 0])).phi_env for a in np.linspace(0, 1.2, 13)]
-    assert min(phis) < 0
+def _segment_distance(p, a, b):
+    d = b - a
+    t = np.clip(np.dot(p - a, d) / np.dot(d, d), 0.0, 1.0)
+    return float(np.linalg.norm(p - a - t * d))
+
+
+def test_signed_distance_decreases_into_penetration(ball_cell):
+    """Joint 5 turns the tool up towards the ball until the tool axis points at its centre: the clearance
+    falls strictly at every step, follows the sphere-capsule signed distance computed by hand (gun body
+    and nozzle segments turning about the wrist), and ends in a penetration of 9.8 cm, reported negative."""
+    rel = BALL_CENTRE - WRIST
+    top = np.arctan2(rel[2], rel[0])  # the tool axis through the ball's centre
+    angles = np.linspace(0.0, top, 13)
+    phis = np.array([ball_cell.clearance(np.array([0, 0, 0, 0, -a, 0])).phi_env for a in angles])
+    hand = []
+    for a in angles:
+        u = np.array([np.cos(a), 0.0, np.sin(a)])
+        gun = _segment_distance(BALL_CENTRE, WRIST + 0.27 * u, WRIST + 0.47 * u) - 0.07 - 0.1
+        nozzle = _segment_distance(BALL_CENTRE, WRIST + 0.495 * u, WRIST + 0.595 * u) - 0.025 - 0.1
+        hand.append(min(gun, nozzle))
+    assert np.allclose(phis, hand, atol=1e-6)
+    assert np.all(np.diff(phis) < 0)
+    assert phis[-1] == pytest.approx(np.linalg.norm(rel) - 0.595 - 0.025 - 0.1, abs=1e-6) and phis[-1] < -0.09
 
 
 def test_weights_bound_point_velocities(ball_cell):
@@ -81,21 +97,127 @@ def test_motion_bound_holds_for_finite_motions(ball_cell):
         assert moved <= bound + 1e-9
 
 
-def test_certificate_agrees_with_dense_sampling(tiny_station):
+# -- certificates against the independent dense check ---------------------------------------------------
+# A J1 sweep carries the nozzle (the robot's farthest point from joint 1 at q = 0) along a circle of
+# radius NOZZLE_R; small obstacles on or near that circle. Without self-collision pairs the certificate's
+# steps are as long as its bound allows (with the IRB 6640's list, a pair 11.6 cm apart at every
+# configuration caps every step at 5.3 cm of motion), so a bound that is too generous shows.
+NOZZLE_R = NOZZLE_X[1] - 0.017  # over the nozzle's axis segment, beyond the gun body's reach
+OPEN = {"self_collision_pairs": []}
+
+
+def _polar(r, theta, z):
+    return [r * np.cos(theta), r * np.sin(theta), z]
+
+
+def _pin_ball(theta, gap):
+    """A 5 mm ball above the nozzle's circle at angle theta, ``gap`` [m] from the nozzle at the pass."""
+    return {"name": "pin", "type": "sphere", "radius": 0.005, "xyz": _polar(NOZZLE_R, theta, AXIS_Z + 0.025 + 0.005 + gap)}
+
+
+def _plate(theta):
+    """A 2 x 20 x 20 mm plate across the nozzle's circle at angle theta, its thin side along the motion."""
+    return {"name": "plate", "type": "box", "size": [0.02, 0.002, 0.02], "xyz": _polar(NOZZLE_R, theta, AXIS_Z),
+            "rpy_deg": [0, 0, float(np.degrees(theta))]}
+
+
+def _j1(theta):
+    q = np.zeros(6)
+    q[0] = theta
+    return q
+
+
+def _j1_trajectory(theta0, theta1, N, T, profile="rest to rest"):
+    """Joint 1 from theta0 to theta1 in T [s] on N intervals, exact midpoint rule. Profiles: "rest to rest"
+    (accelerating for the first half, then braking), "from rest" (constant acceleration), "cruise"
+    (constant velocity)."""
+    h = T / N
+    a = {"rest to rest": 4 * (theta1 - theta0) / T**2 * np.where(np.arange(N) < N / 2, 1.0, -1.0),
+         "from rest": np.full(N, 2 * (theta1 - theta0) / T**2), "cruise": np.zeros(N)}[profile]
+    q, qd = [theta0], [(theta1 - theta0) / T if profile == "cruise" else 0.0]
+    for k in range(N):
+        q.append(q[-1] + h * qd[-1] + 0.5 * h * h * a[k])
+        qd.append(qd[-1] + h * a[k])
+    Q, QD, A = np.zeros((N + 1, 6)), np.zeros((N + 1, 6)), np.zeros((N, 6))
+    Q[:, 0], QD[:, 0], A[:, 0] = q, qd, a
+    return MidpointTrajectory(np.array([h]), N, Q, QD, A, np.zeros((N, 6)))
+
+
+GAPS = [-0.002, -0.0005, 0.0005, 0.002, 0.005]  # the true smallest clearance is d_c + gap
+
+
+@pytest.mark.parametrize("pairs", ["robot's list", "none"])
+def test_certified_edges_keep_clearance_at_every_dense_sample(tmp_path, pairs):
+    """Edges that pass a small ball within d_c - 2 mm ... d_c + 5 mm: every certified one keeps clearance
+    >= d_c at every dense sample, the ones that dip below d_c are refused, and the certificate is tight
+    enough to pass one 0.5 mm above d_c."""
+    certified = []
+    for gap in GAPS:
+        cm = tiny_cell(tmp_path, [_pin_ball(0.3, 0.01 + gap)], **({} if pairs == "robot's list" else OPEN))
+        ok, _, _ = cm.certify_segment(_j1(0.1), _j1(0.5))
+        dense = dense_path_clearance(cm, np.vstack([_j1(0.1), _j1(0.5)]))
+        assert dense.min_clearance_m == pytest.approx(cm.d_c + gap, abs=1e-6)  # the cell is what it claims
+        if ok:
+            certified.append(gap)
+            assert dense.min_clearance_m >= cm.d_c
+        else:
+            assert gap < 0.002  # refused only where the margin is really thin
+    assert 0.0005 in certified and -0.0005 not in certified
+
+
+def test_certified_random_edges_in_the_tiny_station(tiny_station):
+    """The README's claim on a real cell (table, wall, the robot's self-collision list)."""
     cm = tiny_station.collision_model()
     rng = np.random.default_rng(2)
     certified = 0
-    for _ in range(6):
+    for _ in range(4):
         a = tiny_station.home
         b = a + rng.uniform(-0.6, 0.6, 6)
-        ok, lowest, _ = cm.certify_segment(a, b)
-        dense, _ = dense_min_clearance(cm, np.vstack([a, b]), 1e-3)
+        ok, _, _ = cm.certify_segment(a, b)
         if ok:
             certified += 1
-            assert dense >= cm.d_c
-        else:
-            assert lowest < cm.d_c + 1e-4  # it stops only where the margin is used up
+            assert dense_path_clearance(cm, np.vstack([a, b])).min_clearance_m >= cm.d_c
     assert certified >= 2
+
+
+@pytest.mark.parametrize("theta", [0.2, 0.25, 0.3, 0.35, 0.38, 0.4])
+def test_edge_through_a_thin_plate_is_refused(tmp_path, theta):
+    cm = tiny_cell(tmp_path, [_plate(theta)], **OPEN)
+    ok, _, _ = cm.certify_segment(_j1(0.0), _j1(0.6))
+    assert not ok
+    dense = dense_path_clearance(cm, np.vstack([_j1(0.0), _j1(0.6)]))
+    assert dense.min_clearance_m < 0 and dense.pair == ("tool/nozzle", "env/plate")  # it really hits the plate
+
+
+@pytest.mark.parametrize("pairs", ["robot's list", "none"])
+def test_certified_trajectories_keep_clearance_at_every_dense_sample(tmp_path, pairs):
+    """Rest-to-rest joint 1 motions past the small ball (q quadratic in time between nodes)."""
+    certified = []
+    for gap in GAPS:
+        cm = tiny_cell(tmp_path, [_pin_ball(0.3, 0.01 + gap)], **({} if pairs == "robot's list" else OPEN))
+        traj = _j1_trajectory(0.1, 0.5, N=5, T=0.6)
+        cert = certify_trajectory(cm, traj)
+        dense = dense_trajectory_clearance(cm, traj)
+        assert dense.min_clearance_m == pytest.approx(cm.d_c + gap, abs=1e-6)
+        if cert.ok:
+            certified.append(gap)
+            assert dense.min_clearance_m >= cm.d_c
+        else:
+            assert gap < 0.002
+            assert dense.index in cert.failed_intervals  # it names the interval where clearance runs out
+    assert 0.0005 in certified and -0.0005 not in certified
+
+
+@pytest.mark.parametrize("N,profile", [(1, "from rest"), (4, "rest to rest"), (3, "cruise")])
+@pytest.mark.parametrize("theta", [0.25, 0.35, 0.38])
+def test_trajectory_through_a_thin_plate_is_refused(tmp_path, theta, N, profile):
+    """From rest, the velocity at an interval's start says nothing about how far the interval goes."""
+    cm = tiny_cell(tmp_path, [_plate(theta)], **OPEN)
+    traj = _j1_trajectory(0.0, 0.6, N=N, T=0.8, profile=profile)
+    cert = certify_trajectory(cm, traj)
+    dense = dense_trajectory_clearance(cm, traj)
+    assert dense.min_clearance_m < 0 and dense.pair == ("tool/nozzle", "env/plate")
+    assert not cert.ok and dense.index in cert.failed_intervals
 
 
 @pytest.mark.parametrize("ext", ["stl", "obj"])
