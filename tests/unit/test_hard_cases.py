@@ -1,4 +1,5 @@
-"""Inputs that are legal but hard: each either solves with a verified result or reports why not."""
+"""Inputs that are legal but hard. Each case is built so that it goes one way, and the test asserts that
+way: these solve with a verified result; the last two report, and fall back, as they must."""
 
 import copy
 from pathlib import Path
@@ -6,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ecomotion.errors import StationError
+from dense_clearance import dense_trajectory_clearance
 from ecomotion.pipeline import ocp_step, plan_step, tune_step
 from ecomotion.station import load_station, segments
 from ecomotion.verdict import judge
@@ -28,15 +29,17 @@ def run(st, k, c_e=1e-8, tmp=None):
     path, prow = plan_step(st, k, sg.q_start, sg.q_end, st.settings.planner)
     tv, trow = tune_step(st, k, None if path is None else path.vertices, c_e, N)
     opt, _, orow = ocp_step(st, k, tv, c_e, N, str(tmp))
-    return prow, trow, orow, tv, opt
+    return path, prow, trow, orow, tv, opt
 
 
-def verified_or_explained(st, row, traj):
-    if row["status"] == "failed":
-        assert row["reason"]
-        assert traj is None
-    else:
-        assert judge(st.robot, traj, st.collision_model()).ok
+def assert_verified(st, row, traj):
+    """The step produced a trajectory (optimised, or the verified start it fell back to) that passes the
+    verdict again here."""
+    assert row["status"] != "failed", row["reason"]
+    assert traj is not None
+    v = judge(st.robot, traj, st.collision_model())
+    assert v.ok, v.reason
+    return v
 
 
 def test_welds_almost_on_top_of_each_other(tmp_path):
@@ -44,53 +47,70 @@ def test_welds_almost_on_top_of_each_other(tmp_path):
         d["welds"] = [{"name": "a", "joints_deg": [0, 10, 10, 0, 50, 0]},
                       {"name": "b", "joints_deg": [0, 10, 10, 0, 50, 1e-6]}]
     st = station(tmp_path, edit)
-    prow, trow, orow, tv, opt = run(st, 1, tmp=tmp_path)
+    path, prow, trow, orow, tv, opt = run(st, 1, tmp=tmp_path)
     assert prow["status"] == "ok" and prow["straight"]
     assert trow["status"] == "ok" and trow["travel_time_s"] < 0.05
-    verified_or_explained(st, orow, opt)
-    assert orow["status"] != "failed"
+    assert_verified(st, trow, tv)
+    assert_verified(st, orow, opt)
+    assert np.allclose(opt.q[-1], st.welds[1], atol=1e-12)
 
 
 def test_weld_at_a_joint_limit(tmp_path):
+    """J5 ends exactly at its upper limit: the motion reaches it and never passes it, between the nodes
+    either (the verdict checks q continuously; checked here once more on every interval)."""
     def edit(d):
         d["welds"][0] = {"name": "left", "joints_deg": [0, 10, 10, 0, 120, 0]}  # J5 at its upper limit
     st = station(tmp_path, edit)
-    prow, trow, orow, tv, opt = run(st, 0, tmp=tmp_path)
-    assert trow["status"] == "ok"
-    verified_or_explained(st, orow, opt)
-    if opt is not None:
-        assert np.all(opt.q <= st.robot.q_upper + 1e-9) and np.all(opt.q >= st.robot.q_lower - 1e-9)
+    path, prow, trow, orow, tv, opt = run(st, 0, tmp=tmp_path)
+    assert prow["status"] == "ok"
+    lo, hi = st.robot.q_lower, st.robot.q_upper
+    for row, traj in ((trow, tv), (orow, opt)):
+        assert_verified(st, row, traj)
+        assert traj.q[-1, 4] == hi[4]
+        for k in range(len(traj.qdd)):
+            qmin, qmax = traj.interval_extremes(k, 0.0, float(traj.interval_h[k]))
+            assert np.all(qmin >= lo - 1e-9) and np.all(qmax <= hi + 1e-9)
 
 
 def test_narrow_passage(tmp_path):
-    """A long bar above the wall between the welds leaves a slot that only just admits the tool."""
+    """The right weld sits in a channel 20 cm wide and 35 cm deep: the gun body (14 cm across) has 3 cm on
+    either side, 2 cm beyond d_c, and the move back home must leave through it. The planner finds a path
+    (RRTConnect, 30 s at most; over 16 seeds it took 0.1 to 4.9 s), and the optimised motion keeps
+    clearance >= d_c at every sample of the independent dense check (every 2 mm of motion of any robot
+    point here, to keep the test short). The velocity-tuned motion follows the planned path, whose
+    edges are certified."""
     def edit(d):
-        d["environment"].append({"name": "bar", "type": "box", "size": [2.0, 0.04, 0.04], "xyz": [1.7, 0, 1.17]})
+        for i, y in enumerate((0.18, 0.42)):  # inner faces at y = 0.2 and 0.4, the weld at y = 0.3
+            d["environment"].append({"name": f"channel_{i}", "type": "box", "size": [0.8, 0.04, 0.35],
+                                     "xyz": [1.6, y, 0.775]})
+        d["settings"]["planner"]["time_limit_s"] = 30.0
     st = station(tmp_path, edit)
-    prow, trow, orow, tv, opt = run(st, 1, tmp=tmp_path)
-    if prow["status"] == "ok":
-        assert prow["min_clearance_m"] >= st.settings.clearance_m
-        verified_or_explained(st, trow, tv)
-        verified_or_explained(st, orow, opt)
-    else:
-        assert "no collision-free path" in prow["reason"] or prow["reason"]
-        assert trow["status"] == "failed" and orow["status"] == "failed"
+    cm = st.collision_model()
+    assert abs(cm.clearance(st.welds[1]).phi_env - 0.03) < 1e-6  # the weld is 3 cm from a channel wall
+    path, prow, trow, orow, tv, opt = run(st, 2, tmp=tmp_path)
+    assert prow["status"] == "ok", prow["reason"]
+    assert not prow["straight"] and prow["min_clearance_m"] >= cm.d_c
+    assert cm.certify_path(path.vertices)[0]
+    assert_verified(st, trow, tv)
+    assert_verified(st, orow, opt)
+    assert dense_trajectory_clearance(cm, opt, step_m=2e-3).min_clearance_m >= cm.d_c
 
 
 def test_heavy_tool_near_the_torque_limits(tmp_path):
+    """A 230 kg tool (beyond the 185 kg rating) still loads (gravity is within every limit at the welds:
+    the refusal of a heavier one is tested in test_station.py). The time-optimal motion (c_e = 0) is
+    torque limited, and both results keep the torques within 0.5 % of the limits at every 1 ms."""
     def edit(d):
-        d["tool"]["mass_kg"] = 230.0  # beyond the 185 kg rating: near the wrist torque limits
+        d["tool"]["mass_kg"] = 230.0
         d["tool"]["com"] = [0, 0, 0.3]
-    try:
-        st = station(tmp_path, edit)
-    except StationError as e:  # gravity alone beyond a limit at some weld: said before any work
-        assert "gravity" in str(e)
-        return
-    prow, trow, orow, tv, opt = run(st, 0, c_e=0.0, tmp=tmp_path)
-    verified_or_explained(st, trow, tv)
-    verified_or_explained(st, orow, opt)
-    if trow["status"] == "ok":
-        assert trow["peak_torque_ratio"] <= 1.005
+    st = station(tmp_path, edit)
+    path, prow, trow, orow, tv, opt = run(st, 0, c_e=0.0, tmp=tmp_path)
+    assert prow["status"] == "ok"
+    vt = assert_verified(st, trow, tv)
+    assert 0.99 <= vt.torque_ratio <= 1.005  # the torque limit is what bounds this motion
+    vo = assert_verified(st, orow, opt)
+    assert vo.torque_ratio <= 1.005
+    assert orow["objective"] <= orow["start_objective"] + 1e-12
 
 
 def test_planner_failure_is_reported_not_raised(tmp_path):
