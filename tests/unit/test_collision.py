@@ -100,8 +100,9 @@ def test_motion_bound_holds_for_finite_motions(ball_cell):
 # -- certificates against the independent dense check ---------------------------------------------------
 # A J1 sweep carries the nozzle (the robot's farthest point from joint 1 at q = 0) along a circle of
 # radius NOZZLE_R; small obstacles on or near that circle. Without self-collision pairs the certificate's
-# steps are as long as its bound allows (with the IRB 6640's list, a pair 11.6 cm apart at every
-# configuration caps every step at 5.3 cm of motion), so a bound that is too generous shows.
+# steps are as long as its bound allows, so a bound that is too generous shows. (With the IRB 6640's
+# list, link_2_2 and link_4_0 are 11.6 cm apart in every configuration sampled, which caps every step
+# at (11.6 - 1) / 2 = 5.3 cm of motion and hides a bound twice too generous.)
 NOZZLE_R = NOZZLE_X[1] - 0.017  # over the nozzle's axis segment, beyond the gun body's reach
 OPEN = {"self_collision_pairs": []}
 
