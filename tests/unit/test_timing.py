@@ -11,8 +11,7 @@ import pytest
 
 import ecomotion
 from ecomotion.timing import TimingSettings, tune_velocity
-from ecomotion.timing.constraints import piece_grid, split_pieces, torque_coefficients
-from ecomotion.timing.solve import grid_cost, grid_feasible
+from ecomotion.timing.constraints import grid_cost, grid_feasible, piece_grid, split_pieces, torque_coefficients
 from ecomotion.trajectory import Objective
 from ecomotion.verify import dense_limit_ratios
 
@@ -86,7 +85,7 @@ def test_limits_and_midpoint_equations(robot, paths, tuned):
         path = paths[i]
         assert r.status == "optimal"
         assert traj.n_phases == len(path) - 1 and traj.N == N
-        assert r.grid_points == (len(path) - 1) * (TimingSettings().K + 1)
+        assert r.grid_points == (len(path) - 1) * (N + 1)
         assert np.array_equal(traj.q[0], path[0]) and np.array_equal(traj.q[-1], path[-1])
         # rest at every vertex, phase knots on the vertices
         for p in range(traj.n_phases + 1):
@@ -99,7 +98,7 @@ def test_limits_and_midpoint_equations(robot, paths, tuned):
         assert r.evaluation.peak_velocity_ratio <= 1 + 1e-9 and r.evaluation.peak_torque_ratio <= 1 + 1e-9
         assert v["residual_q"] < 1e-9 and v["residual_qd"] < 1e-9
         assert v["u_rnea_rel"] < 1e-9
-        assert all(lam >= 1.0 for lam in r.stretch)
+        assert all(0.99 < lam < 1.01 for lam in r.time_scale)
         # the resampled motion is close to the convex one
         assert r.evaluation.travel_time_s == pytest.approx(r.convex_duration_s, rel=0.01)
     # the large motion is torque limited when time-optimal, and the velocity limit is active
@@ -151,7 +150,7 @@ def test_energy_time_tradeoff_is_monotone(robot, paths, tuned):
     assert E[-1] < 0.8 * E[0] and T[-1] > T[0]  # the weight really trades
     # the convex problem itself (no refinement re-solves): exact property of min T + c_e E
     qd_max, u_max = limits(robot)
-    st = TimingSettings(dense_tol=None)
+    st = TimingSettings()
     cs = [tune_velocity(robot, paths[1], qd_max, u_max, Objective(c_e=ce), st) for ce in CE_LIST[::2]]
     Tc = np.array([r.convex_duration_s for r in cs])
     Ec = np.array([r.convex_energy_nm2s for r in cs])

@@ -19,7 +19,7 @@ from .ocp.solve import OcpSettings, optimize
 from .planning import PathResult, plan_segment
 from .retime import stretch_to_limits
 from .station import Station
-from .timing import TimingSettings, tune_velocity
+from .timing import ConvexSolveError, TimingSettings, tune_velocity
 from .trajectory import MidpointTrajectory, Objective, evaluate
 from .verdict import judge
 
@@ -45,6 +45,14 @@ def plan_step(st: Station, index: int, q_start, q_end, planner: dict) -> tuple[P
 
 def tune_step(st: Station, index: int, path: np.ndarray | None, c_e: float, N: int
               ) -> tuple[MidpointTrajectory | None, dict]:
+    """Velocity-tune a planned path; the row's ``solver_status`` is the convex solve's own.
+
+    ``optimal`` and ``acceptable`` (Clarabel's reduced tolerances: duality gap within
+    5e-5 of the objective) are written as ok once the motion passes :func:`judge`; a
+    solve that converged to neither is refused (status failed, the reason names the
+    solver's status): the velocity-tuned motion is the baseline every optimised
+    result is compared with, so it must be the optimum it claims to be.
+    """
     robot = st.robot
     row = {"segment": index, "c_e": c_e, "method": "velocity_tuned"}
     try:
@@ -60,9 +68,12 @@ def tune_step(st: Station, index: int, path: np.ndarray | None, c_e: float, N: i
                 "min_clearance_m": v.min_clearance_m, "phases": traj.n_phases, "grid_points": res.grid_points,
                 "iterations": res.iterations, "solve_time_s": res.solve_time_s, "solver_status": res.status}
         return (traj if v.ok else None), row
+    except ConvexSolveError as e:
+        log.error("segment %s, c_e %g: %s", index, c_e, e)
+        return None, row | {"status": "failed", "reason": str(e), "solver_status": e.status}
     except EcomotionError as e:
         log.error("segment %s, c_e %g: %s", index, c_e, e)
-        return None, row | {"status": "failed", "reason": str(e)}
+        return None, row | {"status": "failed", "reason": str(e), "solver_status": "not_solved"}
 
 
 def ocp_step(st: Station, index: int, start: MidpointTrajectory | None, c_e: float, N: int, cache_dir: str,

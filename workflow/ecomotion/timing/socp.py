@@ -1,0 +1,297 @@
+"""The convex solve of one piece: the Verscheure second-order cone program, solved by Clarabel.
+
+Problem (Verscheure et al. 2009, "Time-optimal path tracking for robots: a
+convex optimization approach"), on the grid of :mod:`.constraints`: the robot
+rests at both ends of the piece (b_0 = b_K = 0); the variables are b_k = sdot^2
+at the K - 1 interior nodes, y_k <= sqrt(b_k) and one epigraph variable r_k
+per interval:
+
+    minimise   sum_k 2 ds_k r_k / sqrt(b_scale)                     (= J)
+    subject to y_k^2 <= beta_k                                      (rotated cone, y <= sqrt(b))
+               r_k (y_k + y_{k+1}) >= 1 + w_k + |L tau_k|^2         (rotated cone)
+               lo u_max <= tau <= hi u_max  at every interval's midpoint, start and end
+               0 <= b_k <= b_max                                    (velocity limit)
+
+in scaled variables beta = b / b_scale (b_scale: the peak of a bang-bang
+profile at the smallest acceleration capacity), torques in units of u_max,
+R = L^T L. The interval lasts dt_k = 2 ds_k / (sqrt(b_k) + sqrt(b_{k+1})), so the
+objective is sum_k dt_k (1 + w_k + tau_k^T R tau_k) at the optimum, where
+y = sqrt(b) because J decreases in every y_k. A rotated cone u v >= |z|^2 is
+the second-order cone |(2 z, u - v)| <= u + v. Everything is convex, so an
+interior-point solution is the global optimum of the discretised problem.
+
+Further convex terms slot in as rows or cones of the same program: the drive
+model's copper loss is a quadratic form in tau like R (another L); its
+mechanical work per interval, tau_j d_j ds_k, is linear in b, so braking
+clipped at 0 is a slack e_jk >= tau_j d_j ds_k, e_jk >= 0 (linear rows).
+
+Statuses: ``optimal`` (Clarabel "Solved": duality gap and feasibility within
+1e-7), ``acceptable`` (Clarabel "AlmostSolved": within its reduced tolerances,
+duality gap 5e-5, feasibility 1e-4), else the failure in snake case
+(``max_iterations``, ``numerical_error``, ``insufficient_progress``,
+``infeasible``, ...), which raises :class:`ConvexSolveError` after one retry
+with the other equilibration setting.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from dataclasses import dataclass
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import SolverError
+from .constraints import PieceGrid, cost_weights, grid_cost, state_weights
+from ..trajectory import Objective
+
+DEFAULT_CLARABEL = {
+    "verbose": False,
+    "max_threads": 1,
+    "max_iter": 200,
+    # the problem is scaled already; Clarabel's equilibration costs iterations here (measured)
+    "equilibrate_enable": False,
+    # 1e-7 (Clarabel: 1e-8) is 1e4 below the discretisation error and ends in "Solved"
+    # where 1e-8 often ends in "AlmostSolved" by rounding (measured on 180 pieces)
+    "tol_gap_abs": 1e-7,
+    "tol_gap_rel": 1e-7,
+    "tol_feas": 1e-7,
+}
+STATUS = {"Solved": "optimal", "AlmostSolved": "acceptable", "PrimalInfeasible": "infeasible",
+          "AlmostPrimalInfeasible": "almost_infeasible", "DualInfeasible": "unbounded"}
+CONVERGED = ("optimal", "acceptable")
+
+
+class ConvexSolveError(SolverError):
+    """The cone program of a piece was not solved; ``status`` is the solver's (snake case)."""
+
+    def __init__(self, status: str, message: str):
+        self.status = status
+        super().__init__(message)
+
+
+@dataclass(frozen=True)
+class PieceSolution:
+    """Convex solution on one piece.
+
+    b: (K+1,) sdot^2 at grid.s [1/s^2]; duration_s, objective (J [s]) and
+    energy_nm2s (sum dt tau^T tau) of b on the grid; status (see the module
+    docstring) and Clarabel's own ``solver_status``; iterations; bounds: (lo, hi),
+    each (K, n), the torque bounds used as fractions of u_max; solve_time_s:
+    assembly and solve [s].
+    """
+
+    grid: PieceGrid
+    b: np.ndarray
+    duration_s: float
+    objective: float
+    energy_nm2s: float
+    status: str
+    solver_status: str
+    iterations: int
+    bounds: tuple
+    solve_time_s: float
+
+
+def status_name(raw: str) -> str:
+    """Our status for a Clarabel status ("Solved" -> "optimal", "MaxIterations" -> "max_iterations")."""
+    return STATUS.get(raw, re.sub(r"(?<!^)(?=[A-Z])", "_", raw).lower())
+
+
+def _b_scale(grid: PieceGrid, u_max: np.ndarray) -> float:
+    """Peak b of a bang-bang profile at the smallest acceleration capacity (capped by b_max)."""
+    gmax = np.abs(grid.g).max(axis=0)
+    mabs = np.abs(grid.m).max(axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cap = np.where((mabs > 0) & np.isfinite(u_max), (u_max - gmax) / mabs, np.inf)
+    b_acc = float(np.min(cap))
+    b = min(grid.b_max, b_acc) if b_acc > 0 else grid.b_max
+    return b if np.isfinite(b) and b > 0 else 1.0
+
+
+def _cost_factor(R: np.ndarray, uscale: np.ndarray) -> np.ndarray:
+    """L (p, n) with L^T L = diag(uscale) R diag(uscale), p = rank."""
+    ev, V = np.linalg.eigh(uscale[:, None] * R * uscale[None, :])
+    keep = ev > 1e-14 * max(1.0, float(ev.max(initial=0.0)))
+    return np.sqrt(ev[keep])[:, None] * V[:, keep].T
+
+
+def _needed_rows(grid: PieceGrid, u_max: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """(need_hi, need_lo), each (F, K, n): the torque bounds not implied by the others.
+
+    At an evaluation point tau_j = m_j a + c_j b + g_j with 0 <= b <= b_max, so the
+    bound of joint j alone gives |a| <= a_j = (|bound_j| u_j + |c_j| b_max + |g_j|) / |m_j|;
+    with a_bar = min_j a_j (from rows that are kept: the joint attaining it can
+    reach beyond its own bound), the bound hi_i of joint i is implied when
+    |m_i| a_bar + c_i b + g_i < hi_i u_i for every 0 <= b <= b_max (lo alike).
+    Dropping implied rows leaves the feasible set, hence the optimum, unchanged.
+    """
+    F, K = grid.rows.left.shape[:2]
+    if not np.isfinite(grid.b_max):
+        return np.ones(grid.rows.left.shape, bool), np.ones(grid.rows.left.shape, bool)
+    m = np.stack([grid.m, grid.m_node[:-1], grid.m_node[1:]])
+    c = np.stack([grid.c, grid.c_node[:-1], grid.c_node[1:]])
+    g = grid.rows.const
+    bmax = grid.b_max
+    lim = np.maximum(np.abs(lo), np.abs(hi))[None] * u_max  # (1, K, n) largest |tau| allowed
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a_j = np.where(np.abs(m) > 0, (lim + np.abs(c) * bmax + np.abs(g)) / np.abs(m), np.inf)
+    a_bar = np.min(a_j, axis=2, keepdims=True)  # (F, K, 1)
+    span = np.abs(m) * a_bar
+    c_hi, c_lo = np.maximum(c, 0.0) * bmax, np.minimum(c, 0.0) * bmax
+    with np.errstate(invalid="ignore"):
+        need_hi = ~(span + c_hi + g < hi[None] * u_max)  # strict: the joints attaining a_bar stay
+        need_lo = ~(-span + c_lo + g > lo[None] * u_max)
+    return need_hi, need_lo
+
+
+class _Rows:
+    """COO triplets and right-hand sides of A x + s = b, appended block by block."""
+
+    def __init__(self):
+        self.r, self.c, self.v, self.rhs, self.m = [], [], [], [], 0
+
+    def entries(self, rows, cols, vals, mask=None):
+        if mask is not None:
+            rows, cols, vals = rows[mask], cols[mask], vals[mask]
+        self.r.append(rows.ravel())
+        self.c.append(cols.ravel())
+        self.v.append(vals.ravel())
+
+    def block(self, rhs) -> int:
+        """Reserve len(rhs) rows; returns the index of the first."""
+        first = self.m
+        self.rhs.append(np.asarray(rhs, float).ravel())
+        self.m += self.rhs[-1].size
+        return first
+
+    def matrix(self, nx: int):
+        A = sp.csc_matrix((np.concatenate(self.v), (np.concatenate(self.r), np.concatenate(self.c))),
+                          shape=(self.m, nx))
+        return A, np.concatenate(self.rhs)
+
+
+def cone_program(grid: PieceGrid, u_max: np.ndarray, R: np.ndarray, w: np.ndarray, lo: np.ndarray,
+                 hi: np.ndarray) -> tuple:
+    """(P, q, A, b, cones, b_scale, beta_max) of the piece's cone program in Clarabel's form
+    min q^T x s.t. A x + s = b, s in cones; x = [beta_1..beta_{K-1}, y_1..y_{K-1}, r_0..r_{K-1}]."""
+    K, n = grid.K, grid.d.size
+    nb = K - 1
+    uscale = np.where(np.isfinite(u_max), u_max, 1.0)
+    b_scale = _b_scale(grid, u_max)
+    beta_max = grid.b_max / b_scale
+    rows = grid.rows
+    left = rows.left * (b_scale / uscale)  # (F, K, n), torques in units of u_max per beta
+    right = rows.right * (b_scale / uscale)
+    const = rows.const / uscale
+    F = left.shape[0]
+    k = np.broadcast_to(np.arange(K)[None, :, None], left.shape).ravel()
+    has_l, has_r = k >= 1, k <= K - 2  # beta_0 = beta_K = 0 are constants
+    out = _Rows()
+    need_hi, need_lo = _needed_rows(grid, u_max, lo, hi)
+    # torque bounds, both sides, at every family's points (nonnegative cone)
+    for sign, bound, need in ((1.0, hi, need_hi), (-1.0, lo, need_lo)):
+        bnd = np.broadcast_to(np.asarray(bound, float)[None], (F, K, n)).ravel()
+        keep = np.isfinite(bnd) & need.ravel()
+        idx = np.nonzero(keep)[0]
+        lv, rv = left.ravel()[idx], right.ravel()[idx]
+        unit = sign / np.maximum(np.maximum(np.abs(lv) * has_l[idx], np.abs(rv) * has_r[idx]), 1e-12)  # unit rows
+        first = out.block(unit * (bnd[idx] - const.ravel()[idx]))
+        rid = first + np.arange(idx.size)
+        kk = k[idx]
+        out.entries(rid, kk - 1, unit * lv, has_l[idx])
+        out.entries(rid, kk, unit * rv, has_r[idx])
+    if np.isfinite(beta_max):
+        first = out.block(np.full(nb, beta_max))
+        out.entries(first + np.arange(nb), np.arange(nb), np.ones(nb))
+    n_lin = out.m
+    # y_k^2 <= beta_k: s = (beta + 1, beta - 1, 2 y) in SOC(3)
+    first = out.block(np.tile([1.0, -1.0, 0.0], nb))
+    i = np.arange(nb)
+    out.entries(first + 3 * i, i, -np.ones(nb))
+    out.entries(first + 3 * i + 1, i, -np.ones(nb))
+    out.entries(first + 3 * i + 2, nb + i, np.full(nb, -2.0))
+    # r_k sigma_k >= 1 + w_k + |L tau_k|^2, sigma_k = y_k + y_{k+1}: s = (r + sigma, r - sigma, 2 sqrt(1 + w), 2 L tau)
+    L = _cost_factor(R, uscale)
+    p = L.shape[0]
+    d = 3 + p
+    kk = np.arange(K)
+    rhs = np.zeros((K, d))
+    rhs[:, 2] = 2.0 * np.sqrt(1.0 + w)
+    if p:
+        rhs[:, 3:] = 2.0 * const[0] @ L.T
+    first = out.block(rhs)
+    base = first + d * kk
+    r_col = 2 * nb + kk
+    out.entries(base, r_col, -np.ones(K))
+    out.entries(base + 1, r_col, -np.ones(K))
+    for y_node, ok in ((kk, kk >= 1), (kk + 1, kk + 1 <= K - 1)):  # y_k, y_{k+1}
+        col = nb + y_node - 1
+        out.entries(base, col, -np.ones(K), ok)
+        out.entries(base + 1, col, np.ones(K), ok)
+    if p:
+        rid = base[:, None] + 3 + np.arange(p)[None, :]
+        for coef, col, ok in ((left[0], kk - 1, kk >= 1), (right[0], kk, kk <= K - 2)):
+            vals = -2.0 * coef @ L.T  # (K, p)
+            out.entries(rid, np.broadcast_to(col[:, None], (K, p)), vals, np.broadcast_to(ok[:, None], (K, p)))
+    nx = 2 * nb + K
+    A, b = out.matrix(nx)
+    q = np.zeros(nx)
+    q[2 * nb:] = 2.0 * grid.ds / math.sqrt(b_scale)
+    cones = [clarabel.NonnegativeConeT(n_lin)] + [clarabel.SecondOrderConeT(3)] * nb \
+        + [clarabel.SecondOrderConeT(d)] * K
+    return sp.csc_matrix((nx, nx)), q, A, b, cones, b_scale, beta_max
+
+
+def _settings(options: dict) -> clarabel.DefaultSettings:
+    s = clarabel.DefaultSettings()
+    for key, value in options.items():
+        if not hasattr(s, key):
+            raise ValueError(f"TimingSettings.clarabel: unknown Clarabel setting {key!r}")
+        setattr(s, key, value)
+    return s
+
+
+def solve_piece(grid: PieceGrid, u_max: np.ndarray, objective: Objective, bounds=None,
+                options: dict | None = None) -> PieceSolution:
+    """Solve the cone program of one piece (see the module docstring).
+
+    bounds: (lo, hi), each (K, n), torque bounds per interval and joint as
+    fractions of u_max, applied at the midpoint, start and end of the interval
+    (default -/+1). options: Clarabel settings overriding :data:`DEFAULT_CLARABEL`.
+    Raises :class:`ConvexSolveError` if the solve neither converges nor does so
+    after a retry with the other equilibration setting.
+    """
+    t0 = time.perf_counter()
+    K, n = grid.K, grid.d.size
+    u_max = np.asarray(u_max, float)
+    R, Qqq = cost_weights(objective, n)
+    if bounds is None:
+        hi = np.tile(np.where(np.isfinite(u_max), 1.0, np.inf), (K, 1))
+        lo = -hi
+    else:
+        lo, hi = (np.asarray(x, float) for x in bounds)
+    P, q, A, b, cones, b_scale, beta_max = cone_program(grid, u_max, R, state_weights(grid, Qqq), lo, hi)
+    opts = {**DEFAULT_CLARABEL, **(options or {})}
+    iterations = 0
+    for attempt in (opts, {**opts, "equilibrate_enable": not opts["equilibrate_enable"]}):
+        sol = clarabel.DefaultSolver(P, q, A, b, cones, _settings(attempt)).solve()
+        iterations += int(sol.iterations)
+        raw = str(sol.status)
+        status = status_name(raw)
+        if status in CONVERGED:
+            break
+    if status not in CONVERGED:
+        raise ConvexSolveError(status, f"convex solve: Clarabel stopped with '{raw}' after {iterations} "
+                                       f"iterations on a piece of length {grid.length:.3g} rad")
+    x = np.asarray(sol.x)
+    beta = np.clip(x[: K - 1], 0.0, beta_max)
+    if not np.all(np.isfinite(beta)) or beta.min(initial=1.0) <= 0.0:
+        raise ConvexSolveError("numerical_error", f"convex solve: Clarabel reported '{raw}' but the profile "
+                                                  f"has no positive speed on a piece of length {grid.length:.3g} rad")
+    bb = np.concatenate([[0.0], beta * b_scale, [0.0]])
+    duration, J, E = grid_cost(grid, bb, objective)
+    return PieceSolution(grid, bb, duration, J, E, status, raw, iterations, (lo, hi), time.perf_counter() - t0)
