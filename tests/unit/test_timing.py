@@ -12,6 +12,7 @@ import pytest
 import ecomotion
 from ecomotion.timing import TimingSettings, tune_velocity
 from ecomotion.timing.constraints import grid_cost, grid_feasible, piece_grid, split_pieces, torque_coefficients
+from ecomotion.timing.socp import solve_piece
 from ecomotion.trajectory import Objective
 from ecomotion.verify import dense_limit_ratios
 
@@ -92,8 +93,8 @@ def test_limits_and_midpoint_equations(robot, paths, tuned):
             assert np.all(traj.qd[p * N] == 0.0)
             assert np.array_equal(traj.q[p * N], path[p])
         v = dense_limit_ratios(robot, traj, qd_max, u_max, dt=1e-3)
-        assert v["velocity_ratio"] <= 1.005, (i, ce, v)
-        assert v["torque_ratio"] <= 1.005, (i, ce, v)
+        assert v["velocity_ratio"] <= 1.001, (i, ce, v)
+        assert v["torque_ratio"] <= 1.001, (i, ce, v)
         assert v["grid_velocity_ratio"] <= 1 + 1e-9 and v["grid_torque_ratio"] <= 1 + 1e-9
         assert r.evaluation.peak_velocity_ratio <= 1 + 1e-9 and r.evaluation.peak_torque_ratio <= 1 + 1e-9
         assert v["residual_q"] < 1e-9 and v["residual_qd"] < 1e-9
@@ -133,12 +134,15 @@ def _toppra_duration(model, path, qd_max, u_max, gridpoints=1000):
 
 
 def test_time_optimal_matches_toppra(robot, paths, tuned):
+    """Within 0.3 % of toppra on these long torque-limited moves (the price of N = 50 equal
+    intervals per phase; 0.2 % on the stations' segments, see the benchmark), never faster
+    than toppra's own discretisation allows."""
     qd_max, u_max = limits(robot)
     for i, path in enumerate(paths):
         t_ref = _toppra_duration(robot, path, qd_max, u_max)
         r = tuned[i, 0.0]
-        assert r.convex_duration_s == pytest.approx(t_ref, rel=0.01)
-        assert r.evaluation.travel_time_s == pytest.approx(t_ref, rel=0.01)
+        assert -5e-4 < r.evaluation.travel_time_s / t_ref - 1 < 3e-3, (i, r.evaluation.travel_time_s, t_ref)
+        assert r.convex_duration_s == pytest.approx(r.evaluation.travel_time_s, rel=5e-4)
 
 
 def test_energy_time_tradeoff_is_monotone(robot, paths, tuned):
@@ -148,12 +152,12 @@ def test_energy_time_tradeoff_is_monotone(robot, paths, tuned):
     assert np.all(np.diff(T) >= -1e-6 * T[1:]), T
     assert np.all(np.diff(E) <= 1e-6 * E[1:]), E
     assert E[-1] < 0.8 * E[0] and T[-1] > T[0]  # the weight really trades
-    # the convex problem itself (no refinement re-solves): exact property of min T + c_e E
-    qd_max, u_max = limits(robot)
-    st = TimingSettings()
-    cs = [tune_velocity(robot, paths[1], qd_max, u_max, Objective(c_e=ce), st) for ce in CE_LIST[::2]]
-    Tc = np.array([r.convex_duration_s for r in cs])
-    Ec = np.array([r.convex_energy_nm2s for r in cs])
+    # the convex problem itself on one fixed grid: an exact property of min T + c_e E
+    u_max = np.asarray(robot.effortLimit, float)
+    grid = piece_grid(robot, paths[1][0], paths[1][1], 60, robot.velocityLimit)
+    cs = [solve_piece(grid, u_max, Objective(c_e=ce)) for ce in CE_LIST]
+    Tc = np.array([c.duration_s for c in cs])
+    Ec = np.array([c.energy_nm2s for c in cs])
     assert np.all(np.diff(Tc) >= -1e-6 * Tc[1:]), Tc
     assert np.all(np.diff(Ec) <= 1e-6 * Ec[1:]), Ec
 
