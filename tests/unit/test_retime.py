@@ -49,9 +49,13 @@ def test_interval_samples_cover_both_ends_of_every_interval(case):
 
 
 @pytest.mark.parametrize("speed", [1.03, 0.9])
-def test_limit_scale_is_tight_in_both_directions(case, speed):
-    """A too fast (1.03) or too slow (0.9) copy is scaled back to exactly the limits where it looks."""
+@pytest.mark.parametrize("velocity_limited", [True, False])
+def test_limit_scale_is_tight_in_both_directions(case, speed, velocity_limited):
+    """A too fast (1.03) or too slow (0.9) copy is scaled back to exactly the limits where it
+    looks; with and without the velocity limit (then the torque, with gravity, decides)."""
     model, traj, qd_max, u_max = case
+    if not velocity_limited:
+        qd_max = np.full_like(qd_max, np.inf)
     moved = time_scale(model, traj, 1.0 / speed)
     dt = 0.5 * float(moved.h[0])
     lam = limit_scale(model, moved, qd_max, u_max, dt)
