@@ -11,14 +11,23 @@ with a 30 kg tool is used. If no planned paths exist, 23 random multi-vertex pat
 within the joint limits are generated from ``--seed`` instead.
 
 For every segment and every c_e the script prints the tuning wall time, the
-IPOPT iterations, the s-grid size, travel time, energy, refinements and any time
-stretching, then totals and the mean time per segment and c_e.
+interior-point iterations, the s-grid size, travel time, energy, re-grids, the
+largest phase time scale, the dense (1 ms, RNEA) limit ratio and the solver
+status, then totals and the mean and largest time per segment and c_e. With
+``--toppra`` the c_e = 0 travel times are compared with toppra's time-optimal
+durations (1000 grid points, limits held exactly; toppra is a test
+dependency). ``--fresh M`` also runs M (segment, c_e) jobs each in a fresh
+Python process, as the workflow does, and reports their tuning time (a job has
+no solver to build or load: Clarabel takes the problem as arrays).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import re
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -26,7 +35,9 @@ import numpy as np
 import pinocchio as pin
 
 from ecomotion.timing import TimingSettings, tune_velocity
+from ecomotion.timing.constraints import split_pieces
 from ecomotion.trajectory import Objective
+from ecomotion.verify import dense_limit_ratios
 
 ROOT = Path(__file__).resolve().parent.parent
 URDF = ROOT / "workflow" / "ecomotion" / "robots" / "irb6640" / "irb6640.urdf"
@@ -78,6 +89,48 @@ def random_paths(model: pin.Model, count: int, seed: int) -> list[np.ndarray]:
     return [lo + (hi - lo) * rng.uniform(0.1, 0.9, size=(int(rng.integers(2, 7)), model.nq)) for _ in range(count)]
 
 
+def toppra_duration(model: pin.Model, path: np.ndarray, qd_max, u_max, gridpoints: int = 1000) -> float:
+    """Time-optimal duration by toppra, per linear piece with rest at both ends (as tests/unit/test_timing.py)."""
+    import toppra
+    import toppra.algorithm as ta
+    import toppra.constraint as tc
+
+    toppra.setup_logging("WARNING")
+    data = model.createData()
+
+    def inv_dyn(q, qd, qdd):
+        return pin.rnea(model, data, np.asarray(q, float), np.asarray(qd, float), np.asarray(qdd, float))
+
+    total = 0.0
+    for qa, qb in split_pieces(path):
+        geo = toppra.SplineInterpolator([0.0, 1.0], np.vstack([qa, qb]))
+        cv = tc.JointVelocityConstraint(np.vstack([-qd_max, qd_max]).T)
+        ct = tc.JointTorqueConstraint(inv_dyn, np.vstack([-u_max, u_max]).T, np.zeros(len(qd_max)),
+                                      discretization_scheme=tc.DiscretizationType.Interpolation)
+        alg = ta.TOPPRA([cv, ct], geo, gridpoints=np.linspace(0.0, 1.0, gridpoints + 1),
+                        parametrizer="ParametrizeConstAccel")
+        total += float(alg.compute_trajectory(0.0, 0.0).duration)
+    return total
+
+
+def fresh_job(station: str, file: Path, ce: float, settings: TimingSettings) -> dict:
+    """Tune one (segment, c_e) in a new Python process, as a workflow job does."""
+    code = (
+        "import json, sys, time; t0 = time.perf_counter(); sys.path.insert(0, sys.argv[1]);"
+        "import bench_timing as b; from ecomotion.timing import TimingSettings, tune_velocity;"
+        "from ecomotion.trajectory import Objective; t1 = time.perf_counter();"
+        "m, v, u = b.station_robot(sys.argv[2]); p = b.load_plan_path(b.Path(sys.argv[3]));"
+        "r = tune_velocity(m, p, v, u, Objective(c_e=float(sys.argv[4])), TimingSettings(K=int(sys.argv[5]), N=int(sys.argv[6])));"
+        "print(json.dumps({'imports_s': t1 - t0, 'solve_time_s': r.solve_time_s}))")
+    out = subprocess.run([sys.executable, "-c", code, str(Path(__file__).parent), station, str(file), repr(ce),
+                          str(settings.K), str(settings.N)], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def pct(a) -> str:
+    return " ".join(f"{x:+.3f}" for x in np.percentile(np.asarray(a) * 100, [0, 25, 50, 75, 100]))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--results", type=Path, default=ROOT / "results")
@@ -86,6 +139,8 @@ def main() -> None:
     ap.add_argument("--count", type=int, default=23)
     ap.add_argument("--K", type=int, default=TimingSettings().K)
     ap.add_argument("--N", type=int, default=TimingSettings().N)
+    ap.add_argument("--toppra", action="store_true", help="compare c_e = 0 with toppra's time-optimal durations")
+    ap.add_argument("--fresh", type=int, default=0, metavar="M", help="also time M jobs in fresh processes")
     args = ap.parse_args()
     settings = TimingSettings(K=args.K, N=args.N)
 
@@ -102,39 +157,57 @@ def main() -> None:
                 continue
             if station not in robots:
                 robots[station] = station_robot(station)
-            jobs.append((f"{station}/{scenario}/{segment}", robots[station], path))
+            jobs.append((f"{station}/{scenario}/{segment}", robots[station], path, station, f))
         print(f"# {len(jobs)} path files ({skipped} other Parquet files skipped)")
     else:
         print(f"# no planned paths under {args.results}: {args.count} random paths, seed {args.seed}")
         rob = default_robot()
-        jobs = [(f"random/{i:02d}", rob, p) for i, p in enumerate(random_paths(rob[0], args.count, args.seed))]
+        jobs = [(f"random/{i:02d}", rob, p, None, None) for i, p in enumerate(random_paths(rob[0], args.count, args.seed))]
 
-    # warm-up: builds the cached solver, so the first segment's time is not a compile time
     t = time.perf_counter()
     model, qd_max, u_max = jobs[0][1]
     tune_velocity(model, jobs[0][2][:2], qd_max, u_max, Objective(), settings)
-    print(f"# solver build + first solve: {time.perf_counter() - t:.3f} s; K = {settings.K}, N = {settings.N}")
+    print(f"# first call (imports done, nothing to build): {time.perf_counter() - t:.3f} s; K = {settings.K}, "
+          f"N = {settings.N}")
 
     hdr = f"{'segment':28s} {'V':>3s} {'c_e':>8s} {'time_s':>8s} {'iters':>6s} {'grid':>6s} " \
-          f"{'T_s':>8s} {'T_conv_s':>8s} {'E_Nm2s':>10s} {'u_pk':>6s} {'refine':>7s} {'stretch':>9s} status"
+          f"{'T_s':>8s} {'T_conv_s':>8s} {'E_Nm2s':>10s} {'dense':>7s} {'regrid':>6s} {'scale-1':>9s} status"
     print(hdr)
-    total = {ce: 0.0 for ce in args.ce}
+    times = {ce: [] for ce in args.ce}
+    dense, vs_toppra = [], []
     wall0 = time.perf_counter()
-    for name, (model, qd_max, u_max), path in jobs:
+    for name, (model, qd_max, u_max), path, *_ in jobs:
         for ce in args.ce:
             r = tune_velocity(model, path, qd_max, u_max, Objective(c_e=ce), settings)
-            total[ce] += r.solve_time_s
+            times[ce].append(r.solve_time_s)
             ev = r.evaluation
+            d = dense_limit_ratios(model, r.trajectory, qd_max, u_max)
+            dense.append(max(d["torque_ratio"], d["velocity_ratio"]))
+            scale = max(r.time_scale, key=lambda x: abs(x - 1.0)) - 1.0
             print(f"{name:28s} {len(path):3d} {ce:8.1e} {r.solve_time_s:8.3f} {r.iterations:6d} {r.grid_points:6d} "
-                  f"{ev.travel_time_s:8.4f} {r.convex_duration_s:8.4f} {ev.energy_nm2s:10.4g} "
-                  f"{ev.peak_torque_ratio:6.4f} {sum(r.refinements):7d} {max(r.stretch) - 1.0:9.2e} {r.status}")
+                  f"{ev.travel_time_s:8.4f} {r.convex_duration_s:8.4f} {ev.energy_nm2s:10.4g} {dense[-1]:7.5f} "
+                  f"{sum(r.regrids):6d} {scale:+9.1e} {r.status}")
+            if args.toppra and ce == 0.0:
+                vs_toppra.append(ev.travel_time_s / toppra_duration(model, path, qd_max, u_max) - 1.0)
     wall = time.perf_counter() - wall0
     nseg = len(jobs)
-    print(f"# total tuning time {sum(total.values()):.3f} s ({wall:.3f} s wall) for {nseg} segments x "
+    allt = np.concatenate([times[ce] for ce in args.ce])
+    print(f"# total tuning time {allt.sum():.3f} s ({wall:.3f} s wall, dense checks included) for {nseg} segments x "
           f"{len(args.ce)} c_e values")
     for ce in args.ce:
-        print(f"#   c_e = {ce:.1e}: {total[ce]:.3f} s, {total[ce] / nseg:.3f} s per segment")
-    print(f"# mean per segment and c_e: {sum(total.values()) / (nseg * len(args.ce)):.3f} s")
+        print(f"#   c_e = {ce:.1e}: {sum(times[ce]):.3f} s, mean {np.mean(times[ce]):.3f} s, "
+              f"max {np.max(times[ce]):.3f} s per segment")
+    print(f"# per segment and c_e: mean {allt.mean():.3f} s, median {np.median(allt):.3f} s, max {allt.max():.3f} s")
+    print(f"# dense (1 ms RNEA) limit ratio: max {max(dense):.5f}, {sum(x > 1.001 for x in dense)} of {len(dense)} "
+          "above 1.001")
+    if vs_toppra:
+        print(f"# c_e = 0 travel time vs toppra [%], min/q1/median/q3/max: {pct(vs_toppra)}")
+    if args.fresh:
+        picks = [j for j in jobs if j[3] is not None][:: max(1, len(jobs) // args.fresh)][: args.fresh]
+        res = [fresh_job(j[3], j[4], ce, settings) for j in picks for ce in args.ce[:1]]
+        st = np.array([x["solve_time_s"] for x in res])
+        print(f"# {len(res)} fresh-process jobs (c_e = {args.ce[0]:g}): tuning mean {st.mean():.3f} s, max {st.max():.3f} s; "
+              f"imports {np.mean([x['imports_s'] for x in res]):.2f} s")
 
 
 if __name__ == "__main__":

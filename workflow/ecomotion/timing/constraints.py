@@ -223,13 +223,9 @@ def path_grids(
     return [piece_grid(model, qa, qb, K, qd_max, data) for qa, qb in split_pieces(path, min_length)]
 
 
-def static_torque_ratio(model: pin.Model, q: np.ndarray, u_max: np.ndarray, data: pin.Data | None = None) -> float:
-    """max_j |g_j(q)| / u_max_j over configurations q (rows): > 1 means the robot cannot even hold still."""
-    data = data if data is not None else model.createData()
-    q = np.atleast_2d(np.asarray(q, float))
-    z = np.zeros(model.nv)
-    g = np.array([pin.rnea(model, data, qi, z, z) for qi in q])
-    return float(np.max(np.abs(g) / np.asarray(u_max, float)))
+def static_torque_ratio(grid: PieceGrid, u_max: np.ndarray) -> float:
+    """max_j |g_j| / u_max_j over the grid's nodes and midpoints: > 1 means the robot cannot even hold still."""
+    return float(np.max(np.abs(np.vstack([grid.g, grid.g_node])) / np.asarray(u_max, float)))
 
 
 # --------------------------------------------------------------------------- evaluators on a grid

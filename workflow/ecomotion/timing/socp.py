@@ -169,8 +169,12 @@ class _Rows:
         return first
 
     def matrix(self, nx: int):
-        A = sp.csc_matrix((np.concatenate(self.v), (np.concatenate(self.r), np.concatenate(self.c))),
-                          shape=(self.m, nx))
+        """(A in CSC, b); built by hand: scipy's checked COO -> CSC costs more than the assembly."""
+        r, c, v = np.concatenate(self.r), np.concatenate(self.c), np.concatenate(self.v)
+        order = np.lexsort((r, c))  # by column, then row; (row, column) pairs are unique
+        indptr = np.zeros(nx + 1, np.int64)
+        np.cumsum(np.bincount(c, minlength=nx), out=indptr[1:])
+        A = sp.csc_matrix((v[order], r[order].astype(np.int64), indptr), shape=(self.m, nx))
         return A, np.concatenate(self.rhs)
 
 

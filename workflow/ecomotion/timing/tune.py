@@ -173,7 +173,7 @@ def tune_velocity(
     pieces[-1] = (pieces[-1][0], path[-1])  # the last kept piece ends exactly at the path end
     grids = [piece_grid(model, qa, qb, settings.K, qd_max, data) for qa, qb in pieces]
     for gr in grids:
-        r = static_torque_ratio(model, np.vstack([gr.q_a, gr.q_mid, gr.q_b]), u_max, data)
+        r = static_torque_ratio(gr, u_max)
         if r > 1.0:
             raise SolverError(f"velocity tuning: gravity torque alone is {r:.3f} x u_max on the path; "
                               "no feasible timing")
