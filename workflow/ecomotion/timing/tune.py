@@ -8,16 +8,17 @@ of N equal intervals (:mod:`.parametrize`). The phases are joined into one
 
 The phase has N intervals of equal duration with constant acceleration on each,
 a coarser and differently placed grid than the convex problem's. Resampled
-directly, it cuts the corners of the convex profile (up to 0.3 % longer at
-N = 50, measured) and overshoots the torque limit between its nodes. So the
-piece is solved again on the phase's own nodes (re-grid): on s-grid nodes at
-equal times of the previous solution, the convex profile is piecewise linear
-in s exactly where the phase is, and its torque limits sit where the dense
-check looks, at both ends and the middle of every phase interval; the profile
-is resampled again, and that is repeated while the resampled phase is more
-than ``regrid_tol`` longer or shorter than its convex solution (its intervals
-not yet of equal duration), at least once and at most ``max_regrids`` times. Last, the phase gets its best
-uniform time scale within the limits (:func:`.parametrize.scale_phase`).
+directly, it cuts the corners of the convex profile (up to 0.6 % longer at
+N = 50 on long moves, measured) and overshoots the torque limit between its
+nodes. So the piece is solved again on the phase's own nodes (re-grid): on
+s-grid nodes at equal times of the previous solution, the convex profile is
+piecewise linear in s exactly where the phase is, and its torque limits sit
+where the dense check looks, at both ends and the middle of every phase
+interval. The profile is resampled again, and that is repeated while the
+resampled phase is more than ``regrid_tol`` longer or shorter than its convex
+solution (its intervals not yet of equal duration), at least once and at most
+``max_regrids`` times. Last, the phase gets its best uniform time scale within
+the limits (:func:`.parametrize.scale_phase`).
 """
 
 from __future__ import annotations
@@ -40,7 +41,10 @@ class TimingSettings:
     """Settings of :func:`tune_velocity`.
 
     K: equal s-intervals per linear piece of the first convex solve, which only
-       places the phase's nodes; the final solve is on those N + 1 nodes.
+       places the phase's nodes; the final solve is on those N + 1 nodes. Measured
+       on the 180 pieces of stud_welding and two_dof at 4 weights: K = 30, 40, 50
+       need 290, 226, 209 re-grids (6564 interior-point iterations at 50, the
+       fewest), with the same travel times to 0.01 %.
     N: intervals per phase of the resampled midpoint trajectory.
     clarabel: Clarabel settings overriding :data:`.socp.DEFAULT_CLARABEL`.
     torque_margin: fraction of u_max held back in the convex problem (0: none).
