@@ -1,11 +1,17 @@
-"""Step (iii) on the paper's two-joint case: trust-region boxes, certificate, backtracking, optimality."""
+"""Step (iii)'s trust-region iteration: linearised clearance rows, step box, certificate, convergence.
+
+On the paper's two-joint case (two_dof: a wall across the straight line) with a short grid,
+and on the tiny 6-DOF station for the wrist.
+"""
 
 import numpy as np
 import pytest
 
+from dense_clearance import dense_trajectory_clearance
 from ecomotion.collision import certify_trajectory
-from ecomotion.ocp import cached_solver
-from ecomotion.ocp.solve import OcpSettings, optimize, trust_region
+from ecomotion.linearize import PairFinder
+from ecomotion.ocp import OcpSettings, cached_solver, optimize
+from ecomotion.ocp.trust_region import _Linearisation, problem_for, solve_objective, solver_options
 from ecomotion.planning import plan_segment
 from ecomotion.station import segments
 from ecomotion.timing import TimingSettings, tune_velocity
@@ -15,111 +21,173 @@ from ecomotion.verify import dense_limit_ratios
 N = 10
 
 
+_PATHS = {}  # OMPL is seeded once per process: plan each segment once, so every test starts alike
+
+
+def setup(st, k, c_e, cache, settings=OcpSettings(), n_nodes=N):
+    cm, r = st.collision_model(), st.robot
+    if (st.name, k) not in _PATHS:
+        sg = segments(st)[k]
+        _PATHS[(st.name, k)] = plan_segment(cm, sg.q_start, sg.q_end, st.settings.planner)
+    path = _PATHS[(st.name, k)]
+    obj = Objective(c_e=c_e)
+    start = tune_velocity(r.model, path.vertices, r.qd_max, r.u_max, obj, TimingSettings(N=n_nodes)).trajectory
+    solver = cached_solver(r.model, problem_for(r, start.n_phases, n_nodes, settings), cache_dir=cache,
+                           method=settings.method, options=solver_options(settings))
+    return cm, r, path, start, solver, obj
+
+
 @pytest.fixture(scope="module")
-def case(two_dof_station, tmp_path_factory):
-    st = two_dof_station
-    cm = st.collision_model()
-    r = st.robot
-    sg = segments(st)[0]
-    path = plan_segment(cm, sg.q_start, sg.q_end, st.settings.planner)
-    obj = Objective(c_e=0.0)
-    start = tune_velocity(r.model, path.vertices, r.qd_max, r.u_max, obj, TimingSettings(N=N)).trajectory
-    solver = cached_solver(r.model, start.n_phases, N, cache_dir=tmp_path_factory.mktemp("cache"),
-                           q_lower=r.q_lower, q_upper=r.q_upper, qd_max=r.qd_max, u_max=r.u_max,
-                           ipopt={"tol": 1e-6})
-    return st, cm, path, start, solver, obj
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("cache")
 
 
-def test_box_is_the_papers_and_keeps_clearance(case):
-    st, cm, _, start, _, _ = case
-    lb, ub = trust_region(cm, start, 1.0, 0.0)
-    n = start.n_joints
-    rng = np.random.default_rng(0)
-    for i in range(1, len(start.q) - 1):
-        q = start.q[i]
-        half = (ub[i] - lb[i]) / 2
-        margin = cm.slack(q)
-        # n * max_j w_j |dq_j| <= phi - d_c on the box's corners
-        assert n * np.max(cm.weights(q) * half) == pytest.approx(max(margin, 0.0), abs=1e-6)  # coal GJK: ~1e-7 m
-        for _ in range(5):  # any step inside the box keeps the clearance (first order, conservative)
-            dq = rng.uniform(-1, 1, n) * half
-            assert cm.phi(q + dq) >= cm.d_c - 1e-6
-    assert np.all(lb[0] == ub[0]) and np.all(lb[-1] == ub[-1])  # the ends are fixed
+@pytest.fixture(scope="module")
+def case(two_dof_station, cache):
+    return (two_dof_station,) + setup(two_dof_station, 0, 0.0, cache)
 
 
-def test_certificate_rejects_a_motion_through_the_wall(case):
-    st, cm, path, _, _, obj = case
-    r = st.robot
-    straight = tune_velocity(r.model, path.vertices[[0, -1]], r.qd_max, r.u_max, obj, TimingSettings(N=N))
-    cert = certify_trajectory(cm, straight.trajectory)
-    assert not cert.ok and cert.failed_intervals and cert.min_clearance_m < 0
+@pytest.fixture(scope="module")
+def result(case):
+    st, cm, r, _, start, solver, obj = case
+    return optimize(solver, cm, start, obj, OcpSettings())
 
 
-def test_certificate_agrees_with_dense_sampling(case):
-    st, cm, _, start, _, _ = case
-    cert = certify_trajectory(cm, start)
-    assert cert.ok
-    times = np.linspace(0, start.duration, 4000)
-    q, _, _ = start.sample(times)
-    assert min(cm.phi(x) for x in q) >= cm.d_c
+def test_a_step_keeps_the_linearised_rows_and_the_box(case):
+    """One subproblem around the velocity-tuned start: every linearised pair row and the step box hold at
+    its solution, and some row binds (the wall is close), so the rows are what shaped the step."""
+    st, cm, r, _, start, solver, obj = case
+    s = OcpSettings()
+    margin = np.full(len(start.q), s.margin_m)
+    lin = _Linearisation(PairFinder(cm), start, s, margin, [set() for _ in start.q])
+    radius = np.full(len(start.q), 0.5)
+    lb, ub = lin.box(radius)
+    sol = solver.solve(start, lb, ub, solve_objective(obj, r.u_max, s.regularization),
+                       collision_rows=lin.A, collision_lb=lin.b)
+    assert sol.converged
+    q = sol.trajectory.q
+    slack = np.einsum("ikn,in->ik", lin.A, q) - lin.b
+    rows = np.isfinite(lin.b)
+    assert rows.sum() > 0 and slack[rows].min() > -1e-8
+    assert slack[rows].min() < 1e-6  # a row is active
+    assert np.all(q >= lb - 1e-9) and np.all(q <= ub + 1e-9)
+    # each row is the pair distance's first-order model: exact at q^k, its gradient by finite differences
+    i, k = np.argwhere(rows)[0]
+    pr = lin.pairs[i]
+    dq = np.random.default_rng(0).normal(size=r.nq) * 1e-5
+    nm = pr.names[k]
+    d = {}
+    for sgn in (1, -1):
+        again = PairFinder(cm).nearest(start.q[i] + sgn * dq, 1.0, 50, include=[nm])
+        d[sgn] = again.d[list(again.names).index(nm)]
+    assert (d[1] - d[-1]) / 2 == pytest.approx(pr.a[k] @ dq, rel=1e-3, abs=1e-9)
 
 
-def test_optimisation_improves_and_stays_verified(case):
-    st, cm, _, start, solver, obj = case
-    r = st.robot
-    res = optimize(solver, cm, start, obj, OcpSettings())
-    assert res.status in ("optimal", "max_iterations", "stalled")
+def test_converges_certified_and_verified(case, result):
+    st, cm, r, _, start, _, obj = case
+    res = result
+    assert res.status == "converged", res.reason
+    last = res.log[-1]
+    assert last.accepted and last.box_active == 0 and abs(last.objective_change) < OcpSettings().rel_tol
+    assert res.iterations == sum(x.accepted for x in res.log) and res.rejected == sum(not x.accepted for x in res.log)
     J0, J1 = evaluate(start, obj).objective, evaluate(res.trajectory, obj).objective
-    assert J1 < 0.9 * J0  # no stop at the via point any more
+    assert J1 < 0.85 * J0  # no stop at the via points any more
     assert certify_trajectory(cm, res.trajectory).ok
+    dense = dense_trajectory_clearance(cm, res.trajectory, step_m=1e-3)
+    assert dense.min_clearance_m >= cm.d_c - 1e-3  # independent of the certificate's bound (1 mm sample spacing)
     d = dense_limit_ratios(r.model, res.trajectory, r.qd_max, r.u_max)
     assert d["grid_torque_ratio"] <= 1 + 1e-6 and d["grid_velocity_ratio"] <= 1 + 1e-6
+    assert d["torque_ratio"] <= 1.001  # the interval ends are limited too
     assert max(d["residual_q"], d["residual_qd"]) < 1e-8
-    assert np.allclose(res.trajectory.q[[0, -1]], start.q[[0, -1]])
+    np.testing.assert_allclose(res.trajectory.q[[0, -1]], start.q[[0, -1]])
     assert np.abs(res.trajectory.qd[[0, -1]]).max() < 1e-9
-    # run to convergence: then no better certified point is left in the paper's box around it
-    res = optimize(solver, cm, start, obj, OcpSettings(rel_tol=1e-4, max_iterations=80))
-    J1 = evaluate(res.trajectory, obj).objective
-    lb, ub = trust_region(cm, res.trajectory, 1.0, 3e-3)
-    again = solver.solve(res.trajectory, lb, ub, obj)
-    assert again.success
-    if again.objective < J1 * (1 - 2e-3):
-        assert not certify_trajectory(cm, again.trajectory).ok
+    assert 0 < res.regularization_share < 5e-3
 
 
-def test_a_step_that_fails_its_certificate_is_backtracked(case):
-    st, cm, _, start, solver, obj = case
-    # a trust region far larger than the paper's, without safety margin: the first large steps
-    # cut through the wall and must be backtracked
-    res = optimize(solver, cm, start, obj, OcpSettings(beta_max=16, beta_growth=4, safety_m=0.0))
-    rejected = [l for l in res.log if not l.accepted]
-    assert rejected, "expected at least one backtracked step"
+def test_reaches_what_a_long_run_of_the_papers_sensitivity_constraint_reaches(two_dof_station, cache, result):
+    """The paper's 1-norm sensitivity ball, run with ten times the budget and a tight tolerance, ends no better
+    than 0.5 % below the geometric trust region's result: the new iteration reaches what the paper's does
+    (here it goes further: the paper's ball is zero at a node on the clearance boundary, so its nodes
+    cannot slide along the wall)."""
+    paper = OcpSettings(trust_region="paper", max_iterations=600, max_rejections=30, rel_tol=1e-7)
+    st, cm, r, _, start, solver, obj = (two_dof_station,) + setup(two_dof_station, 0, 0.0, cache, paper)
+    long = optimize(solver, cm, start, obj, paper)
+    assert long.iterations > 20  # the paper's steps are small: it needed the long budget
+    assert certify_trajectory(cm, long.trajectory).ok
+    assert long.objective < evaluate(start, obj).objective
+    assert result.objective <= long.objective * (1 + 5e-3)
+
+
+def test_the_collision_free_free_optimum_is_reached(root, cache):
+    """Where the optimum without any clearance constraint is itself collision free, the iteration ends on it
+    (within 0.1 %). Found among a few stud_welding segments by solving once without trust region and
+    certifying (segment 22 is one at this grid; 10 and 11 are not)."""
+    from ecomotion.station import load_station
+
+    st = load_station(root / "stations" / "stud_welding")
+    found = 0
+    for k in (10, 11, 22):
+        cm, r, _, start, solver, obj = setup(st, k, 1e-8, cache)
+        lb = np.tile(r.q_lower, (len(start.q), 1))
+        ub = np.tile(r.q_upper, (len(start.q), 1))
+        lb[[0, -1]] = ub[[0, -1]] = start.q[[0, -1]]
+        s = OcpSettings()
+        free = solver.solve(start, lb, ub, solve_objective(obj, r.u_max, s.regularization))
+        if not (free.converged and certify_trajectory(cm, free.trajectory).ok):
+            continue
+        found += 1
+        res = optimize(solver, cm, start, obj, s)
+        assert res.status == "converged"
+        assert res.objective == pytest.approx(evaluate(free.trajectory, obj).objective, rel=1e-3)
+    assert found >= 1
+
+
+def test_a_step_that_fails_its_certificate_is_rejected_and_retried(case):
+    st, cm, r, _, start, solver, obj = case
+    # no margin, no activation and a huge box: the first large steps cut through the wall
+    s = OcpSettings(margin_m=0.0, activation_m=0.0, radius_start_m=50.0)
+    res = optimize(solver, cm, start, obj, s)
+    rejected = [x for x in res.log if not x.accepted]
+    assert rejected and rejected[0].min_clearance_m < cm.d_c + 2e-5
     k = res.log.index(rejected[0])
-    assert any(l.accepted for l in res.log[k + 1:])  # a smaller step was accepted after it
-    assert rejected[0].min_clearance_m < cm.d_c + 2e-5  # the certificate's margin (1e-5, doubled for self)
+    assert any(x.accepted for x in res.log[k + 1:])  # a step was accepted after it
     assert certify_trajectory(cm, res.trajectory).ok
     assert evaluate(res.trajectory, obj).objective <= evaluate(start, obj).objective
 
 
-def test_energy_weight_trades_time_for_energy(case, tmp_path):
-    st, cm, path, _, _, _ = case
-    r = st.robot
+def test_no_certified_step_returns_the_start(case):
+    """When every candidate fails its certificate and no retry is allowed, the verified start comes back."""
+    st, cm, r, _, start, solver, obj = case
+    s = OcpSettings(margin_m=0.0, activation_m=0.0, radius_start_m=50.0, max_rejections=1)
+    res = optimize(solver, cm, start, obj, s)
+    assert not res.log[0].accepted and res.log[0].min_clearance_m < cm.d_c
+    assert res.status == "fallback" and res.trajectory is start and res.iterations == 0
+
+
+def test_energy_weight_trades_time_for_energy(two_dof_station, cache):
     out = []
     for ce in (0.0, 1e-7):
-        obj = Objective(c_e=ce)
-        start = tune_velocity(r.model, path.vertices, r.qd_max, r.u_max, obj, TimingSettings(N=N)).trajectory
-        solver = cached_solver(r.model, start.n_phases, N, cache_dir=tmp_path, q_lower=r.q_lower,
-                               q_upper=r.q_upper, qd_max=r.qd_max, u_max=r.u_max, ipopt={"tol": 1e-6})
+        st, cm, r, _, start, solver, obj = (two_dof_station,) + setup(two_dof_station, 0, ce, cache)
         e = evaluate(optimize(solver, cm, start, obj).trajectory, obj)
         out.append((e.travel_time_s, e.energy_nm2s))
     assert out[1][0] > out[0][0] and out[1][1] < out[0][1]
 
 
-def test_no_certified_step_returns_the_start(case):
-    """When every candidate fails its certificate and backtracking is not allowed, the verified start
-    comes back unchanged, marked as a fallback."""
-    st, cm, _, start, solver, obj = case
-    res = optimize(solver, cm, start, obj, OcpSettings(beta_start=64, beta_max=64, safety_m=0.0,
-                                                       max_backtracks=0, max_iterations=1))
-    assert not res.log[0].accepted and res.log[0].min_clearance_m < cm.d_c
-    assert res.status == "fallback" and res.trajectory is start
+def reversals(qd: np.ndarray, qd_max: float) -> int:
+    """Direction changes of one joint: sign changes of qd ignoring speeds below 1 % of its limit."""
+    s = np.sign(qd[np.abs(qd) > 0.01 * qd_max])
+    return int(np.sum(s[1:] != s[:-1]))
+
+
+def test_a_free_wrist_stays_smooth(tiny_station, cache):
+    """Between the two welds of the tiny station the wrist's own travel is small next to the main axes';
+    the optimised wrist (torques that hardly enter u^T u) must not wander: each wrist joint travels at most
+    10 % further than along the velocity-tuned path and reverses at most twice as often (plus one)."""
+    cm, r, _, start, solver, obj = setup(tiny_station, 1, 1e-8, cache)
+    res = optimize(solver, cm, start, obj)
+    assert res.status == "converged"
+    for j in (3, 4, 5):
+        base = np.abs(np.diff(start.q[:, j])).sum()
+        opt = np.abs(np.diff(res.trajectory.q[:, j])).sum()
+        assert opt <= 1.1 * base + 0.02, (j, base, opt)
+        assert reversals(res.trajectory.qd[:, j], r.qd_max[j]) <= 2 * reversals(start.qd[:, j], r.qd_max[j]) + 1

@@ -20,10 +20,13 @@ radius (box corners; capsule, sphere centres with their radius; cylinder and
 mesh by their bounding-box corners), and the distance from an axis is convex,
 so its maximum over a body is attained at a support point.
 
-A distance to the environment changes by at most B; a distance between two
-robot bodies by at most 2 B. Hence :meth:`CollisionModel.slack` =
-min(phi_env - d_c, (phi_self - d_c) / 2) and a motion from q whose bound B
-stays below the slack keeps clearance >= d_c everywhere along it. The
+A distance to the environment changes by at most B. So does a distance between
+two robot bodies: it depends only on the pose of the later body's link relative
+to the earlier one's, that is on the joints between them, and relative to the
+earlier link no point of the later one moves more than those joints' terms of
+B (a serial chain; bodies of one link never change their distance). Hence
+:meth:`CollisionModel.slack` = min(phi_env, phi_self) - d_c and a motion from q
+whose bound B stays below the slack keeps clearance >= d_c everywhere along it. The
 certificates step along a motion with the largest step this allows, which is
 a continuous guarantee, not a sampled one.
 """
@@ -37,6 +40,19 @@ import numpy as np
 import pinocchio as pin
 
 from .model import Body, Robot
+
+
+#: GJK convergence tolerance of every distance query (coal's default 1e-6 can overestimate by ~1e-6 m)
+GJK_TOLERANCE = 1e-9
+
+
+def _local_box(geom: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
+    """(centre, half extents) of a geometry's local axis-aligned bounding box."""
+    if isinstance(geom, coal.Box):
+        return np.zeros(3), np.asarray(geom.halfSide, float)
+    geom.computeLocalAABB()
+    lo, hi = np.asarray(geom.aabb_local.min_, float), np.asarray(geom.aabb_local.max_, float)
+    return 0.5 * (lo + hi), 0.5 * (hi - lo)
 
 
 def _support(geom: coal.CollisionGeometry) -> tuple[np.ndarray, float]:
@@ -107,6 +123,9 @@ class CollisionModel:
         self.names = [g.name for g in self._gm_env.geometryObjects]
         self._gd_env = pin.GeometryData(self._gm_env)
         self._gd_self = pin.GeometryData(self._gm_self)
+        for gd in (self._gd_env, self._gd_self):  # coal's default 1e-6 leaves distances ~1e-6 m too large
+            for req in gd.distanceRequests:
+                req.gjk_tolerance = GJK_TOLERANCE
         # Support points per robot body, in its parent joint's frame.
         pts, rad, jnt = [], [], []
         for g in self.robot_objs:
@@ -132,6 +151,49 @@ class CollisionModel:
         self._down = np.array([self._jnt >= jid for jid in range(1, self.model.njoints)])  # serial chain
         self._jids = np.unique(self._jnt)
         self.R_global = self._global_radii()
+        self._init_bounds()
+
+    def _init_bounds(self):
+        """Bounding volumes for pruning pair queries: a sphere per robot body (in its joint's frame),
+        an oriented box per obstacle (world), and the pair index of every (body, obstacle)."""
+        cen, rad = [], []
+        for g in self.robot_objs:
+            p, r = _support(g.geometry)
+            p = (g.placement.rotation @ p.T).T + g.placement.translation
+            c = 0.5 * (p.min(axis=0) + p.max(axis=0))
+            cen.append(c)
+            rad.append(float(np.max(np.linalg.norm(p - c, axis=1))) + r)
+        self._bs_c, self._bs_r = np.array(cen), np.array(rad)
+        self._bs_joint = np.array([g.parentJoint for g in self.robot_objs])
+        nr = len(self.robot_objs)
+        objs = self._gm_env.geometryObjects
+        boxes = [(*_local_box(objs[e].geometry), objs[e].placement) for e in range(nr, self._gm_env.ngeoms)]
+        self._ob_c = np.array([M.rotation @ c + M.translation for c, h, M in boxes]).reshape(-1, 3)
+        self._ob_R = np.array([np.asarray(M.rotation) for c, h, M in boxes]).reshape(-1, 3, 3)
+        self._ob_h = np.array([h for c, h, M in boxes]).reshape(-1, 3)
+        self._env_pairs = np.array([(cp.first, cp.second - nr) for cp in self._gm_env.collisionPairs], int).reshape(-1, 2)
+        self._self_pairs = np.array([(cp.first, cp.second) for cp in self._gm_self.collisionPairs], int).reshape(-1, 2)
+
+    def pair_lower_bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lower bounds of every robot-cell and every listed self pair's distance at q (aligned with
+        the pairs' order), from the bounding spheres and boxes; valid for every pair that does not
+        penetrate (a penetrating pair's bound is <= 0). Leaves the forward kinematics at q in data."""
+        pin.forwardKinematics(self.model, self.data, q)
+        oMi = self.data.oMi
+        M = [oMi[j] for j in range(self.model.njoints)]
+        R = np.array([m.rotation for m in M])[self._bs_joint]
+        T = np.array([m.translation for m in M])[self._bs_joint]
+        c = np.einsum("oij,oj->oi", R, self._bs_c) + T
+        e = self._env_pairs
+        if len(e):
+            d = np.einsum("pji,pj->pi", self._ob_R[e[:, 1]], c[e[:, 0]] - self._ob_c[e[:, 1]])
+            lb_env = np.linalg.norm(np.maximum(np.abs(d) - self._ob_h[e[:, 1]], 0.0), axis=1) - self._bs_r[e[:, 0]]
+        else:
+            lb_env = np.zeros(0)
+        s = self._self_pairs
+        lb_self = (np.linalg.norm(c[s[:, 0]] - c[s[:, 1]], axis=1) - self._bs_r[s[:, 0]] - self._bs_r[s[:, 1]]
+                   if len(s) else np.zeros(0))
+        return lb_env, lb_self
 
     # -- geometry ---------------------------------------------------------------------------
     def _query(self, gm, gd, q) -> tuple[float, tuple[str, str]]:
@@ -156,19 +218,27 @@ class CollisionModel:
         return self.slack_of(self.clearance(q))
 
     def slack_of(self, c: Clearance) -> float:
-        return min(c.phi_env - self.d_c, 0.5 * (c.phi_self - self.d_c))
+        return min(c.phi_env, c.phi_self) - self.d_c
 
     # -- sensitivity ------------------------------------------------------------------------
-    def weights(self, q: np.ndarray) -> np.ndarray:
-        """w_j(q) [m/rad]: max distance of any point downstream of joint j from its axis (paper II-F)."""
+    def weights(self, q: np.ndarray, norm: int = 2) -> np.ndarray:
+        """w_j(q) [m/rad]: max over points downstream of joint j of ||dp/dq_j|| (paper II-F).
+
+        norm=2: the distance from the axis (the point's speed per rad); norm=1: the paper's
+        1-norm ||a_j x (p - o_j)||_1 (a body's radius r adds sqrt(3) r, a bound over its ball)."""
         pin.forwardKinematics(self.model, self.data, np.asarray(q, float))
         oMi = self.data.oMi
-        R = np.array([oMi[j].rotation for j in range(self.model.njoints)])
-        T = np.array([oMi[j].translation for j in range(self.model.njoints)])
+        M = [oMi[j] for j in range(self.model.njoints)]
+        R = np.array([m.rotation for m in M])
+        T = np.array([m.translation for m in M])
         world = np.einsum("mij,mj->mi", R[self._jnt], self._pts) + T[self._jnt]
         A = np.einsum("jik,jk->ji", R[1:], self._axes)  # world axes of joints 1..n
         rel = world[None, :, :] - T[1:, None, :]
-        dist = np.linalg.norm(np.cross(A[:, None, :], rel), axis=2) + self._rad[None, :]
+        if norm == 1:
+            dist = np.abs(np.cross(A[:, None, :], rel)).sum(axis=2) + np.sqrt(3.0) * self._rad[None, :]
+        else:  # |a x r|^2 = |r|^2 - (a . r)^2 for a unit axis a
+            ar = np.einsum("jk,jpk->jp", A, rel)
+            dist = np.sqrt(np.maximum(np.einsum("jpk,jpk->jp", rel, rel) - ar * ar, 0.0)) + self._rad[None, :]
         w = np.where(self._down, dist, 0.0).max(axis=1)
         return np.where(self._revolute, w, 1.0)
 
@@ -189,6 +259,12 @@ class CollisionModel:
                 best = max(best, chain + local[idx])
             R[k] = best if self._revolute[k] else 1.0
         return R
+
+    def grown_weights(self, w: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """An upper bound of w(q + dq) from w = w(q): w_j + sum_{k>j} R_k |dq_k| (the lever arms of joint j
+        grow by at most the motion of the joints after it)."""
+        t = np.cumsum((self.R_global * np.abs(np.asarray(dq, float)))[::-1])[::-1]
+        return w + np.concatenate([t[1:], [0.0]])
 
     def motion_bound(self, w: np.ndarray, V: np.ndarray) -> float:
         """B(q, V): largest displacement of any robot point for joint travels V (see module doc)."""
@@ -272,6 +348,7 @@ class TrajectoryCertificate:
     checks: int
     failed_intervals: tuple[int, ...]  # intervals where the margin ran out (empty if ok)
     node_clearance_m: np.ndarray  # phi at every node
+    failed_pairs: tuple[tuple[str, str], ...] = ()  # the closest pair where each failing interval ran out
 
     @property
     def failed_interval(self) -> int:
@@ -290,12 +367,13 @@ def certify_trajectory(cm: CollisionModel, traj, min_slack: float = 1e-5,
     """
     node_phi = np.empty(len(traj.q))
     lowest, checks = np.inf, 0
-    failed = []
+    failed, pairs = [], {}
     h_all = traj.interval_h
     for k in range(len(traj.qdd)):
         h = float(h_all[k])
         v0, a, q0 = traj.qd[k], traj.qdd[k], traj.q[k]
         tau = 0.0
+        w0 = cm.weights(q0)
         while True:
             q = q0 + v0 * tau + 0.5 * a * tau * tau
             c = cm.clearance(q)
@@ -306,19 +384,24 @@ def certify_trajectory(cm: CollisionModel, traj, min_slack: float = 1e-5,
             sl = cm.slack_of(c)
             if sl < min_slack:
                 failed.append(k)
+                pairs[k] = c.pair
                 break
             if tau >= h:
                 break
             rate = np.abs(v0 + a * tau) + np.abs(a) * (h - tau)
             if not np.any(rate > 0):
                 break
-            tau = min(h, tau + cm._largest_step(cm.weights(q), rate, sl, h - tau))
+            # lever arms at q, bounded from those at the interval's start: w(q) <= w(q0) + tail(|q - q0|)
+            tau = min(h, tau + cm._largest_step(cm.grown_weights(w0, q - q0), rate, sl, h - tau))
         if failed and first_only:
             node_phi[k + 1:] = np.nan
-            return TrajectoryCertificate(False, lowest, checks, tuple(failed), node_phi)
+            return TrajectoryCertificate(False, lowest, checks, tuple(failed), node_phi, tuple(pairs.values()))
     c = cm.clearance(traj.q[-1])
     node_phi[-1] = c.phi
     lowest = min(lowest, c.phi)
     if cm.slack_of(c) < min_slack:
         failed.append(len(traj.qdd) - 1)
-    return TrajectoryCertificate(not failed, lowest, checks + 1, tuple(sorted(set(failed))), node_phi)
+        pairs.setdefault(len(traj.qdd) - 1, c.pair)
+    failed = sorted(set(failed))
+    return TrajectoryCertificate(not failed, lowest, checks + 1, tuple(failed), node_phi,
+                                 tuple(pairs[k] for k in failed))

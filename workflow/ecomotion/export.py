@@ -34,6 +34,7 @@ import pinocchio as pin
 
 from .io import atomic_output, joint_cols
 from .model import Robot
+from .statuses import OPTIMIZED_VALID
 from .trajectory import MidpointTrajectory
 
 SAMPLE_RATE_HZ = 250.0
@@ -75,7 +76,6 @@ SCHEMAS = {
 TOPICS = {"/joint_states": "foxglove.JointStates", "/tcp_pose": "foxglove.PoseInFrame", "/tf": "foxglove.FrameTransform"}
 
 
-OPTIMIZED_OK = ("optimal", "max_iterations", "stalled")
 
 
 def cycle_parts(optimized: list[tuple[MidpointTrajectory | None, dict]],
@@ -87,7 +87,7 @@ def cycle_parts(optimized: list[tuple[MidpointTrajectory | None, dict]],
     """
     out = []
     for k, ((to, mo), (tv, mv)) in enumerate(zip(optimized, tuned)):
-        if to is not None and mo.get("status") in OPTIMIZED_OK:
+        if to is not None and mo.get("status") in OPTIMIZED_VALID:
             out.append((k, "optimized", to))
         elif to is not None and mo.get("status") == "fallback":
             out.append((k, "velocity_tuned", to))

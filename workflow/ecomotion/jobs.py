@@ -86,7 +86,7 @@ CACHE_DIR = "results/.cache"  # casadi functions and solvers, keyed by robot, to
 def ocp_params(st: Station, sg: Segment, c_e: float) -> dict:
     from dataclasses import asdict
 
-    from .ocp.solve import OcpSettings
+    from .ocp import OcpSettings
 
     return {**timing_params(st, sg, c_e), "cache_dir": CACHE_DIR, "settings": asdict(OcpSettings())}
 

@@ -14,17 +14,16 @@ import logging
 import numpy as np
 
 from .errors import EcomotionError
-from .ocp import cached_solver
-from .ocp.solve import OcpSettings, optimize
+from .ocp import OcpSettings, cached_solver, optimize
+from .ocp.trust_region import problem_for, solver_options
 from .planning import PathResult, plan_segment
 from .retime import stretch_to_limits
 from .station import Station
 from .timing import ConvexSolveError, TimingSettings, tune_velocity
 from .trajectory import MidpointTrajectory, Objective, evaluate
-from .verdict import judge
+from .verdict import OPTIMIZED_LIMIT_TOL, judge
 
 log = logging.getLogger("ecomotion")
-OCP_VALID = ("optimal", "max_iterations", "stalled")
 
 
 def plan_step(st: Station, index: int, q_start, q_end, planner: dict) -> tuple[PathResult | None, dict]:
@@ -78,7 +77,14 @@ def tune_step(st: Station, index: int, path: np.ndarray | None, c_e: float, N: i
 
 def ocp_step(st: Station, index: int, start: MidpointTrajectory | None, c_e: float, N: int, cache_dir: str,
              settings: OcpSettings = OcpSettings()) -> tuple[MidpointTrajectory | None, list[dict], dict]:
-    """Optimise from a verified velocity-tuned start; falls back to the start where that fails."""
+    """Optimise from a verified velocity-tuned start; falls back to the start where that fails.
+
+    The optimised motion is stretched in time where a dense check still finds a limit exceeded
+    (a safety net: the torques are limited at both ends of every interval already), verified
+    with the optimised tolerance (:data:`OPTIMIZED_LIMIT_TOL`), and kept only if it is no worse
+    in the user's objective than the start. The row says the iteration's status as it ended
+    (``converged``, ``max_iterations``, ``stalled``) or ``fallback`` with the reason.
+    """
     robot, cm = st.robot, st.collision_model()
     objective = Objective(c_e=c_e)
     row = {"segment": index, "c_e": c_e, "method": "optimized"}
@@ -86,21 +92,20 @@ def ocp_step(st: Station, index: int, start: MidpointTrajectory | None, c_e: flo
     try:
         if start is None:
             raise EcomotionError("no verified velocity-tuned trajectory to start from")
+        res = None
         try:
-            solver = cached_solver(robot.model, start.n_phases, N, cache_dir=cache_dir, q_lower=robot.q_lower,
-                                   q_upper=robot.q_upper, qd_max=robot.qd_max, u_max=robot.u_max,
-                                   ipopt={"tol": settings.ipopt_tol})
+            solver = cached_solver(robot.model, problem_for(robot, start.n_phases, N, settings),
+                                   cache_dir=cache_dir, method=settings.method, options=solver_options(settings))
             res = optimize(solver, cm, start, objective, settings)
             iters = [dataclasses.asdict(x) for x in res.log]
-            traj, status, reason, J0, n_it, t_s = (res.trajectory, res.status, res.reason, res.start_objective,
-                                                   res.iterations, res.solve_time_s)
+            traj, status, reason = res.trajectory, res.status, res.reason
         except (EcomotionError, RuntimeError, ValueError) as e:  # casadi raises RuntimeError
             traj, status, reason = start, "fallback", f"optimisation failed: {e}"
-            J0, n_it, t_s = evaluate(start, objective).objective, 0, 0.0
+        J0 = evaluate(start, objective).objective
         stretch, v = 1.0, None
-        if status != "fallback":  # torques are limited at the midpoints; meet them densely too
+        if status != "fallback":
             traj, stretch = stretch_to_limits(robot.model, traj, robot.qd_max, robot.u_max)
-            v = judge(robot, traj, cm)
+            v = judge(robot, traj, cm, OPTIMIZED_LIMIT_TOL)
             if v.ok and evaluate(traj, objective).objective > J0:
                 v = dataclasses.replace(v, ok=False, reason="worse than the velocity-tuned start after retiming")
             if not v.ok:
@@ -114,8 +119,11 @@ def ocp_step(st: Station, index: int, start: MidpointTrajectory | None, c_e: flo
         row |= {"status": status, "reason": reason, "travel_time_s": ev.travel_time_s,
                 "energy_nm2s": ev.energy_nm2s, "objective": ev.objective, "start_objective": J0,
                 "peak_velocity_ratio": v.velocity_ratio, "peak_torque_ratio": v.torque_ratio,
-                "min_clearance_m": v.min_clearance_m, "phases": traj.n_phases, "iterations": n_it,
-                "solve_time_s": t_s, "stretch": stretch}
+                "min_clearance_m": v.min_clearance_m, "phases": traj.n_phases,
+                "iterations": res.iterations if res else 0, "rejected": res.rejected if res else 0,
+                "solver_iterations": res.solver_iterations if res else 0,
+                "regularization_share": res.regularization_share if res and status != "fallback" else 0.0,
+                "solve_time_s": res.solve_time_s if res else 0.0, "stretch": stretch}
         return traj, iters, row
     except EcomotionError as e:
         log.error("segment %s, c_e %g: %s", index, c_e, e)

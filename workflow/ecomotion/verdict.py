@@ -21,7 +21,8 @@ from .model import Robot
 from .trajectory import MidpointTrajectory
 from .verify import dense_limit_ratios
 
-LIMIT_TOL = 0.005  # dense (1 ms) velocity and torque within 0.5% of the limits
+LIMIT_TOL = 0.005  # dense (1 ms) velocity and torque within 0.5% of the limits (velocity-tuned motions)
+OPTIMIZED_LIMIT_TOL = 0.001  # the same for optimised motions, whose torques are limited at every interval end
 RESIDUAL_TOL = 1e-8  # midpoint equations [rad], [rad/s]
 POSITION_TOL = 1e-9  # continuous positions beyond the joint limits [rad]
 U_REL_TOL = 1e-6  # u against RNEA at the midpoints, relative to u_max
@@ -58,16 +59,18 @@ def position_excess(traj: MidpointTrajectory, q_lower, q_upper) -> tuple[int, in
     return worst
 
 
-def judge(robot: Robot, traj: MidpointTrajectory, cm: CollisionModel | None = None) -> Verdict:
+def judge(robot: Robot, traj: MidpointTrajectory, cm: CollisionModel | None = None,
+          limit_tol: float = LIMIT_TOL) -> Verdict:
+    """The verdict on ``traj``; limit_tol: allowed dense overshoot of the velocity and torque limits."""
     d = dense_limit_ratios(robot.model, traj, robot.qd_max, robot.u_max)
     problems = []
     if max(d["residual_q"], d["residual_qd"]) > RESIDUAL_TOL:
         problems.append(f"midpoint equations off by {max(d['residual_q'], d['residual_qd']):.2e}")
     if d["u_rnea_rel"] > U_REL_TOL:
         problems.append(f"torques differ from the inverse dynamics by {d['u_rnea_rel']:.2e} of the limit")
-    if d["velocity_ratio"] > 1 + LIMIT_TOL:
+    if d["velocity_ratio"] > 1 + limit_tol:
         problems.append(f"velocity reaches {d['velocity_ratio']:.4f} of its limit")
-    if d["torque_ratio"] > 1 + LIMIT_TOL:
+    if d["torque_ratio"] > 1 + limit_tol:
         problems.append(f"torque reaches {d['torque_ratio']:.4f} of its limit")
     k, j, by = position_excess(traj, robot.q_lower, robot.q_upper)
     d = d | {"position_excess_rad": by, "position_interval": k, "position_joint": j}

@@ -10,7 +10,7 @@ import pandas as pd
 
 from ecomotion import jobs
 from ecomotion.io import read_meta, read_table, trajectory_frame, trajectory_from_frame, write_table
-from ecomotion.ocp.solve import OcpSettings
+from ecomotion.ocp import OcpSettings
 from ecomotion.pipeline import ocp_step
 from ecomotion.station import load_station
 

@@ -1,9 +1,43 @@
-"""Result types of the discrete optimal control problem (paper II-E).
+"""The discrete optimal control problem of paper II-E as a description: sizes, limits, options; no casadi.
 
-:class:`WarmStart` carries an IPOPT primal-dual point of one :class:`OcpSolver`
-(the vectors are in that solver's internal variable layout, see
-:mod:`.transcribe`); pass ``solution.warm`` back to ``OcpSolver.solve`` to
-warm-start the next solve of the same solver with changed bounds.
+A motion of P phases, each of N intervals of equal duration h_p, M = P N
+intervals in all; n joints. Variables (their layout is :mod:`.transcription`'s)::
+
+    q_k, qd_k      k = 0..M     nodes              [rad], [rad/s]
+    qdd_i, w_i     i = 0..M-1   interval midpoints [rad/s^2], [-] (u_i = u_max * w_i [Nm])
+    t_s,p, t_f,p, h_p  p = 0..P-1                  [s]
+
+Constraints (paper (2b)-(2f) in the midpoint form, interval i of phase p)::
+
+    q_{i+1} - q_i   = h_p (qd_i + qd_{i+1}) / 2
+    qd_{i+1} - qd_i = h_p qdd_i
+    u_i             = f_ID((q_i + q_{i+1})/2, (qd_i + qd_{i+1})/2, qdd_i)
+    t_f,p - t_s,p = N h_p,   t_s,p+1 = t_f,p,   t_s,0 = 0
+
+bounds: |qd_k| <= qd_max with rest at both ends, |u_i| <= u_max at the
+midpoints, q_k within the joint limits and the caller's per-node box,
+h_min <= h_p <= h_max. Beyond the paper:
+
+* ``end_torques``: the torque is also limited at both ends of every interval,
+  f_ID(q_i, qd_i, qdd_i) and f_ID(q_{i+1}, qd_{i+1}, qdd_i) (the motion is read
+  as constant acceleration between nodes, so these are the torques a dense
+  check sees at the nodes), so the torque limit holds along the whole motion
+  up to the curvature of the torque within an interval.
+* ``collision_slots`` K: per node, K linear inequality rows a^T q_k >= b whose
+  coefficients are parameters of every solve (the linearised clearance of the
+  nearest body pairs, :mod:`ecomotion.ocp.trust_region`); unused slots get
+  a = 0, b = -inf.
+* ``l1_trust_region``: the paper's sensitivity constraint in its 1-norm form,
+  sum_j w_kj |q_kj - qbar_kj| <= m_k per node, with slack variables s_k >= |q_k - qbar_k|
+  (weights w and the centre qbar per solve).
+
+Objective (paper (2a) with Phi the duration)::
+
+    J = (t_f,P-1 - t_s,0) + sum_p h_p sum_{i in p} (u_i^T R u_i + x_i^T Q x_i)
+
+with x_i the midpoint state; R (n x n) and Q (2n x 2n) are parameters of
+every solve, so one solver serves every energy weight; the Q term exists
+only with ``state_cost``.
 """
 
 from __future__ import annotations
@@ -12,58 +46,63 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..trajectory import MidpointTrajectory
 
-#: IPOPT return statuses counted as success.
-SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+def _frozen(a, n: int, name: str) -> np.ndarray:
+    a = np.array(a, float).ravel()
+    if a.shape != (n,):
+        raise ValueError(f"{name}: expected {n} values, got shape {a.shape}")
+    a.setflags(write=False)
+    return a
 
-#: status of a solve that was not attempted because some node's lower position
-#: bound (caller's bound intersected with the joint limits) exceeds its upper one.
-INCONSISTENT_BOUNDS = "Inconsistent_Bounds"
 
+@dataclass(frozen=True, eq=False)
+class OcpProblem:
+    """Sizes, limits and options of one family of discrete problems (one solver serves it)."""
 
-@dataclass(frozen=True)
-class WarmStart:
-    """Primal point x and multipliers lam_x (bounds), lam_g (constraints) of one solve."""
-
-    x: np.ndarray
-    lam_x: np.ndarray
-    lam_g: np.ndarray
+    n: int  # joints
+    P: int  # phases
+    N: int  # intervals per phase
+    q_lower: np.ndarray  # (n,) [rad]
+    q_upper: np.ndarray  # (n,) [rad]
+    qd_max: np.ndarray  # (n,) [rad/s]
+    u_max: np.ndarray  # (n,) [Nm]
+    h_min: float = 1e-4  # [s]
+    h_max: float = 10.0  # [s]
+    state_cost: bool = False
+    end_torques: bool = False
+    end_torque_curvature: bool = True
+    collision_slots: int = 0
+    l1_trust_region: bool = False
 
     def __post_init__(self):
-        for name in ("x", "lam_x", "lam_g"):
-            arr = np.array(getattr(self, name), float).ravel()
-            arr.setflags(write=False)
-            object.__setattr__(self, name, arr)
+        n, P, N = int(self.n), int(self.P), int(self.N)
+        if n < 1 or P < 1 or N < 1:
+            raise ValueError(f"OcpProblem: need n, P, N >= 1, got {n}, {P}, {N}")
+        if not (0.0 < self.h_min <= self.h_max):
+            raise ValueError(f"OcpProblem: need 0 < h_min <= h_max, got {self.h_min}, {self.h_max}")
+        if self.collision_slots < 0:
+            raise ValueError("OcpProblem: collision_slots must be >= 0")
+        for k in ("n", "P", "N", "collision_slots"):
+            object.__setattr__(self, k, int(getattr(self, k)))
+        for k in ("q_lower", "q_upper", "qd_max", "u_max"):
+            object.__setattr__(self, k, _frozen(getattr(self, k), n, k))
+        if np.any(~(self.qd_max > 0)) or np.any(~(self.u_max > 0)):
+            raise ValueError("OcpProblem: qd_max and u_max must be positive")
+        object.__setattr__(self, "h_min", float(self.h_min))
+        object.__setattr__(self, "h_max", float(self.h_max))
 
+    @property
+    def M(self) -> int:
+        """Intervals in all."""
+        return self.P * self.N
 
-@dataclass(frozen=True)
-class OcpSolution:
-    """One solve of :class:`~ecomotion.ocp.OcpSolver`.
+    def key(self) -> dict:
+        """Everything that shapes a solver of this problem, as plain data (for cache keys)."""
+        def num(a):
+            return [float(f"{float(v) + 0.0:.12e}") + 0.0 for v in np.ravel(a)]
 
-    trajectory: the solution as a midpoint trajectory (h, q, qd, qdd and u, u
-        being the NLP's torque variables) [s, rad, rad/s, rad/s^2, Nm], projected
-        onto the variable bounds (IPOPT may exceed them by ~1e-8); the initial
-        trajectory when the solve was not attempted.
-    objective: the NLP objective (t_f - t_s) + sum_i h_i L_i at the solution
-        (nan when not attempted).
-    success: IPOPT returned Solve_Succeeded or Solved_To_Acceptable_Level.
-    status: IPOPT's return_status string (or :data:`INCONSISTENT_BOUNDS`, or
-        "Exception: <message>" when casadi raised during the solve).
-    iterations: IPOPT iteration count.
-    solve_time_s: wall time of the solver call [s].
-    warm: IPOPT's primal-dual point (unprojected), for warm-starting the next
-        solve (None when not attempted).
-    max_violation: largest |residual| of the NLP's equality constraints at the
-        returned (projected) point, in the NLP's units (rad, rad/s, s; the
-        inverse-dynamics residual relative to u_max); bounds hold exactly.
-    """
-
-    trajectory: MidpointTrajectory
-    objective: float
-    success: bool
-    status: str
-    iterations: int
-    solve_time_s: float
-    warm: WarmStart | None
-    max_violation: float
+        return {"n": self.n, "P": self.P, "N": self.N, "q_lower": num(self.q_lower), "q_upper": num(self.q_upper),
+                "qd_max": num(self.qd_max), "u_max": num(self.u_max), "h_min": num(self.h_min),
+                "h_max": num(self.h_max), "state_cost": self.state_cost, "end_torques": self.end_torques,
+                "end_torque_curvature": self.end_torque_curvature,
+                "collision_slots": self.collision_slots, "l1_trust_region": self.l1_trust_region}

@@ -445,7 +445,7 @@ def segment_figures(robot, names: list[tuple[str, str]], tuned: list[tuple[Midpo
         notes = {m: f"T = {tr.duration:.3f} s" if tr is not None else "failed" for m, tr in trajs.items()}
         if status["optimized"] == "fallback":
             notes["optimized"] += ", fallback: the velocity-tuned motion"
-        elif status["optimized"] != "optimal" and to is not None:
+        elif status["optimized"] != "converged" and to is not None:
             notes["optimized"] += f", {status['optimized']}"
         head = f"{title} seg{k:02d}: {names[k][0]} \u2192 {names[k][1]}, c_e = {_ce_text(c_e)}"
         out += joint_figure(robot, trajs, head, Path(folder) / f"seg{k:02d}", notes)

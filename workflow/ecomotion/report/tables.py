@@ -15,9 +15,10 @@ import numpy as np
 import pandas as pd
 
 from ..energy import Motors, electrical_energy
+from ..statuses import OPTIMIZED_VALID, TUNED_VALID
 
 METHODS = ("velocity_tuned", "optimized")
-VALID = {"velocity_tuned": ("ok",), "optimized": ("optimal", "max_iterations", "stalled")}
+VALID = {"velocity_tuned": TUNED_VALID, "optimized": OPTIMIZED_VALID}
 
 SEGMENT_COLUMNS = {
     "segment": "segment index in the cycle (0: home to the first weld)",

@@ -1,0 +1,306 @@
+"""Step (iii)'s iteration: optimal control steps kept collision free by trust regions (paper II-F).
+
+Starting from a certified trajectory (the velocity-tuned one), every
+iteration k solves the discrete problem (:mod:`.transcription`) around the
+last accepted iterate q^k with, per node i,
+
+* the linearised clearance of the nearest body pairs (:mod:`ecomotion.linearize`):
+  d(q_i^k) + a^T (q_i - q_i^k) >= d_c + ``margin_m`` for every pair within
+  d_c + ``activation_m``, nearest first, at most ``collision_slots`` pairs per
+  node (``trust_region="geometric"``, default);
+* a step box |q_ij - q_ij^k| <= r_i / w_j(q_i^k), which lets joint j move any
+  robot point by at most r_i [m] (w_j the lever arm of joint j,
+  :meth:`CollisionModel.weights`).
+
+The new trajectory is accepted only if its whole continuous motion is
+certified at clearance >= d_c (:func:`certify_trajectory`) and it does not
+increase the objective. The step box is a trust region in the usual sense:
+after an accepted step at which some node's box was active, every r_i grows by
+``radius_growth`` (without a cap); a rejected step shrinks it by
+``radius_shrink`` at the nodes around the intervals whose certificate failed
+(everywhere if the subproblem failed), the margin of the linearised pairs grows
+by ``margin_m`` there (up to ``margin_max_m``: the rows held at the nodes but the
+motion between them came closer), and the step is solved again from q^k.
+
+``trust_region="paper"`` replaces the linearised pairs and the step box by the
+paper's sensitivity constraint in its 1-norm form, sum_j w1_j(q_i^k) |q_ij - q_ij^k|
+<= beta_i (phi(q_i^k) - d_c - margin) with the paper's 1-norm weights
+w1_j = max_p ||dp/dq_j||_1 (beta_i = 1 at first, halved where the certificate
+fails, doubled after an accepted step up to 1): the paper's method.
+
+Converged (status "converged"): an accepted step at which no step-box bound
+is active and whose relative objective change is below ``rel_tol``, or whose
+largest joint step is below ``step_tol`` with no box active. Other ends:
+"max_iterations" (``max_iterations`` accepted steps), "stalled" (
+``max_rejections`` rejections in a row), "fallback" (no step accepted). Only
+accepted steps count as iterations; rejected ones are counted apart.
+
+Regularisation of the flat directions: the solved objective adds
+``regularization`` * sum_i h_i ||u_i / u_max||^2 to the user's J (wrist
+torques hardly enter u^T u); J as the user defined it is what is reported.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..collision import CollisionModel, certify_trajectory
+from ..linearize import PairFinder
+from ..trajectory import MidpointTrajectory, Objective, evaluate
+from .problem import OcpProblem
+from .solver import OcpSolver
+
+#: multiplier above which a trust-region row counts as active
+_ACTIVE_MULTIPLIER = 1e-7
+
+#: relative tolerance of "the objective did not increase" for acceptance
+_NO_INCREASE = 1e-9
+
+
+@dataclass(frozen=True)
+class OcpSettings:
+    """Settings of the trust-region iteration (see the module docstring)."""
+
+    method: str = "ipopt"  # subproblem solver: "ipopt" or "sqp"
+    trust_region: str = "geometric"  # "geometric" (linearised pairs + step box) or "paper"
+    max_iterations: int = 60  # accepted steps
+    max_rejections: int = 12  # rejected steps in a row before "stalled"
+    rel_tol: float = 1e-5  # converged: relative objective change below this, no box active
+    step_tol: float = 1e-5  # converged: largest joint step [rad] below this, no box active
+    margin_m: float = 3e-3  # linearised pairs are kept at d_c + margin [m]
+    margin_max_m: float = 0.02  # largest margin after certificate failures [m]
+    activation_m: float = 0.05  # pairs within d_c + activation (+ box reach) are linearised [m]
+    collision_slots: int = 6  # linearised pairs per node
+    radius_start_m: float = 0.1  # first step box: any joint moves any robot point by at most this [m]
+    radius_growth: float = 2.0
+    radius_shrink: float = 0.5
+    radius_min_m: float = 1e-4
+    backtrack_window: int = 3  # nodes on each side of a failing interval whose boxes shrink
+    regularization: float = 1e-3  # weight of sum h ||u/u_max||^2 in the solved objective
+    end_torques: bool = True  # torque limits also at both ends of every interval (else midpoints only, as the paper)
+    ipopt_tol: float = 1e-8
+
+
+@dataclass(frozen=True)
+class IterationLog:
+    iteration: int  # accepted steps before this attempt
+    accepted: bool
+    objective: float  # the user's J of the attempt (nan if the subproblem failed)
+    objective_change: float  # relative to the last accepted iterate (negative: better)
+    radius_min_m: float  # smallest step-box radius over the nodes (paper: smallest beta)
+    radius_max_m: float
+    box_active: int  # nodes at which a step-box bound is active
+    pairs_active: int  # linearised pair rows active at the solution
+    step_rad: float  # largest |q - q^k| over nodes and joints
+    min_clearance_m: float  # smallest clearance seen by the certificate (nan if not certified)
+    certified: bool
+    solver_status: str
+    solver_iterations: int
+    wall_time_s: float
+
+
+@dataclass(frozen=True)
+class OptimizationResult:
+    trajectory: MidpointTrajectory
+    objective: float  # the user's J of the result
+    start_objective: float
+    status: str  # "converged", "max_iterations", "stalled", "fallback"
+    reason: str
+    iterations: int  # accepted steps
+    rejected: int  # rejected steps in all
+    solver_iterations: int  # subproblem solver iterations in all
+    regularization_share: float  # regularisation term / J at the result
+    log: tuple[IterationLog, ...] = field(default_factory=tuple)
+    solve_time_s: float = 0.0
+    min_clearance_m: float = float("nan")
+
+
+def problem_for(robot, n_phases: int, N: int, settings: OcpSettings) -> OcpProblem:
+    """The discrete problem that ``settings`` needs for a robot's motion of n_phases phases of N intervals."""
+    geometric = settings.trust_region == "geometric"
+    return OcpProblem(robot.nq, n_phases, N, robot.q_lower, robot.q_upper, robot.qd_max, robot.u_max,
+                      end_torques=settings.end_torques,
+                      collision_slots=settings.collision_slots if geometric else 0,
+                      l1_trust_region=not geometric)
+
+
+def solver_options(settings: OcpSettings) -> dict:
+    """The subproblem solver's options that ``settings`` sets."""
+    return {"tol": settings.ipopt_tol} if settings.method == "ipopt" else {}
+
+
+def solve_objective(objective: Objective, u_max: np.ndarray, regularization: float) -> Objective:
+    """The objective the subproblems minimise: the user's plus the normalised-torque regularisation."""
+    n = len(u_max)
+    R = objective.R_matrix(n) + regularization * np.diag(1.0 / np.asarray(u_max, float) ** 2)
+    return Objective(objective.c_e, objective.Q, R)
+
+
+def paper_weights(cm: CollisionModel, q: np.ndarray) -> np.ndarray:
+    """The paper's 1-norm weights w1_j(q) = max_p ||dp/dq_j||_1 over the robot's support points."""
+    return cm.weights(q, norm=1)
+
+
+class _Linearisation:
+    """Step box and linearised pair rows around one accepted iterate."""
+
+    def __init__(self, finder: PairFinder, traj: MidpointTrajectory, settings: OcpSettings, margin: np.ndarray,
+                 forced: list[set]):
+        cm = finder.cm
+        q = traj.q
+        self.finder, self.q, self.d_c, self.K = finder, q, cm.d_c, settings.collision_slots
+        self.w = np.array([np.maximum(cm.weights(qi), 1e-6) for qi in q])
+        self.reach = cm.d_c + float(np.max(margin)) + settings.activation_m
+        self.pairs = [finder.nearest(q[i], self.reach, self.K, forced[i]) if 0 < i < len(q) - 1 else None
+                      for i in range(len(q))]
+        self.set_margin(margin)
+
+    def force(self, nodes, forced: list[set], margin: np.ndarray):
+        """Linearise again at ``nodes`` with their forced pairs, then the rows with ``margin``."""
+        for i in nodes:
+            if 0 < i < len(self.q) - 1:
+                self.pairs[i] = self.finder.nearest(self.q[i], self.reach, self.K, forced[i])
+        self.set_margin(margin)
+
+    def set_margin(self, margin: np.ndarray):
+        """Rows A_i q_i >= b_i keeping every linearised pair of node i at d_c + margin_i."""
+        n = self.q.shape[1]
+        self.A = np.zeros((len(self.q), self.K, n))
+        self.b = np.full((len(self.q), self.K), -np.inf)
+        for i, pr in enumerate(self.pairs):
+            if pr is not None and len(pr.d):
+                a, b = pr.rows(self.d_c + margin[i])
+                k = len(b)
+                self.A[i, :k], self.b[i, :k] = a, np.minimum(b, a @ self.q[i])  # never cut off q^k itself
+
+    def box(self, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        half = radius[:, None] / self.w
+        lb, ub = self.q - half, self.q + half
+        lb[0] = ub[0] = self.q[0]
+        lb[-1] = ub[-1] = self.q[-1]
+        return lb, ub
+
+
+def _near(failed, size: int, window: int) -> np.ndarray:
+    mask = np.zeros(size, bool)
+    for k in failed:
+        mask[max(0, k - window): k + window + 2] = True
+    return mask
+
+
+def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, objective: Objective,
+             settings: OcpSettings = OcpSettings()) -> OptimizationResult:
+    """Improve a certified trajectory by trust-region steps of the optimal control problem."""
+    t0 = time.perf_counter()
+    pb = solver.problem
+    u_max = pb.u_max
+    obj_solve = solve_objective(objective, u_max, settings.regularization)
+    paper = settings.trust_region == "paper"
+    if settings.trust_region not in ("geometric", "paper"):
+        raise ValueError(f"trust_region: 'geometric' or 'paper', got {settings.trust_region!r}")
+    finder = None if paper else PairFinder(cm)
+    current = start
+    J0 = evaluate(start, objective).objective
+    J, Jreg = J0, evaluate(start, obj_solve).objective
+    m = len(start.q)
+    radius = np.full(m, 1.0 if paper else settings.radius_start_m)  # paper: beta per node
+    margin = np.full(m, settings.margin_m)  # per node; grows where the certificate failed
+    forced = [set() for _ in range(m)]  # pairs that failed a certificate near each node: always linearised
+    warm = None
+    logs: list[IterationLog] = []
+    accepted = rejected_in_row = rejected = solver_its = 0
+    status, reason = "max_iterations", f"stopped after {settings.max_iterations} accepted steps"
+    min_clear = certify_trajectory(cm, start).min_clearance_m
+    lin = None
+    while accepted < settings.max_iterations:
+        ti = time.perf_counter()
+        if paper:
+            kw, lb, ub = _paper_step(cm, current, radius, settings)
+        else:
+            if lin is None:
+                lin = _Linearisation(finder, current, settings, margin, forced)
+            lb, ub = lin.box(radius)
+            kw = dict(collision_rows=lin.A, collision_lb=lin.b)
+        sol = solver.solve(current, lb, ub, obj_solve, warm, **kw)
+        solver_its += sol.iterations
+        tr = sol.trajectory
+        step = float(np.max(np.abs(tr.q - current.q))) if sol.converged else float("nan")
+        box_nodes, pairs_active = 0, 0
+        Jn, Jn_reg, cert = float("nan"), float("nan"), None
+        if sol.converged:
+            Jn, Jn_reg = evaluate(tr, objective).objective, evaluate(tr, obj_solve).objective
+            if paper:  # the 1-norm ball binds where its row's multiplier is nonzero (pinned nodes too)
+                lam = sol.multipliers[solver.l1_radius_rows()]
+                box_nodes = int(np.sum(np.abs(lam[1:-1]) > _ACTIVE_MULTIPLIER))
+            else:
+                at_box = (np.abs(tr.q - lb) < 1e-7) | (np.abs(tr.q - ub) < 1e-7)
+                at_box[[0, -1]] = False
+                box_nodes = int(np.sum(np.any(at_box & ((ub - lb) > 1e-9), axis=1)))
+            if not paper and pb.collision_slots:
+                act = np.einsum("ikn,in->ik", lin.A, tr.q) - lin.b
+                pairs_active = int(np.sum(np.isfinite(lin.b) & (act < 1e-6)))
+            if Jn_reg <= Jreg + _NO_INCREASE * max(1.0, abs(Jreg)):
+                cert = certify_trajectory(cm, tr)
+        ok = cert is not None and cert.ok
+        logs.append(IterationLog(accepted, ok, Jn, (Jn - J) / max(abs(J), 1e-12), float(radius.min()),
+                                 float(radius.max()), box_nodes,
+                                 pairs_active, step, cert.min_clearance_m if cert is not None else float("nan"),
+                                 ok, sol.status, sol.iterations, time.perf_counter() - ti))
+        if ok:
+            change = (Jreg - Jn_reg) / max(abs(Jreg), 1e-12)
+            current, J, Jreg, warm, min_clear = tr, Jn, Jn_reg, sol.warm, cert.min_clearance_m
+            accepted += 1
+            rejected_in_row = 0
+            lin = None
+            if box_nodes == 0 and (change < settings.rel_tol or step < settings.step_tol):
+                status = "converged"
+                reason = f"objective change {change:.1e} below {settings.rel_tol:g} with no step bound active" \
+                    if change < settings.rel_tol else f"step {step:.1e} rad below {settings.step_tol:g}"
+                break
+            if paper:
+                radius = np.minimum(1.0, radius * settings.radius_growth)
+            elif box_nodes:  # the box limited the step: a larger one everywhere
+                radius = radius * settings.radius_growth
+        else:
+            rejected += 1
+            rejected_in_row += 1
+            if cert is not None and cert.failed_intervals:
+                # the linearised rows held at the nodes but the motion between them came closer:
+                # keep the pairs further away there, and take a smaller step
+                near = _near(cert.failed_intervals, m, settings.backtrack_window)
+                radius = np.where(near, radius * settings.radius_shrink, radius)
+                margin = np.where(near, np.minimum(margin + settings.margin_m, settings.margin_max_m), margin)
+                touched = set()
+                for k, pair in zip(cert.failed_intervals, cert.failed_pairs):
+                    for i in np.flatnonzero(_near([k], m, settings.backtrack_window)):
+                        if pair not in forced[i]:
+                            forced[i].add(pair)
+                            touched.add(int(i))
+                if lin is not None:
+                    lin.force(sorted(touched), forced, margin)
+            else:
+                radius = radius * settings.radius_shrink
+            radius = np.maximum(radius, 0.0 if paper else settings.radius_min_m)
+            if rejected_in_row >= settings.max_rejections:
+                why = sol.status if not sol.converged else (
+                    "objective increased" if cert is None else "clearance certificate failed")
+                status, reason = "stalled", f"no acceptable step after {rejected_in_row} tries ({why})"
+                break
+    if accepted == 0:
+        status = "fallback"
+    reg = evaluate(current, obj_solve).objective - J
+    return OptimizationResult(current, J, J0, status, reason, accepted, rejected, solver_its,
+                              reg / max(abs(J), 1e-12), tuple(logs), time.perf_counter() - t0, min_clear)
+
+
+def _paper_step(cm: CollisionModel, traj: MidpointTrajectory, beta: np.ndarray, settings: OcpSettings):
+    """The paper's 1-norm sensitivity constraint around traj's nodes (ends fixed)."""
+    q = traj.q
+    W = np.array([np.maximum(paper_weights(cm, qi), 1e-6) for qi in q])
+    radius = np.array([max(cm.slack(qi) - settings.margin_m, 0.0) for qi in q]) * beta
+    radius[[0, -1]] = 0.0
+    lb, ub = q - radius[:, None] / W, q + radius[:, None] / W  # the 1-norm ball lies in this box
+    return dict(l1_weights=W, l1_center=q, l1_radius=radius), lb, ub
