@@ -65,6 +65,7 @@ def test_loader_loads_or_raises_station_error(tmp_path, edits):
         load_station(p)
     except StationError as e:
         assert str(p) in str(e) and e.field and e.reason
+        assert "\n" not in str(e)
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -76,3 +77,19 @@ def test_arbitrary_text_loads_or_raises_station_error(tmp_path, text):
         load_station(p)
     except StationError as e:
         assert str(p) in str(e)
+        assert "\n" not in str(e)
+
+
+TINY_BYTES = (Path(__file__).resolve().parents[2] / "stations/tiny/station.yaml").read_bytes()
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.integers(0, len(TINY_BYTES)), st.binary(min_size=1, max_size=8), st.integers(0, 8))
+def test_corrupted_bytes_load_or_raise_station_error(tmp_path, at, junk, cut):
+    """The tiny station with a few bytes overwritten (non-UTF-8, control characters, broken YAML)."""
+    p = tmp_path / "station.yaml"
+    p.write_bytes(TINY_BYTES[:at] + junk + TINY_BYTES[at + cut:])
+    try:
+        load_station(p)
+    except StationError as e:
+        assert str(p) in str(e) and "\n" not in str(e)

@@ -19,10 +19,14 @@ import pinocchio as pin
 from .collision import CollisionModel
 from .errors import StationError
 from .kinematics import solve_ik, tcp_target
-from .model import Body, Robot, build_environment, build_robot, digest, read_station_file
+from .model import (UNIT_FACTOR, Body, Robot, build_environment, build_robot, check_sizes, digest,
+                    read_station_file, se3_from)
 
 N_RANGE = (2, 500)
 CLEARANCE_RANGE = (0.0, 0.5)
+TIME_LIMIT_MAX_S = 3600.0  # planning time per segment; beyond it a segment that cannot be planned looks hung
+SEED_MAX = 2**32 - 1  # OMPL's seed is an unsigned 32-bit integer
+MAX_ENERGY_WEIGHTS = 50  # each weight is a job per segment and step
 
 
 @dataclass(frozen=True)
@@ -94,23 +98,35 @@ def _settings(raw: dict) -> Settings:
     for i, c in enumerate(ce):
         if not (math.isfinite(c) and c >= 0):
             raise StationError(file, f"settings.energy_weights[{i}]", f"must be zero or positive, got {c}")
+    if len(ce) > MAX_ENERGY_WEIGHTS:
+        raise StationError(file, "settings.energy_weights",
+                           f"lists {len(ce)} weights, more than the {MAX_ENERGY_WEIGHTS} supported",
+                           "each weight is two jobs per segment")
     if len(set(ce)) != len(ce):
         raise StationError(file, "settings.energy_weights", "lists a weight twice")
     p = s["planner"]
-    if not p["time_limit_s"] > 0:
-        raise StationError(file, "settings.planner.time_limit_s", f"must be positive, got {p['time_limit_s']}")
+    if not 0 < p["time_limit_s"] <= TIME_LIMIT_MAX_S:
+        raise StationError(file, "settings.planner.time_limit_s",
+                           f"must be positive and at most {TIME_LIMIT_MAX_S:.0f} s, got {p['time_limit_s']}")
+    if not 0 <= p["seed"] <= SEED_MAX:
+        raise StationError(file, "settings.planner.seed", f"must be between 0 and {SEED_MAX}, got {p['seed']}")
+    if not p["range_rad"] >= 0:
+        raise StationError(file, "settings.planner.range_rad",
+                           f"must be zero (OMPL chooses) or positive, got {p['range_rad']}")
     return Settings(int(s["N"]), float(dc), tuple(float(c) for c in ce), dict(p))
 
 
 def _config(file, field, values, robot: Robot) -> np.ndarray:
+    """A station-file configuration (deg for revolute, m for prismatic joints) in rad and m, within limits."""
     if len(values) != robot.nq:
-        raise StationError(file, field, f"has {len(values)} values, the robot has {robot.nq} joints")
-    q = np.radians(np.asarray(values, float))
+        units = ", ".join(f"{jn} [{robot.unit(k)}]" for k, jn in enumerate(robot.joint_names))
+        raise StationError(file, field, f"has {len(values)} values, the robot has {robot.nq} joints", units)
+    q = robot.from_station(values)
     for k, jn in enumerate(robot.joint_names):
         if not robot.q_lower[k] - 1e-12 <= q[k] <= robot.q_upper[k] + 1e-12:
+            hint = "values of a prismatic joint are in metres" if robot.is_prismatic(k) else None
             raise StationError(file, f"{field}[{k}]",
-                               f"{values[k]} deg is outside {jn}'s range "
-                               f"[{math.degrees(robot.q_lower[k]):.1f}, {math.degrees(robot.q_upper[k]):.1f}] deg")
+                               f"{values[k]} {robot.unit(k)} is outside {jn}'s range {robot.show_range(k)}", hint)
     return q
 
 
@@ -125,8 +141,9 @@ def check_configuration(file: str, field: str, q: np.ndarray, robot: Robot, cm: 
     over = np.abs(g) > robot.u_max
     if over.any():
         k = int(np.argmax(np.abs(g) / robot.u_max))
-        raise StationError(file, field, f"gravity alone needs {abs(g[k]):.0f} Nm on {robot.joint_names[k]}, "
-                                        f"above its limit of {robot.u_max[k]:.0f} Nm")
+        unit = robot.effort_unit(k)
+        raise StationError(file, field, f"gravity alone needs {abs(g[k]):.0f} {unit} on {robot.joint_names[k]}, "
+                                        f"above its limit of {robot.u_max[k]:.0f} {unit}")
 
 
 def load_station(path: str | Path, overrides: dict | None = None) -> Station:
@@ -142,8 +159,11 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
             raw["settings"][key] = value
     file = raw["_file"]
     settings = _settings(raw)
-    robot = build_robot(raw)
-    env = build_environment(raw)
+    meshes: dict = {}  # mesh files of the tool and the cell, read once, within one triangle budget
+    robot = build_robot(raw, meshes)
+    env = build_environment(raw, meshes)
+    base = se3_from(raw["robot"]["base"]["xyz"], raw["robot"]["base"]["rpy_deg"])
+    check_sizes(file, robot, env, base)
     cm = CollisionModel(robot, env, settings.clearance_m)
     home = _config(file, "home.joints_deg", raw["home"]["joints_deg"], robot)
     check_configuration(file, "home.joints_deg", home, robot, cm)
@@ -168,9 +188,14 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
             res = solve_ik(robot, tcp_target(t), prev, home, accept=lambda x: cm.slack(x) >= 0,
                            seed=i)
             if res.q is None:
-                raise StationError(file, f"{f}.tcp", f"inverse kinematics failed: {res.reason}",
-                                   f"best attempt {res.position_error_m * 1000:.1f} mm and "
-                                   f"{math.degrees(res.rotation_error_rad):.2f} deg off the target")
+                hint = (f"best attempt {res.position_error_m * 1000:.1f} mm and "
+                        f"{math.degrees(res.rotation_error_rad):.2f} deg off the target")
+                far = float(np.linalg.norm(np.asarray(t["xyz"], float) - base.translation))
+                if far > robot.reach_m:
+                    hint += (f"; the target is {far:.3g} m from the robot base, beyond its reach of "
+                             f"{robot.reach_m:.2f} m")
+                    hint += ": is it in millimetres?" if far > UNIT_FACTOR * robot.reach_m else ""
+                raise StationError(file, f"{f}.tcp", f"inverse kinematics failed: {res.reason}", hint)
             q = res.q
         check_configuration(file, f"{f}", q, robot, cm)
         names.append(w["name"])

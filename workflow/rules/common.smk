@@ -1,5 +1,6 @@
 # Shared parse-time work: validate the config, load and check every station, list segments.
 # No algorithms here: everything is in the ecomotion package.
+import os
 import sys
 from pathlib import Path
 
@@ -25,10 +26,16 @@ PATHS = jobs.PATHS
 def _load(name, scenario):
     if scenario not in config["scenarios"]:
         sys.exit(f"ecomotion: config: run_scenarios: unknown scenario '{scenario}'")
+    path = jobs.station_path(config["stations_dir"], name)
     try:
-        return load_station(jobs.station_path(config["stations_dir"], name), config["scenarios"][scenario])
+        return load_station(path, config["scenarios"][scenario])
     except EcomotionError as e:
-        sys.exit(f"ecomotion: bad station: {e}")
+        sys.exit(f"ecomotion: bad station: {' '.join(str(e).split())}")
+    except Exception as e:  # a bug rather than a bad file: still one line that names the file
+        if os.environ.get("ECOMOTION_TRACEBACK"):
+            raise
+        sys.exit(f"ecomotion: internal error while loading {path}: {type(e).__name__}: {' '.join(str(e).split())[:300]} "
+                 "(please report it with the station file; ECOMOTION_TRACEBACK=1 shows the traceback)")
 
 
 STATIONS = {(s, sc): _load(s, sc) for s in config["stations"] for sc in config["run_scenarios"]}

@@ -5,6 +5,11 @@ description: >
   sequence, plus the discretisation, clearance and energy weights to compute.
   Lengths in metres, angles in degrees (keys say their unit), masses in kg.
   Poses are given in the station (world) frame unless a key says otherwise.
+  The file is UTF-8 text of at most 1 MiB, a mapping may not repeat a key,
+  every number must be finite (no .nan or .inf), and a station has at most
+  500 environment bodies, 10 tool bodies and 200 welds. A body more than 100
+  times the robot's reach across, or that far from its base, is refused as a
+  unit mistake (millimetres), and so is a tool part beyond the arm's reach.
 type: object
 additionalProperties: false
 required: [robot, tool, home, welds]
@@ -27,7 +32,10 @@ $defs:
     description: >
       A collision body: box (size), cylinder (radius, length, along its local z),
       sphere (radius), capsule (radius, length) or mesh (file: STL or OBJ, relative
-      to the station file; scale). Placed by xyz and rpy_deg.
+      to the station file; scale). Placed by xyz and rpy_deg. A mesh counts as its
+      surface (it has no inside): it needs at least one triangle of non-zero area,
+      at most 20,000 triangles in all the station's meshes (tool and cell) together (decimate larger
+      CAD meshes), and a closed mesh must not enclose the robot.
     additionalProperties: false
     required: [type]
     properties:
@@ -37,26 +45,39 @@ $defs:
       radius: {type: number, description: "Radius [m] of a cylinder, sphere or capsule."}
       length: {type: number, description: "Length [m] of a cylinder or capsule along its local z."}
       file: {type: string, description: "Mesh file (STL or OBJ), relative to the station file."}
-      scale: {type: number, description: "Uniform scale of the mesh vertices.", default: 1.0}
+      scale: {type: number, description: "Uniform scale of the mesh vertices (0.001 for a mesh in millimetres).", default: 1.0}
       xyz: {$ref: "#/$defs/vec3", description: "Position of the body's centre [m].", default: [0.0, 0.0, 0.0]}
       rpy_deg: {$ref: "#/$defs/vec3", description: "Orientation of the body [deg].", default: [0.0, 0.0, 0.0]}
   joint_limit:
     type: object
     additionalProperties: false
-    description: Overrides of one joint's limits; missing entries keep the robot's own.
+    description: >
+      Overrides of one joint's limits; missing entries keep the robot's own. A revolute joint takes
+      position_deg, velocity_deg_s and torque_nm; a prismatic joint (a linear track or gantry axis)
+      position_m, velocity_m_s and force_n. Keys of the other kind are refused.
     properties:
       position_deg:
         type: array
         items: {type: number}
         minItems: 2
         maxItems: 2
-        description: "Lower and upper position limit [deg]."
-      velocity_deg_s: {type: number, description: "Symmetric velocity limit [deg/s]."}
-      torque_nm: {type: number, description: "Symmetric torque limit [Nm]."}
+        description: "Lower and upper position limit of a revolute joint [deg]."
+      velocity_deg_s: {type: number, description: "Symmetric velocity limit of a revolute joint [deg/s]."}
+      torque_nm: {type: number, description: "Symmetric torque limit of a revolute joint [Nm]."}
+      position_m:
+        type: array
+        items: {type: number}
+        minItems: 2
+        maxItems: 2
+        description: "Lower and upper position limit of a prismatic joint [m]."
+      velocity_m_s: {type: number, description: "Symmetric velocity limit of a prismatic joint [m/s]."}
+      force_n: {type: number, description: "Symmetric force limit of a prismatic joint [N]."}
   configuration:
     type: array
     items: {type: number}
-    description: One value per joint [deg].
+    description: >
+      One value per moving joint, in the robot's joint order: degrees for a revolute joint, metres
+      for a prismatic one (as a robot controller lists a linear axis beside the arm's angles).
   tcp_pose:
     type: object
     description: >
@@ -90,7 +111,12 @@ properties:
         description: Built-in robot name (irb6640). Exactly one of model and urdf.
       urdf:
         type: string
-        description: Path of a URDF file, relative to the station file. Its collision meshes are found relative to the URDF's folder.
+        description: >
+          Path of a URDF file, relative to the station file. Its collision meshes are found relative to
+          the URDF's folder. The moving joints must form one serial chain (lock the joints of other
+          branches) of revolute and prismatic joints with limits (no continuous, floating, planar or
+          mimic joints), every moving link with a positive mass and a physical inertia, and a flange
+          frame named tool0.
       base: {$ref: "#/$defs/pose", description: "Placement of the robot's base_link in the station."}
       limits:
         type: object
@@ -99,9 +125,13 @@ properties:
         default: {}
       locked_joints_deg:
         type: object
-        description: Joints held fixed at the given angle [deg]; only the others move (e.g. the paper's two-joint case).
+        description: Revolute joints held fixed at the given angle [deg]; only the others move (e.g. the paper's two-joint case).
         additionalProperties: {type: number}
         default: {}
+      locked_joints_m:
+        type: object
+        description: Prismatic joints (linear axes) held fixed at the given position [m]; none by default.
+        additionalProperties: {type: number}
       self_collision_pairs:
         type: array
         description: Link pairs checked for self collision; default is the robot's own list (every non-adjacent pair for a URDF).
@@ -122,7 +152,7 @@ properties:
           gear_ratio:
             type: array
             items: {type: number, exclusiveMinimum: 0}
-            description: "Gear ratio k_g per joint, motor turns per joint turn [-]."
+            description: "Gear ratio k_g per joint, motor turns per joint turn [-] (a prismatic joint: motor radians per metre [1/m])."
           torque_constant_nm_a:
             type: array
             items: {type: number, exclusiveMinimum: 0}

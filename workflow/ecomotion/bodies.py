@@ -1,0 +1,191 @@
+"""Collision bodies of the tool and the cell: coal shapes and meshes from station-file entries, and the
+check of the cell's sizes against the robot's reach (unit mistakes, a closed mesh around the robot)."""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from .errors import StationError
+from .messages import one_line
+
+if TYPE_CHECKING:
+    from .robot import Robot
+
+MAX_MESH_TRIANGLES = 20_000  # in all meshes of a station together: a query costs ~2 us per triangle
+# A body this many times larger than the robot's reach, or this far from its base, is taken for
+# a unit mistake (millimetres for metres).
+UNIT_FACTOR = 100.0
+
+
+def se3_from(xyz, rpy_deg) -> pin.SE3:
+    R = pin.rpy.rpyToMatrix(*np.radians(np.asarray(rpy_deg, float)))
+    return pin.SE3(R, np.asarray(xyz, float))
+
+
+@dataclass(frozen=True)
+class Body:
+    """One collision body: a coal geometry at a placement in its parent's frame."""
+
+    name: str
+    geometry: coal.CollisionGeometry
+    placement: pin.SE3
+    spec: dict  # the (defaulted) station-file entry, for plotting and digests
+    # a mesh's vertices [m] (scaled) and triangles, in the body's frame; None for primitives
+    mesh: tuple[np.ndarray, np.ndarray] | None = field(default=None, compare=False, repr=False)
+
+    def extent(self) -> tuple[np.ndarray, float]:
+        """Centre (in the parent's frame) and diagonal [m] of the body's bounding box."""
+        self.geometry.computeLocalAABB()
+        lo, hi = np.asarray(self.geometry.aabb_local.min_), np.asarray(self.geometry.aabb_local.max_)
+        return self.placement.act(0.5 * (lo + hi)), float(np.linalg.norm(hi - lo))
+
+
+def _positive(file, field, value):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise StationError(file, field, f"must be a positive length, got {value!r}")
+    return float(value)
+
+
+def _load_mesh(file, field, mesh_path: Path, scale: float, meshes: dict) -> tuple:
+    """A coal BVH of an STL/OBJ file with its (scaled) vertices and triangles, read once per file and
+    scale (``meshes`` caches them per station); refuses empty, degenerate, non-finite meshes and more
+    than :data:`MAX_MESH_TRIANGLES` triangles in all the station's meshes together."""
+    import trimesh
+
+    key = (str(mesh_path.resolve()), scale)
+    if key in meshes:
+        return meshes[key]
+    if not mesh_path.is_file():
+        raise StationError(file, field, f"mesh file not found: {mesh_path}")
+    quiet = logging.getLogger("trimesh")
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)  # missing materials and the like are no concern of a collision mesh
+    try:
+        mesh = trimesh.load(str(mesh_path), force="mesh", process=False)
+    except Exception as e:  # trimesh raises many types
+        raise StationError(file, field, f"mesh file {mesh_path.name} cannot be read: {one_line(e, 200)}") from None
+    finally:
+        quiet.setLevel(level)
+    vertices = np.asarray(getattr(mesh, "vertices", np.zeros((0, 3))), float)
+    faces = np.asarray(getattr(mesh, "faces", np.zeros((0, 3))), np.int64)
+    if faces.shape[0] == 0:
+        raise StationError(file, field, f"mesh file {mesh_path.name} has no triangles (empty, or not an STL/OBJ mesh)")
+    total = faces.shape[0] + sum(len(m[2]) for m in meshes.values())
+    if total > MAX_MESH_TRIANGLES:
+        what = f"has {faces.shape[0]:,} triangles" if not meshes else \
+            f"brings the station's meshes to {total:,} triangles"
+        raise StationError(file, field, f"mesh file {mesh_path.name} {what}, more than the {MAX_MESH_TRIANGLES:,} "
+                                        "supported",
+                           "decimate the meshes: every clearance query measures each robot body against them")
+    if not np.isfinite(vertices).all():
+        k = int(np.nonzero(~np.isfinite(vertices).all(axis=1))[0][0])
+        raise StationError(file, field, f"mesh file {mesh_path.name}: vertex {k} is not finite ({vertices[k]})")
+    vertices = vertices * scale
+    tri = vertices[faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
+    if not area > 0:
+        raise StationError(file, field, f"mesh file {mesh_path.name}: all {faces.shape[0]} triangles are "
+                                        "degenerate (zero area)")
+    bvh = coal.BVHModelOBBRSS()
+    bvh.beginModel(int(faces.shape[0]), int(vertices.shape[0]))
+    bvh.addVertices(np.ascontiguousarray(vertices, dtype=float))
+    bvh.addTriangles(np.ascontiguousarray(faces, dtype=np.int64))
+    bvh.endModel()
+    meshes[key] = (bvh, vertices, faces)
+    return meshes[key]
+
+
+def make_body(spec: dict, index: int, file: str, field: str, meshes: dict | None = None) -> Body:
+    """A coal geometry from one ``shape`` entry of the station file (``meshes``: see _load_mesh)."""
+    kind = spec["type"]
+    need = {"box": ["size"], "cylinder": ["radius", "length"], "sphere": ["radius"],
+            "capsule": ["radius", "length"], "mesh": ["file"]}[kind]
+    for key in need:
+        if key not in spec:
+            raise StationError(file, f"{field}.{key}", f"required for a {kind}")
+    mesh = None
+    if kind == "box":
+        sx, sy, sz = (_positive(file, f"{field}.size[{i}]", v) for i, v in enumerate(spec["size"]))
+        geom = coal.Box(sx, sy, sz)
+    elif kind == "cylinder":
+        geom = coal.Cylinder(_positive(file, f"{field}.radius", spec["radius"]),
+                             _positive(file, f"{field}.length", spec["length"]))
+    elif kind == "capsule":
+        geom = coal.Capsule(_positive(file, f"{field}.radius", spec["radius"]),
+                            _positive(file, f"{field}.length", spec["length"]))
+    elif kind == "sphere":
+        geom = coal.Sphere(_positive(file, f"{field}.radius", spec["radius"]))
+    else:
+        scale = _positive(file, f"{field}.scale", spec.get("scale", 1.0))
+        geom, *mesh = _load_mesh(file, f"{field}.file", Path(file).parent / spec["file"], scale,
+                                 {} if meshes is None else meshes)
+    name = spec.get("name", f"{kind}_{index}")
+    return Body(name, geom, se3_from(spec["xyz"], spec["rpy_deg"]), spec, tuple(mesh) if mesh else None)
+
+
+def build_environment(raw: dict, meshes: dict | None = None) -> list[Body]:
+    """The cell's bodies; ``meshes``: the station's mesh cache (a mesh file placed several times is
+    read and built once, and the triangle budget covers the tool's and the cell's meshes)."""
+    file = raw["_file"]
+    meshes = {} if meshes is None else meshes
+    bodies = [make_body(s, i, file, f"environment[{i}]", meshes) for i, s in enumerate(raw["environment"])]
+    names = [b.name for b in bodies]
+    for i, n in enumerate(names):
+        if names.index(n) != i:
+            raise StationError(file, f"environment[{i}].name", f"duplicate body name '{n}'")
+    return bodies
+
+
+def winding_number(vertices: np.ndarray, faces: np.ndarray, point) -> float:
+    """Generalised winding number of a triangle mesh about a point: 1 inside a closed mesh, 0 outside
+    (the solid angles of the triangles seen from the point, van Oosterom and Strackee), over 4 pi."""
+    a, b, c = (vertices[faces[:, i]] - np.asarray(point, float) for i in range(3))
+    la, lb, lc = (np.linalg.norm(x, axis=1) for x in (a, b, c))
+    det = np.einsum("ij,ij->i", a, np.cross(b, c))
+    den = la * lb * lc + np.einsum("ij,ij->i", a, b) * lc + np.einsum("ij,ij->i", b, c) * la \
+        + np.einsum("ij,ij->i", c, a) * lb
+    return float(np.sum(2.0 * np.arctan2(det, den)) / (4.0 * math.pi))
+
+
+def check_sizes(file, robot: Robot, environment: list[Body], base: pin.SE3) -> None:
+    """Cell bodies against the robot's reach: a body far larger than the reach, or far away from the
+    base, is a unit mistake (millimetres); a closed mesh around the robot's base hides every collision
+    (coal measures the distance to a mesh's surface, and a mesh has no inside)."""
+    reach = robot.reach_m
+    probes = _robot_probes(robot, base)
+    for i, b in enumerate(environment):
+        where = f"environment[{i}]"
+        centre, diag = b.extent()
+        mm = "set scale: 0.001 on this mesh" if b.mesh is not None else "lengths are in metres"
+        if diag > UNIT_FACTOR * reach:
+            raise StationError(file, where, f"'{b.name}' is {diag:.4g} m across, {diag / reach:.0f} times the robot's "
+                                            f"reach of {reach:.2f} m: it looks like millimetres", mm)
+        far = float(np.linalg.norm(centre - base.translation))
+        if far > UNIT_FACTOR * reach:
+            raise StationError(file, f"{where}.xyz", f"'{b.name}' is {far:.4g} m from the robot base, "
+                                                     f"{far / reach:.0f} times its reach of {reach:.2f} m: "
+                                                     "is it in millimetres?",
+                               "lengths are in metres, robot.base.xyz too")
+        if b.mesh is not None:
+            # closed around a point: winding number 1 (a roofless cell around the robot stays below 0.9)
+            inside = [p for p in probes if abs(winding_number(*b.mesh, b.placement.actInv(p))) > 0.99]
+            if inside:
+                raise StationError(file, where, f"the closed mesh '{b.name}' encloses the robot: distances are "
+                                                "measured to a mesh's surface, so nothing inside it is seen in "
+                                                "collision", "model the cell's walls as separate bodies or open "
+                                                             "the mesh")
+
+
+def _robot_probes(robot: Robot, base: pin.SE3) -> list[np.ndarray]:
+    """Points of the robot that no motion moves, for the enclosure test: its base, the origin of its
+    first joint and the centres of its fixed bodies (the base alone may lie on a cell mesh's floor)."""
+    fixed = [g.placement.translation.copy() for g in robot.geometry.geometryObjects if g.parentJoint == 0]
+    return [base.translation.copy(), robot.model.jointPlacements[1].translation.copy()] + fixed

@@ -1,0 +1,479 @@
+"""The robot of a station: a built-in or URDF model with its joint kinds, limits, base pose, locked
+joints and tool, as pinocchio model and collision geometry.
+
+:func:`build_robot` does it in steps with one job each (load the URDF, check the joint kinds, set the
+limits, place the base, lock joints, check the chain and the inertias, attach the tool, list the
+self-collision pairs); each refuses what it cannot use with a one-line
+:class:`~ecomotion.errors.StationError`. Joint values in a station file are degrees for a revolute
+joint and metres for a prismatic one (a linear track or gantry axis); inside, q is in radians and
+metres, and :class:`Robot` converts and prints them.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import yaml
+
+from .bodies import Body, make_body, se3_from
+from .energy import Motors
+from .errors import StationError
+from .messages import captured_stderr, first_error
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+ROBOTS_DIR = PACKAGE_DIR / "robots"
+
+# Built-in robots: URDF and the link pairs checked for self collision.
+BUILTIN_ROBOTS = {
+    "irb6640": {
+        "urdf": ROBOTS_DIR / "irb6640" / "irb6640.urdf",
+        "motors": ROBOTS_DIR / "irb6640" / "motors.yaml",  # electrical energy model defaults (estimates)
+        # From the robot's README (sampled over the joint ranges), plus the tool against the arm.
+        "self_collision_pairs": [
+            ["base_link", "link_3"], ["base_link", "link_4"], ["base_link", "link_5"], ["base_link", "link_6"],
+            ["link_1", "link_3"], ["link_1", "link_4"], ["link_1", "link_5"], ["link_1", "link_6"],
+            ["link_2", "link_4"], ["link_2", "link_5"], ["link_2", "link_6"],
+            ["base_link", "tool"], ["link_1", "tool"], ["link_2", "tool"], ["link_3", "tool"],
+        ],
+    },
+}
+TOOL_LINK = "tool"
+
+REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
+PRISMATIC = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
+# Station-file keys of a joint's limits and locked value, by kind: (position, velocity, effort), lock.
+LIMIT_KEYS = {"revolute": ("position_deg", "velocity_deg_s", "torque_nm"),
+              "prismatic": ("position_m", "velocity_m_s", "force_n")}
+LOCK_KEYS = {"revolute": "locked_joints_deg", "prismatic": "locked_joints_m"}
+
+
+@dataclass(frozen=True)
+class Robot:
+    """The robot with its tool: dynamics model, collision bodies and limits.
+
+    ``model`` includes the tool's inertia on the last link and a frame "tcp";
+    the base pose is applied to the first joint, so the model's world is the
+    station frame. ``geometry`` holds the links' and the tool's collision
+    bodies (pinocchio GeometryModel over coal shapes); ``link_of`` maps each
+    geometry object to its link name ("tool" for the tool's bodies).
+    Configurations are in radians (revolute joints) and metres (prismatic
+    joints, flagged in ``prismatic``); velocities per second; efforts in Nm
+    and N.
+    """
+
+    name: str
+    model: pin.Model
+    geometry: pin.GeometryModel
+    link_of: tuple[str, ...]
+    joint_names: tuple[str, ...]
+    q_lower: np.ndarray  # [rad] or [m]
+    q_upper: np.ndarray  # [rad] or [m]
+    qd_max: np.ndarray  # [rad/s] or [m/s]
+    u_max: np.ndarray  # [Nm] or [N]
+    tcp_frame: int
+    self_pairs: tuple[tuple[str, str], ...]
+    urdf: str
+    tool_bodies: tuple[Body, ...]
+    motors: Motors | None = None  # motor and gearbox data of the moving joints (None: not given)
+    prismatic: tuple[bool, ...] = ()  # per joint: a linear axis (q in metres); () means all revolute
+    reach_m: float = math.inf  # bound over all configurations of any robot point's distance from the base [m]
+
+    @property
+    def nq(self) -> int:
+        return self.model.nq
+
+    def is_prismatic(self, k: int) -> bool:
+        return bool(self.prismatic and self.prismatic[k])
+
+    def unit(self, k: int) -> str:
+        """Unit of joint k's values in station files and messages: 'deg' or 'm'."""
+        return "m" if self.is_prismatic(k) else "deg"
+
+    def effort_unit(self, k: int) -> str:
+        return "N" if self.is_prismatic(k) else "Nm"
+
+    def from_station(self, values) -> np.ndarray:
+        """A configuration as a station file writes it (deg for revolute, m for prismatic joints) in rad and m."""
+        q = np.asarray(values, float).copy()
+        rev = ~np.array([self.is_prismatic(k) for k in range(len(q))], bool)
+        q[rev] = np.radians(q[rev])
+        return q
+
+    def show_range(self, k: int) -> str:
+        """Joint k's position range as a station file writes it, with its unit."""
+        if self.is_prismatic(k):
+            return f"[{self.q_lower[k]:.3f}, {self.q_upper[k]:.3f}] m"
+        return f"[{math.degrees(self.q_lower[k]):.1f}, {math.degrees(self.q_upper[k]):.1f}] deg"
+
+
+def joint_kind(model: pin.Model, jid: int) -> str:
+    """'revolute', 'prismatic', or the pinocchio joint type of anything else."""
+    s = model.joints[jid].shortname()
+    return "revolute" if s in REVOLUTE else "prismatic" if s in PRISMATIC else s
+
+
+def chain_bound(model: pin.Model, k: int, j: int) -> float:
+    """Largest distance, over the joint ranges, between the origins of joint k's and joint j's frames,
+    j at or below k in the tree [m]: the offsets between them plus the travel of prismatic joints."""
+    total, m = 0.0, j
+    while m > k:
+        total += float(np.linalg.norm(model.jointPlacements[m].translation))
+        if joint_kind(model, m) == "prismatic":
+            i = model.joints[m].idx_q
+            total += max(abs(model.lowerPositionLimit[i]), abs(model.upperPositionLimit[i]))
+        m = model.parents[m]
+    return total
+
+
+@dataclass(frozen=True)
+class _Source:
+    """Where a robot comes from: its name, URDF, the station field naming it, default self pairs."""
+
+    name: str
+    urdf: Path
+    field: str
+    default_pairs: list | None
+    motors: Path | None
+
+
+def build_robot(raw: dict, meshes: dict | None = None) -> Robot:
+    """The robot of a station: URDF, joint kinds, limits, base pose, locked joints, tool, self pairs.
+    ``meshes``: the station's mesh cache (see _load_mesh), shared with build_environment."""
+    file = raw["_file"]
+    r = raw["robot"]
+    src = _robot_source(file, r)
+    model, geom = _load_urdf(file, src)
+    prismatic = _joint_kinds(file, src, model)
+    joint_names = tuple(model.names[1:])
+    motors = _motors(file, r, src.motors, model.nq)
+    _set_limits(file, r, model, joint_names, prismatic)
+    tool_bodies = _tool_bodies(file, raw["tool"], {} if meshes is None else meshes)
+    flange_id = _flange(file, src, model)
+    reach = _check_tool_reach(file, raw["tool"], model, geom, flange_id, tool_bodies)
+    _place_base(model, geom, se3_from(r["base"]["xyz"], r["base"]["rpy_deg"]))
+    model, geom, motors = _lock_joints(file, r, model, geom, joint_names, prismatic, motors)
+    _check_serial(file, src, model, bool(r["locked_joints_deg"] or r.get("locked_joints_m")))
+    _check_inertias(file, src, model)
+    tcp_frame = _attach_tool(file, raw["tool"], model, geom, tool_bodies)
+    link_of, pairs = _self_pairs(file, r, model, geom, src.default_pairs)
+    prismatic = tuple(joint_kind(model, j) == "prismatic" for j in range(1, model.njoints))
+    return Robot(src.name, model, geom, link_of, tuple(model.names[1:]), model.lowerPositionLimit.copy(),
+                 model.upperPositionLimit.copy(), model.velocityLimit.copy(), model.effortLimit.copy(), tcp_frame,
+                 pairs, str(src.urdf), tool_bodies, motors, prismatic, reach)
+
+
+def _robot_source(file, r: dict) -> _Source:
+    if ("model" in r) == ("urdf" in r):
+        raise StationError(file, "robot", "give exactly one of 'model' (built-in name) and 'urdf' (a path)")
+    if "model" in r:
+        if r["model"] not in BUILTIN_ROBOTS:
+            close = difflib.get_close_matches(r["model"], BUILTIN_ROBOTS, n=1)
+            hint = f"did you mean '{close[0]}'?" if close else f"built-in robots: {', '.join(BUILTIN_ROBOTS)}"
+            raise StationError(file, "robot.model", f"unknown built-in robot '{r['model']}'", hint)
+        b = BUILTIN_ROBOTS[r["model"]]
+        return _Source(r["model"], Path(b["urdf"]), "robot.model", b["self_collision_pairs"], b["motors"])
+    urdf = (Path(file).parent / r["urdf"]).resolve()
+    if not urdf.is_file():
+        raise StationError(file, "robot.urdf", f"URDF file not found: {urdf}")
+    return _Source(urdf.stem, urdf, "robot.urdf", None, None)
+
+
+def _load_urdf(file, src: _Source) -> tuple[pin.Model, pin.GeometryModel]:
+    """pinocchio's model and collision geometry of the URDF; urdfdom's error lines become one line."""
+    captured: list[str] = []
+    try:
+        with captured_stderr(captured):
+            model = pin.buildModelFromUrdf(str(src.urdf))
+            geom = pin.buildGeomFromUrdf(model, str(src.urdf), pin.GeometryType.COLLISION,
+                                         package_dirs=[str(src.urdf.parent)])
+    except (RuntimeError, ValueError) as e:
+        raise StationError(file, src.field,
+                           f"URDF {src.urdf.name} does not parse: {first_error(captured, e)}") from None
+    if model.njoints < 2:
+        raise StationError(file, src.field, f"URDF {src.urdf.name} has no movable joints")
+    return model, geom
+
+
+def _urdf_joints(src: _Source) -> dict[str, ET.Element]:
+    try:
+        return {j.get("name"): j for j in ET.parse(src.urdf).getroot().iter("joint")}
+    except ET.ParseError:  # pinocchio read it, so this does not happen; without the XML, names suffice
+        return {}
+
+
+def _joint_kinds(file, src: _Source, model: pin.Model) -> tuple[bool, ...]:
+    """Per joint: prismatic? Anything but 1-dof revolute and prismatic joints is refused, by name."""
+    xml = _urdf_joints(src)
+    out = []
+    for jid in range(1, model.njoints):
+        name = model.names[jid]
+        el = xml.get(name)
+        urdf_type = el.get("type") if el is not None else None
+        kind = joint_kind(model, jid)
+        where = f"URDF {src.urdf.name}: joint '{name}'"
+        if urdf_type == "continuous" or kind.startswith(("JointModelRUB", "JointModelRevoluteUnbounded")):
+            raise StationError(file, src.field, f"{where} is continuous (unbounded rotation), which the planner "
+                                                "and the position limits cannot handle",
+                               'make it type="revolute" with <limit lower=... upper=... effort=... velocity=...> '
+                               "in the URDF")
+        if kind not in ("revolute", "prismatic"):
+            raise StationError(file, src.field, f"{where} is {urdf_type or kind}: only revolute and prismatic joints "
+                                                "are supported")
+        if el is not None and el.find("mimic") is not None:
+            raise StationError(file, src.field, f"{where} mimics joint '{el.find('mimic').get('joint')}': "
+                                                "mimic joints are not supported",
+                               "remove the <mimic> element, so that the joint moves on its own, or lock the joint")
+        out.append(kind == "prismatic")
+    return tuple(out)
+
+
+def _set_limits(file, r: dict, model: pin.Model, joint_names, prismatic) -> None:
+    """The robot's own limits, overridden per joint in the units of the joint's kind."""
+    q_lo = model.lowerPositionLimit.copy()
+    q_hi = model.upperPositionLimit.copy()
+    qd = model.velocityLimit.copy()
+    u = model.effortLimit.copy()
+    for jname, lim in r["limits"].items():
+        lf = f"robot.limits.{jname}"
+        if jname not in joint_names:
+            close = difflib.get_close_matches(jname, joint_names, n=1)
+            hint = f"did you mean '{close[0]}'?" if close else f"the robot's joints: {', '.join(joint_names)}"
+            raise StationError(file, lf, f"the robot has no joint '{jname}'", hint)
+        k = joint_names.index(jname)
+        kind, other = ("prismatic", "revolute") if prismatic[k] else ("revolute", "prismatic")
+        keys = LIMIT_KEYS[kind]
+        for key in lim:
+            if key in LIMIT_KEYS[other]:
+                raise StationError(file, f"{lf}.{key}", f"{jname} is a {_kind_name(kind)}: its limits are in "
+                                                        f"{'metres' if prismatic[k] else 'degrees'}",
+                                   f"use {keys[LIMIT_KEYS[other].index(key)]}")
+        to_q = float if prismatic[k] else math.radians
+        if keys[0] in lim:
+            lo, hi = lim[keys[0]]
+            if not lo < hi:
+                raise StationError(file, f"{lf}.{keys[0]}", f"lower limit {lo} must be below upper {hi}")
+            q_lo[k], q_hi[k] = to_q(lo), to_q(hi)
+        if keys[1] in lim:
+            v = lim[keys[1]]
+            if not v > 0:
+                raise StationError(file, f"{lf}.{keys[1]}", f"must be positive, got {v}")
+            qd[k] = to_q(v)
+        if keys[2] in lim:
+            t = lim[keys[2]]
+            if not t > 0:
+                raise StationError(file, f"{lf}.{keys[2]}", f"must be positive, got {t}")
+            u[k] = t
+    for k, jn in enumerate(joint_names):
+        keys = LIMIT_KEYS["prismatic" if prismatic[k] else "revolute"]
+        if not (math.isfinite(q_lo[k]) and math.isfinite(q_hi[k]) and q_lo[k] < q_hi[k]):
+            raise StationError(file, f"robot.limits.{jn}.{keys[0]}", "the robot gives no position range; set one")
+        if not (math.isfinite(qd[k]) and qd[k] > 0):
+            raise StationError(file, f"robot.limits.{jn}.{keys[1]}", "the robot gives no velocity limit; set one")
+        if not (math.isfinite(u[k]) and u[k] > 0):
+            what = "force" if prismatic[k] else "torque"
+            raise StationError(file, f"robot.limits.{jn}.{keys[2]}", f"the robot gives no {what} limit; set one")
+    model.lowerPositionLimit = q_lo
+    model.upperPositionLimit = q_hi
+    model.velocityLimit = qd
+    model.effortLimit = u
+
+
+def _kind_name(kind: str) -> str:
+    return "prismatic joint (a linear axis)" if kind == "prismatic" else "revolute joint"
+
+
+def _place_base(model: pin.Model, geom: pin.GeometryModel, base: pin.SE3) -> None:
+    """The world of the model becomes the station frame."""
+    for jid in range(1, model.njoints):
+        if model.parents[jid] == 0:
+            model.jointPlacements[jid] = base * model.jointPlacements[jid]
+    for f in model.frames:
+        if f.parentJoint == 0 and f.name != "universe":
+            f.placement = base * f.placement
+    for g in geom.geometryObjects:
+        if g.parentJoint == 0:
+            g.placement = base * g.placement
+
+
+def _lock_joints(file, r: dict, model, geom, joint_names, prismatic, motors):
+    """A reduced model in which only the joints not locked move (locked values: deg or m by kind)."""
+    locks = [(key, jname, val) for key in LOCK_KEYS.values() for jname, val in r.get(key, {}).items()]
+    if not locks:
+        return model, geom, motors
+    q_ref = pin.neutral(model)
+    ids = []
+    for key, jname, val in locks:
+        lf = f"robot.{key}.{jname}"
+        if jname not in joint_names:
+            raise StationError(file, lf, f"the robot has no joint '{jname}'",
+                               f"the robot's joints: {', '.join(joint_names)}")
+        k = joint_names.index(jname)
+        kind = "prismatic" if prismatic[k] else "revolute"
+        if key != LOCK_KEYS[kind]:
+            raise StationError(file, lf, f"{jname} is a {_kind_name(kind)}",
+                               f"lock it in robot.{LOCK_KEYS[kind]}, in {'metres' if prismatic[k] else 'degrees'}")
+        jid = model.getJointId(jname)
+        if jid in ids:
+            raise StationError(file, lf, f"{jname} is locked twice")
+        x = float(val) if prismatic[k] else math.radians(val)
+        lo, hi = model.lowerPositionLimit[k], model.upperPositionLimit[k]
+        if not lo <= x <= hi:
+            unit, show = ("m", float) if prismatic[k] else ("deg", math.degrees)
+            raise StationError(file, lf, f"{val} {unit} is outside the joint's range "
+                                         f"[{show(lo):.6g}, {show(hi):.6g}] {unit}")
+        q_ref[k] = x
+        ids.append(jid)
+    if len(ids) >= len(joint_names):
+        raise StationError(file, "robot.locked_joints_deg", "locks every joint; at least one must move")
+    reduced, rgeom = pin.buildReducedModel(model, geom, sorted(ids), q_ref)
+    if motors is not None:  # keep the motors of the moving joints
+        motors = motors.select([joint_names.index(jn) for jn in reduced.names[1:]])
+    return reduced, rgeom, motors
+
+
+def _body_name(model: pin.Model, jid: int) -> str:
+    """The link that joint jid moves (the root link for 0)."""
+    for f in model.frames:
+        if f.type == pin.FrameType.BODY and f.parentJoint == jid:
+            return f.name
+    return model.names[jid]
+
+
+def _check_serial(file, src: _Source, model: pin.Model, locked: bool) -> None:
+    """The motion bound and the planner assume one serial chain of moving joints."""
+    children: dict[int, list[int]] = {}
+    for jid in range(1, model.njoints):
+        children.setdefault(model.parents[jid], []).append(jid)
+    for parent, kids in sorted(children.items()):
+        if len(kids) > 1:
+            names = " and ".join(f"'{model.names[j]}'" for j in kids)
+            hint = "lock the joints of every branch but one with robot.locked_joints_deg"
+            raise StationError(file, src.field, f"URDF {src.urdf.name}: the kinematic tree branches at link "
+                                                f"'{_body_name(model, parent)}' into joints {names}; only a serial "
+                                                "chain of moving joints is supported",
+                               hint + (" (the locked joints leave it branched)" if locked else ""))
+
+
+def _check_inertias(file, src: _Source, model: pin.Model) -> None:
+    """Every moving link has a positive mass and a physical inertia (the torques and energy need them)."""
+    for jid in range(1, model.njoints):
+        inertia = model.inertias[jid]
+        m, com, I = float(inertia.mass), np.asarray(inertia.lever), np.asarray(inertia.inertia)
+        where = f"URDF {src.urdf.name}: link '{_body_name(model, jid)}' (moved by {model.names[jid]})"
+        if m == 0.0:
+            raise StationError(file, src.field, f"{where} has no mass (no <inertial>, or mass 0)",
+                               "every moving link needs its mass and inertia for the torques and the energy")
+        if not (math.isfinite(m) and m > 0):
+            raise StationError(file, src.field, f"{where} has mass {m:g} kg; a mass must be positive")
+        if not (np.isfinite(com).all() and np.isfinite(I).all()):
+            raise StationError(file, src.field, f"{where} has a centre of mass or inertia that is not finite")
+        if not _physical_inertia(I):
+            raise StationError(file, src.field,
+                               f"{where} has an inertia that is not physical (principal moments "
+                               f"{', '.join(f'{x:.4g}' for x in np.linalg.eigvalsh(I))} kg m^2)",
+                               "the moments must be >= 0 and each at most the sum of the other two")
+
+
+def _physical_inertia(I: np.ndarray) -> bool:
+    """Positive semidefinite and the triangle inequality of the principal moments (to rounding)."""
+    ev = np.linalg.eigvalsh(0.5 * (I + I.T))
+    tol = 1e-9 * max(1.0, float(np.abs(ev).max()))
+    return bool(ev[0] >= -tol and ev[0] + ev[1] >= ev[2] - tol)
+
+
+def _flange(file, src: _Source, model: pin.Model) -> int:
+    if "tool0" not in [f.name for f in model.frames]:
+        raise StationError(file, src.field, f"URDF {src.urdf.name} has no flange frame 'tool0'")
+    return model.getFrameId("tool0")
+
+
+def _tool_bodies(file, t: dict, meshes: dict) -> tuple[Body, ...]:
+    return tuple(make_body(s, i, file, f"tool.collision[{i}]", meshes) for i, s in enumerate(t["collision"]))
+
+
+def _check_tool_reach(file, t: dict, model, geom, flange_id: int, tool_bodies) -> float:
+    """The robot's reach (links and tool) from its base [m]; a tool part larger than the arm's reach is
+    refused as a unit mistake. Uses the model before the base pose is applied."""
+    arm = 0.0
+    for g in geom.geometryObjects:
+        body = Body(g.name, g.geometry, g.placement, {})
+        centre, diag = body.extent()
+        arm = max(arm, chain_bound(model, 0, g.parentJoint) + float(np.linalg.norm(centre)) + 0.5 * diag)
+    flange = model.frames[flange_id]
+    to_flange = chain_bound(model, 0, flange.parentJoint) + float(np.linalg.norm(flange.placement.translation))
+    arm = max(arm, to_flange)
+    tool = float(np.linalg.norm(t["tcp"]["xyz"]))
+    parts = [("tool.tcp.xyz", tool), ("tool.com", float(np.linalg.norm(t["com"])))]
+    for i, b in enumerate(tool_bodies):
+        centre, diag = b.extent()
+        parts.append((f"tool.collision[{i}]", float(np.linalg.norm(centre)) + 0.5 * diag))
+        tool = max(tool, parts[-1][1])
+    for name, size in parts:
+        if size > arm:
+            raise StationError(file, name, f"reaches {size:.3g} m from the flange, more than the arm's own reach "
+                                           f"of {arm:.2f} m", "lengths are in metres: is it in millimetres?")
+    return arm + tool
+
+
+def _attach_tool(file, t: dict, model: pin.Model, geom: pin.GeometryModel, tool_bodies) -> int:
+    """Tool inertia on the last joint at the flange, the TCP frame and the tool's collision bodies."""
+    flange_id = model.getFrameId("tool0")
+    flange = model.frames[flange_id]
+    last = flange.parentJoint
+    mass = t["mass_kg"]
+    if not (math.isfinite(mass) and mass >= 0):
+        raise StationError(file, "tool.mass_kg", f"must be zero or positive, got {mass}")
+    ixx, iyy, izz, ixy, ixz, iyz = t["inertia_kgm2"]
+    I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], float)
+    ev = np.linalg.eigvalsh(I)
+    if ev.min() < -1e-12 or (mass > 0 and (ev[0] + ev[1] < ev[2] - 1e-9)):
+        raise StationError(file, "tool.inertia_kgm2",
+                           "is not a physical inertia (positive semidefinite, triangle inequality)")
+    if mass > 0:
+        model.appendBodyToJoint(last, pin.Inertia(mass, np.asarray(t["com"], float), I), flange.placement)
+    tcp_local = se3_from(t["tcp"]["xyz"], t["tcp"]["rpy_deg"])
+    tcp_frame = model.addFrame(pin.Frame("tcp", last, flange_id, flange.placement * tcp_local, pin.FrameType.OP_FRAME))
+    for b in tool_bodies:
+        go = pin.GeometryObject(f"tool/{b.name}", last, flange_id, flange.placement * b.placement, b.geometry)
+        geom.addGeometryObject(go)
+    return tcp_frame
+
+
+def _self_pairs(file, r: dict, model, geom, default_pairs) -> tuple[tuple[str, ...], tuple[tuple[str, str], ...]]:
+    """The link of every geometry object and the link pairs checked for self collision."""
+    link_of = []
+    for g in geom.geometryObjects:
+        link_of.append(TOOL_LINK if g.name.startswith("tool/") else model.frames[g.parentFrame].name)
+    links = set(link_of)
+    pairs = r.get("self_collision_pairs", default_pairs)
+    if pairs is None:  # a URDF: every pair of bodies two or more joints apart
+        pj = {ln: max(g.parentJoint for g, l2 in zip(geom.geometryObjects, link_of) if l2 == ln) for ln in links}
+        pairs = [[a, b] for a in sorted(links) for b in sorted(links) if a < b and abs(pj[a] - pj[b]) >= 2]
+    for i, (a, b) in enumerate(pairs):
+        for x in (a, b):
+            if x not in links:
+                raise StationError(file, f"robot.self_collision_pairs[{i}]", f"no link '{x}' with collision geometry",
+                                   f"links: {', '.join(sorted(links))}")
+    return tuple(link_of), tuple((a, b) for a, b in pairs)
+
+
+def _motors(file, r: dict, default_file, n: int) -> Motors | None:
+    """robot.motors over the built-in robot's defaults; None if a key has no value (a URDF without motors)."""
+    spec = {}
+    if default_file is not None:
+        with open(default_file) as f:
+            spec = yaml.safe_load(f)
+    spec |= r.get("motors", {})
+    keys = ("gear_ratio", "torque_constant_nm_a", "resistance_ohm")
+    if not all(k in spec for k in keys):
+        return None
+    for k in keys:
+        if len(spec[k]) != n:
+            raise StationError(file, f"robot.motors.{k}", f"has {len(spec[k])} values, the robot has {n} joints")
+    return Motors(*(spec[k] for k in keys), spec.get("braking_recovery", False), spec.get("recovery_efficiency", 1.0))
