@@ -14,8 +14,10 @@ where w_j(q) = max over points downstream of j of their distance from axis j
 at q (the paper's weight: for a revolute joint the 1-norm bound of dp/dq_j by
 the Euclidean length, computed exactly over each body's support points), and
 R_k is a configuration-independent bound of the distance of any point
-downstream of k from o_k (the chain lengths), which bounds how much the lever
-arms can grow during the motion. Each body is covered by support points plus a
+downstream of k from o_k (the chain lengths, with the full travel of any
+prismatic joint between k and the point), which bounds how much the lever
+arms can grow during the motion. A prismatic joint moves every point beyond it
+by exactly its travel: its w_j and R_j are 1 (m per m). Each body is covered by support points plus a
 radius (box corners; capsule, sphere centres with their radius; cylinder and
 mesh by their bounding-box corners), and the distance from an axis is convex,
 so its maximum over a body is attained at a support point.
@@ -36,7 +38,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from .model import Body, Robot
+from .model import Body, Robot, chain_bound
 
 
 def _support(geom: coal.CollisionGeometry) -> tuple[np.ndarray, float]:
@@ -180,13 +182,8 @@ class CollisionModel:
         for k in range(n):
             kid = k + 1
             best = 0.0
-            for idx in np.nonzero(self._jnt >= kid)[0]:
-                jid = int(self._jnt[idx])
-                chain, j = 0.0, jid
-                while j > kid:
-                    chain += float(np.linalg.norm(self.model.jointPlacements[j].translation))
-                    j = self.model.parents[j]
-                best = max(best, chain + local[idx])
+            for idx in np.nonzero(self._jnt >= kid)[0]:  # chains include the travel of prismatic joints
+                best = max(best, chain_bound(self.model, kid, int(self._jnt[idx])) + local[idx])
             R[k] = best if self._revolute[k] else 1.0
         return R
 
