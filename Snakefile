@@ -1,6 +1,11 @@
 # ecomotion: energy-efficient, collision-free robot motion between welds (Bjorkenstam et al.).
 # Composition only: configuration, includes and the targets. See README.md.
 
+import sys
+
+from ecomotion.outcome import run_summary
+
+
 configfile: "config/config.yaml"
 
 
@@ -24,5 +29,12 @@ rule all:
     default_target: True
 
 
+# A run whose stations lack a trajectory for some segment ends with their summary and status 1,
+# unless the config allows it (allow_incomplete: sweeps that expect failures).
 onsuccess:
     print_comparisons()
+    incomplete = run_summary(STATIONS)
+    if incomplete:
+        print("\n".join(incomplete), file=sys.stderr)
+        if not config["allow_incomplete"]:
+            sys.exit(1)

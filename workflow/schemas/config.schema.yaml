@@ -48,4 +48,11 @@ properties:
     minItems: 1
     description: Which scenarios to run.
     default: [base]
+  allow_incomplete:
+    type: boolean
+    description: >-
+      End a run with status 0 even if a station is incomplete (some segment has no trajectory).
+      By default such a run prints which segments failed and why, and ends with status 1;
+      set this for sweeps that expect some settings to fail.
+    default: false
 required: [stations]

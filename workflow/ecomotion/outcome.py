@@ -1,0 +1,85 @@
+"""Whether a run's stations are complete: the summary printed at the end of a run and its exit status.
+
+A station (and scenario) is complete when every segment has a verified
+trajectory for every energy weight and method, i.e. no row of its
+``report/segments.parquet`` is ``failed`` (a fallback is complete: it is the
+verified velocity-tuned motion). :func:`summarize` turns the tables of the
+stations a run reported into a few lines, one per incomplete station; the
+Snakefile prints them and ends the run with a non-zero status unless the
+config allows incomplete stations (``allow_incomplete``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from .io import read_table
+
+SHOWN = 3  # failed segments named per station; the rest are counted
+
+
+@dataclass(frozen=True)
+class StationOutcome:
+    """The failed segments of one station and scenario."""
+
+    label: str  # "<station>/<scenario>"
+    segments: int
+    failed: tuple[tuple[int, str], ...]  # (segment index, one-line description) per failed segment
+
+    @property
+    def complete(self) -> bool:
+        return not self.failed
+
+    def line(self) -> str:
+        shown = "; ".join(d for _, d in self.failed[:SHOWN])
+        more = f"; and {len(self.failed) - SHOWN} more" if len(self.failed) > SHOWN else ""
+        return (f"ecomotion: incomplete: {self.label}: {len(self.failed)} of {self.segments} segments have no "
+                f"trajectory: {shown}{more}")
+
+
+def station_outcome(label: str, segments: pd.DataFrame, plans: pd.DataFrame | None = None) -> StationOutcome:
+    """From a station's segments table (and its plan summary, for the planner's own reasons)."""
+    missing = segments["status"].eq("failed") | segments["travel_time_s"].isna()
+    plan = plans.set_index("segment") if plans is not None and len(plans) else None
+    failed = []
+    for seg, rows in segments[missing].groupby("segment", sort=True):
+        total = int((segments["segment"] == seg).sum())
+        first = rows.iloc[0]
+        reason = str(first["reason"] or "failed")
+        if plan is not None and seg in plan.index and plan.loc[seg, "status"] == "failed":
+            reason = f"planning failed: {plan.loc[seg, 'reason']}"
+        reason = " ".join(reason.split())
+        reason = reason if len(reason) <= 160 else reason[:157] + "..."
+        failed.append((int(seg), f"seg{int(seg):02d} ({first['start']} -> {first['end']}, {len(rows)} of {total} "
+                                 f"trajectories): {reason}"))
+    return StationOutcome(label, int(segments["segment"].nunique()), tuple(failed))
+
+
+def read_outcome(label: str, segments_file: str | Path, plans_file: str | Path | None = None) -> StationOutcome | None:
+    """The outcome of a station from its report files; None if the run did not report it."""
+    if not Path(segments_file).exists():
+        return None
+    plans = read_table(plans_file) if plans_file is not None and Path(plans_file).exists() else None
+    return station_outcome(label, read_table(segments_file), plans)
+
+
+def summarize(outcomes: list[StationOutcome | None]) -> list[str]:
+    """One line per incomplete station and a last line saying so; empty when every station is complete."""
+    bad = [o for o in outcomes if o is not None and not o.complete]
+    if not bad:
+        return []
+    n = len(bad)
+    return [o.line() for o in bad] + [f"ecomotion: {n} station{'s' if n > 1 else ''} incomplete "
+                                      "(set allow_incomplete: true in the config to end such runs with status 0)"]
+
+
+def run_summary(stations) -> list[str]:
+    """:func:`summarize` over the (station, scenario) pairs of a run, from their report files."""
+    from .jobs import PATHS
+
+    return summarize([read_outcome(f"{st}/{sc}", PATHS["report_station"]["segments"].format(station=st, scenario=sc),
+                                   PATHS["collect_plans"]["table"].format(station=st, scenario=sc))
+                      for st, sc in stations])
