@@ -104,7 +104,7 @@ def time_optimal(model, one_phase, line):
     return one_phase.solve(line, *ends_fixed(model, line), Objective(0.0))
 
 
-@pytest.mark.parametrize("kw", [dict(), dict(P=2, state_cost=True, end_torques=True, collision_slots=2),
+@pytest.mark.parametrize("kw", [dict(), dict(P=2, state_cost=True, acceleration_cost=True, end_torques=True, collision_slots=2),
                                 dict(P=3, l1_trust_region=True, end_torques=True)])
 def test_structured_derivatives_equal_casadi_ad(model, f_id, kw):
     """The hand-assembled gradient, Jacobian and Hessian equal casadi's AD of the same NLP as one SX graph."""
@@ -146,7 +146,7 @@ def test_compiled_kernels_equal_the_interpreted_ones(f_id, tmp_path):
     (kernel,) = tmp_path.glob("kernel_rnea_hess_*.casadi")
     stamp = kernel.stat().st_mtime_ns
     again = compiled(F, tmp_path)  # loaded from the cache, not compiled again
-    assert kernel.stat().st_mtime_ns == stamp and len(list(tmp_path.glob("kernel_*"))) == 1
+    assert kernel.stat().st_mtime_ns == stamp and len(list(tmp_path.glob("kernel_*.casadi"))) == 1
     np.testing.assert_allclose(np.array(again(a, b)), np.array(F(a, b)), rtol=1e-13, atol=1e-9)
     # a whole solver with compiled kernels solves like the interpreted one
     pb = OcpProblem(6, 1, 10, full.lowerPositionLimit, full.upperPositionLimit, full.velocityLimit, full.effortLimit)

@@ -4,6 +4,8 @@ On the paper's two-joint case (two_dof: a wall across the straight line) with a 
 and on the tiny 6-DOF station for the wrist.
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -11,7 +13,7 @@ from dense_clearance import dense_trajectory_clearance
 from ecomotion.collision import certify_trajectory
 from ecomotion.linearize import PairFinder
 from ecomotion.ocp import OcpSettings, cached_solver, optimize
-from ecomotion.ocp.trust_region import _Linearisation, problem_for, solve_objective, solver_options
+from ecomotion.ocp.trust_region import _Linearisation, problem_for, regularized, solver_options
 from ecomotion.planning import plan_segment
 from ecomotion.station import segments
 from ecomotion.timing import TimingSettings, tune_velocity
@@ -62,8 +64,8 @@ def test_a_step_keeps_the_linearised_rows_and_the_box(case):
     lin = _Linearisation(PairFinder(cm), start, s, margin, [set() for _ in start.q])
     radius = np.full(len(start.q), 0.5)
     lb, ub = lin.box(radius)
-    sol = solver.solve(start, lb, ub, solve_objective(obj, r.u_max, s.regularization),
-                       collision_rows=lin.A, collision_lb=lin.b)
+    reg_obj, reg_kw = regularized(obj, solver.problem, s)
+    sol = solver.solve(start, lb, ub, reg_obj, collision_rows=lin.A, collision_lb=lin.b, **reg_kw)
     assert sol.converged
     q = sol.trajectory.q
     slack = np.einsum("ikn,in->ik", lin.A, q) - lin.b
@@ -83,7 +85,7 @@ def test_a_step_keeps_the_linearised_rows_and_the_box(case):
     assert (d[1] - d[-1]) / 2 == pytest.approx(pr.a[k] @ dq, rel=1e-3, abs=1e-9)
 
 
-def test_converges_certified_and_verified(case, result):
+def test_converges_certified_and_verified(case, result, cache):
     st, cm, r, _, start, _, obj = case
     res = result
     assert res.status == "converged", res.reason
@@ -101,7 +103,13 @@ def test_converges_certified_and_verified(case, result):
     assert max(d["residual_q"], d["residual_qd"]) < 1e-8
     np.testing.assert_allclose(res.trajectory.q[[0, -1]], start.q[[0, -1]])
     assert np.abs(res.trajectory.qd[[0, -1]]).max() < 1e-9
-    assert 0 < res.regularization_share < 5e-3
+    # the regularisation moves J by less than 0.5 %: J alone's nearest optimum, from the result
+    plain = OcpSettings(regularization=0.0, velocity_regularization=0.0, acceleration_regularization=0.0)
+    ps = cached_solver(r.model, problem_for(r, start.n_phases, N, plain), cache_dir=cache, options=solver_options(plain))
+    polished = optimize(ps, cm, res.trajectory, obj, plain)
+    assert polished.objective <= res.objective * (1 + 1e-9)
+    assert res.objective <= polished.objective * 1.005
+    assert res.regularization_share > 0
 
 
 def test_reaches_what_a_long_run_of_the_papers_sensitivity_constraint_reaches(two_dof_station, cache, result):
@@ -132,7 +140,8 @@ def test_the_collision_free_free_optimum_is_reached(root, cache):
         ub = np.tile(r.q_upper, (len(start.q), 1))
         lb[[0, -1]] = ub[[0, -1]] = start.q[[0, -1]]
         s = OcpSettings()
-        free = solver.solve(start, lb, ub, solve_objective(obj, r.u_max, s.regularization))
+        reg_obj, reg_kw = regularized(obj, solver.problem, s)
+        free = solver.solve(start, lb, ub, reg_obj, **reg_kw)
         if not (free.converged and certify_trajectory(cm, free.trajectory).ok):
             continue
         found += 1
@@ -173,21 +182,52 @@ def test_energy_weight_trades_time_for_energy(two_dof_station, cache):
     assert out[1][0] > out[0][0] and out[1][1] < out[0][1]
 
 
-def reversals(qd: np.ndarray, qd_max: float) -> int:
-    """Direction changes of one joint: sign changes of qd ignoring speeds below 1 % of its limit."""
-    s = np.sign(qd[np.abs(qd) > 0.01 * qd_max])
-    return int(np.sum(s[1:] != s[:-1]))
+def reversals(qd: np.ndarray) -> int:
+    """Direction changes of one joint: sign changes of its velocity (zero-speed samples skipped)."""
+    sg = np.sign(qd)
+    sg = sg[sg != 0]
+    return int(np.sum(sg[1:] != sg[:-1]))
 
 
-def test_a_free_wrist_stays_smooth(tiny_station, cache):
-    """Between the two welds of the tiny station the wrist's own travel is small next to the main axes';
-    the optimised wrist (torques that hardly enter u^T u) must not wander: each wrist joint travels at most
-    10 % further than along the velocity-tuned path and reverses at most twice as often (plus one)."""
-    cm, r, _, start, solver, obj = setup(tiny_station, 1, 1e-8, cache)
-    res = optimize(solver, cm, start, obj)
-    assert res.status == "converged"
+@pytest.fixture(scope="module")
+def free_wrist(tmp_path_factory):
+    """The tiny station's robot over its table only, moving joints 1-3 with the wrist at the same angles
+    at both ends: nothing in the cell asks the wrist to move."""
+    import yaml
+
+    from ecomotion.station import load_station
+
+    d = yaml.safe_load((Path(__file__).resolve().parents[2] / "stations/tiny/station.yaml").read_text())
+    d["environment"] = [d["environment"][0]]
+    d["welds"] = [{"name": "a", "joints_deg": [70, 15, -15, 0, 60, 0]}]
+    folder = tmp_path_factory.mktemp("free_wrist")
+    (folder / "station.yaml").write_text(yaml.safe_dump(d))
+    return load_station(folder)
+
+
+@pytest.mark.parametrize("c_e", [0.0, 1e-8])
+def test_a_free_wrist_stays_smooth(free_wrist, cache, c_e):
+    """The wrist's torques hardly enter the objective, so its motion is nearly free: with the
+    regularisation it moves monotonically or with one swing (at most two reversals per joint, no
+    node-to-node alternation of the velocity), travels far less than without it, and J stays within
+    1.5 % of what J alone reaches here (the optimum of u^T u uses the wrist to unload the main axes)."""
+    st = free_wrist
+    cm, r = st.collision_model(), st.robot
+    obj = Objective(c_e)
+    start = tune_velocity(r.model, np.vstack([st.home, st.welds[0]]), r.qd_max, r.u_max, obj,
+                          TimingSettings(N=20)).trajectory
+    assert np.abs(np.diff(start.q[:, 3:], axis=0)).max() < 1e-12  # the wrist stands still when tuned
+    out = {}
+    for name, s in (("default", OcpSettings()), ("none", OcpSettings(regularization=0.0, velocity_regularization=0.0,
+                                                                      acceleration_regularization=0.0))):
+        solver = cached_solver(r.model, problem_for(r, start.n_phases, 20, s), cache_dir=cache,
+                               options=solver_options(s))
+        res = optimize(solver, cm, start, obj, s)
+        assert res.status == "converged"
+        out[name] = res
+    tr = out["default"].trajectory
     for j in (3, 4, 5):
-        base = np.abs(np.diff(start.q[:, j])).sum()
-        opt = np.abs(np.diff(res.trajectory.q[:, j])).sum()
-        assert opt <= 1.1 * base + 0.02, (j, base, opt)
-        assert reversals(res.trajectory.qd[:, j], r.qd_max[j]) <= 2 * reversals(start.qd[:, j], r.qd_max[j]) + 1
+        assert reversals(tr.qd[:, j]) <= 2, j
+    wrist = lambda t: np.abs(np.diff(t.q[:, 3:], axis=0)).sum()  # noqa: E731
+    assert wrist(tr) < 0.6 * wrist(out["none"].trajectory)
+    assert out["default"].objective <= out["none"].objective * 1.015

@@ -1,11 +1,11 @@
 """Solvers of step (iii) on disk: one file per robot dynamics, problem and method, keyed by content.
 
 :func:`cached_solver` returns the :class:`OcpSolver` of a pinocchio model and an
-:class:`OcpProblem` from ``cache_dir`` or builds it (its compiled kernels go to the
-same folder, :mod:`.kernels`) and saves it there. The key hashes everything that
+:class:`OcpProblem` from ``cache_dir`` or builds it and saves it there. The key hashes everything that
 shapes the solver: the model's dynamics digest, the problem, the method and its
 options, casadi's version and the source of every module that builds it, so a
-code change never loads a stale solver.
+code change never loads a stale solver. The compiled kernels go to the machine's
+kernel folder (:func:`.kernels.kernel_folder`), shared by all projects.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import pathlib
 
 import casadi as ca
 
+from .kernels import kernel_folder
 from .problem import OcpProblem
 from .solver import OcpSolver
 
@@ -53,6 +54,6 @@ def cached_solver(model, problem: OcpProblem, *, cache_dir: str | pathlib.Path, 
         except Exception:  # corrupt, truncated or foreign: rebuild below
             pass
     f_id = cached_inverse_dynamics(model, cache_dir)
-    s = OcpSolver(problem, f_id, method, options, kernel_cache=cache_dir)
+    s = OcpSolver(problem, f_id, method, options, kernel_cache=kernel_folder(cache_dir))
     s.save(path)
     return s

@@ -11,10 +11,17 @@ and cache folder and then loads in milliseconds, whatever the problem size
 or station that uses it. The values are those of the interpreted kernel
 (tested to rounding). Without a C compiler on the machine the interpreted
 kernel is returned: the same results, only slower.
+
+The kernels live in one folder per user (:func:`kernel_folder`:
+``$ECOMOTION_KERNEL_CACHE``, else ``$XDG_CACHE_HOME/ecomotion/kernels`` or
+``~/.cache/ecomotion/kernels``), so every project copy, test run and scenario
+on a machine (and every node of a cluster that shares the home folder) compiles
+a kernel once; where that folder cannot be written, the solver cache's own.
 """
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import os
 import pathlib
@@ -27,6 +34,23 @@ import casadi as ca
 FLAGS = ("-O2",)
 #: kernels smaller than this (SX instructions) are not worth a compile
 MIN_INSTRUCTIONS = 2000
+
+
+def kernel_folder(fallback: str | pathlib.Path) -> pathlib.Path:
+    """Where compiled kernels are kept (see the module docstring); ``fallback`` if that is not writable."""
+    env = os.environ.get("ECOMOTION_KERNEL_CACHE")
+    if env:
+        folder = pathlib.Path(env)
+    else:
+        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        folder = pathlib.Path(base) / "ecomotion" / "kernels"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if os.access(folder, os.W_OK):
+            return folder
+    except OSError:
+        pass
+    return pathlib.Path(fallback)
 
 
 def compiler() -> str | None:
@@ -43,24 +67,36 @@ def compiled(F: ca.Function, cache_dir: str | pathlib.Path | None) -> ca.Functio
         return F
     key = hashlib.sha256("\n".join([F.serialize(), " ".join(FLAGS), cc, ca.__version__]).encode()).hexdigest()
     path = pathlib.Path(cache_dir) / f"kernel_{F.name()}_{key[:24]}.casadi"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_suffix(".lock"), "w") as lock:  # jobs started together compile a kernel once
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        G = _load(path, F)
+        return G if G is not None else _compile(F, path, cc)
+
+
+def _load(path: pathlib.Path, F: ca.Function) -> ca.Function | None:
     if path.exists():
         try:
             G = ca.FileDeserializer(str(path)).unpack()
             if isinstance(G, ca.Function) and G.n_in() == F.n_in() and G.n_out() == F.n_out():
                 return G
-        except Exception:  # corrupt or truncated: compile again below
+        except Exception:  # corrupt or truncated: compile again
             pass
+    return None
+
+
+def _compile(F: ca.Function, path: pathlib.Path, cc: str) -> ca.Function:
     args = F.sx_in()
     G = ca.Function(F.name(), args, F.call(args), F.name_in(), F.name_out(),
                     {"jit": True, "compiler": "shell", "jit_serialize": "embed", "jit_temp_suffix": True,
                      "jit_options": {"compiler": cc, "flags": list(FLAGS), "verbose": False}})
-    path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
         s = ca.FileSerializer(tmp)
         s.pack(G)
         del s  # flushes and closes the file
+        os.chmod(tmp, 0o644)  # mkstemp makes it 0600; the folder may be shared
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -37,7 +37,8 @@ Objective (paper (2a) with Phi the duration)::
 
 with x_i the midpoint state; R (n x n) and Q (2n x 2n) are parameters of
 every solve, so one solver serves every energy weight; the Q term exists
-only with ``state_cost``.
+only with ``state_cost``. With ``acceleration_cost`` the running cost also has
+sum_j W_j qdd_ij^2 (weights W per solve), a regularisation of the flat directions.
 """
 
 from __future__ import annotations
@@ -69,6 +70,7 @@ class OcpProblem:
     h_min: float = 1e-4  # [s]
     h_max: float = 10.0  # [s]
     state_cost: bool = False
+    acceleration_cost: bool = False
     end_torques: bool = False
     end_torque_curvature: bool = True
     collision_slots: int = 0
@@ -103,6 +105,7 @@ class OcpProblem:
 
         return {"n": self.n, "P": self.P, "N": self.N, "q_lower": num(self.q_lower), "q_upper": num(self.q_upper),
                 "qd_max": num(self.qd_max), "u_max": num(self.u_max), "h_min": num(self.h_min),
-                "h_max": num(self.h_max), "state_cost": self.state_cost, "end_torques": self.end_torques,
+                "h_max": num(self.h_max), "state_cost": self.state_cost,
+                "acceleration_cost": self.acceleration_cost, "end_torques": self.end_torques,
                 "end_torque_curvature": self.end_torque_curvature,
                 "collision_slots": self.collision_slots, "l1_trust_region": self.l1_trust_region}

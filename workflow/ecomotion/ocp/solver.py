@@ -159,8 +159,8 @@ class OcpSolver:
         return x[o:o + nrows * self.n].reshape(nrows, self.n)
 
     def parameters(self, objective: Objective, collision_rows: np.ndarray | None = None,
-                   l1_weights: np.ndarray | None = None) -> np.ndarray:
-        """p = [vec(R); vec(Q); A; W1] of a solve."""
+                   l1_weights: np.ndarray | None = None, qdd_weights: np.ndarray | None = None) -> np.ndarray:
+        """p = [vec(R); vec(Q); Wa; A; W1] of a solve."""
         pb, n, M = self.problem, self.n, self.M
         p = np.zeros(self.np)
         po = self._poff
@@ -176,6 +176,8 @@ class OcpSolver:
                 p[po["Q"]:po["Q"] + 4 * n * n] = Q.ravel(order="F")
             elif np.any(Q != 0.0):
                 raise ValueError("objective.Q is nonzero but this problem has state_cost=False")
+        if pb.acceleration_cost and qdd_weights is not None:
+            p[po["Wa"]:po["Wa"] + n] = np.asarray(qdd_weights, float).reshape(n)
         K = pb.collision_slots
         if K and collision_rows is not None:
             A = np.asarray(collision_rows, float)
@@ -277,14 +279,14 @@ class OcpSolver:
     def solve(self, init: MidpointTrajectory, q_lb, q_ub, objective: Objective = Objective(),
               warm: WarmStart | None = None, *, torque_lb=None, torque_ub=None, collision_rows=None,
               collision_lb=None, end_lb=None, end_ub=None, l1_weights=None, l1_center=None,
-              l1_radius=None) -> OcpSolution:
+              l1_radius=None, qdd_weights=None) -> OcpSolution:
         """Solve with per-node position boxes q_lb, q_ub ((M + 1, n) [rad]) and the optional rows
         (see :meth:`bounds`, :meth:`constraint_bounds`, :meth:`parameters`).
 
         init: initial guess (also the source of x0's times); with ``warm`` the primal-dual
         point comes from it and the warm-start options are used.
         """
-        p = self.parameters(objective, collision_rows, l1_weights)
+        p = self.parameters(objective, collision_rows, l1_weights, qdd_weights)
         x0 = self.initial_point(init)
         if self.problem.l1_trust_region and l1_center is not None:
             self._put(x0, "s", np.abs(init.q - np.asarray(l1_center, float)))

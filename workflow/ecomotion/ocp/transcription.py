@@ -3,8 +3,8 @@
 Variable vector x (in this order): q (M+1, n), qd (M+1, n), qdd (M, n),
 w (M, n), t_s (P), t_f (P), h (P), and with the 1-norm trust region the
 slacks s (M+1, n); node- (or midpoint-) major, joint fastest. Parameter
-vector p: vec(R), [vec(Q)], [collision rows A ((M+1) K n)], [1-norm weights
-((M+1) n)]. Constraint vector g, in blocks::
+vector p: vec(R), [vec(Q)], [acceleration weights (n)], [collision rows A
+((M+1) K n)], [1-norm weights ((M+1) n)]. Constraint vector g, in blocks::
 
     dynamics   (3n per interval)  q_{i+1} - q_i - h vm,  qd_{i+1} - qd_i - h a,  f_ID(qm, vm, a)/u_max - w   = 0
     time       (2P - 1)           t_f - t_s - N h,  t_s,p+1 - t_f,p                                       = 0
@@ -54,7 +54,8 @@ def param_offsets(pb: OcpProblem) -> dict:
     n, M, K = pb.n, pb.M, pb.collision_slots
     o = {"R": 0}
     o["Q"] = n * n
-    o["A"] = o["Q"] + (4 * n * n if pb.state_cost else 0)
+    o["Wa"] = o["Q"] + (4 * n * n if pb.state_cost else 0)
+    o["A"] = o["Wa"] + (n if pb.acceleration_cost else 0)
     o["W1"] = o["A"] + (M + 1) * K * n
     o["np"] = o["W1"] + ((M + 1) * n if pb.l1_trust_region else 0)
     return o
@@ -133,6 +134,9 @@ def _blocks(pb: OcpProblem, f_id: ca.Function) -> list[Block]:
             Q = ca.reshape(p[po["Q"]:po["Q"] + 4 * n * n], 2 * n, 2 * n)
             xm = ca.vertcat(qm, vm)
             L = L + ca.dot(xm, ca.mtimes(Q, xm))
+        if pb.acceleration_cost:
+            a = y[2 * n:3 * n]
+            L = L + ca.dot(p[po["Wa"]:po["Wa"] + n], a * a)
         return h * L
 
     blocks.append(Block("dyn", gidx, zy, zw, 4 * n + 1, 3 * n, ro["dyn"], tuple(glin), dyn, running))

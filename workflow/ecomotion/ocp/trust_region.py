@@ -35,9 +35,18 @@ largest joint step is below ``step_tol`` with no box active. Other ends:
 ``max_rejections`` rejections in a row), "fallback" (no step accepted). Only
 accepted steps count as iterations; rejected ones are counted apart.
 
-Regularisation of the flat directions: the solved objective adds
-``regularization`` * sum_i h_i ||u_i / u_max||^2 to the user's J (wrist
-torques hardly enter u^T u); J as the user defined it is what is reported.
+Regularisation of the flat directions. The wrist torques hardly enter u^T u,
+so wrist motions are almost free: the optimum of J alone swings the wrist (to
+lower the main axes' inertia), and the midpoint rule leaves one more free mode,
+node velocities that alternate in sign from node to node while the positions
+stand still (their midpoint average is zero). The solved objective therefore adds
+
+    sum_i h_i ( eps_u ||u_i/u_max||^2 + eps_v ||qd_i/qd_max||^2 + eps_a ||tau_a qdd_i/qd_max||^2 )
+
+(``regularization``, ``velocity_regularization``, ``acceleration_regularization``;
+qd at the interval midpoints, tau_a = 0.1 s): the acceleration term removes the
+alternating mode, the velocity and acceleration terms keep free joints on short,
+monotone motions. J as the user defined it is what is reported and compared.
 """
 
 from __future__ import annotations
@@ -74,12 +83,14 @@ class OcpSettings:
     margin_max_m: float = 0.02  # largest margin after certificate failures [m]
     activation_m: float = 0.05  # pairs within d_c + activation (+ box reach) are linearised [m]
     collision_slots: int = 6  # linearised pairs per node
-    radius_start_m: float = 0.1  # first step box: any joint moves any robot point by at most this [m]
+    radius_start_m: float = 0.3  # first step box: any joint moves any robot point by at most this [m]
     radius_growth: float = 2.0
     radius_shrink: float = 0.5
     radius_min_m: float = 1e-4
     backtrack_window: int = 3  # nodes on each side of a failing interval whose boxes shrink
     regularization: float = 1e-3  # weight of sum h ||u/u_max||^2 in the solved objective
+    velocity_regularization: float = 1e-2  # weight of sum h ||qd/qd_max||^2 in the solved objective
+    acceleration_regularization: float = 1e-2  # weight of sum h ||tau_a qdd/qd_max||^2 (tau_a = 0.1 s)
     end_torques: bool = True  # torque limits also at both ends of every interval (else midpoints only, as the paper)
     ipopt_tol: float = 1e-8
 
@@ -124,7 +135,8 @@ def problem_for(robot, n_phases: int, N: int, settings: OcpSettings) -> OcpProbl
     return OcpProblem(robot.nq, n_phases, N, robot.q_lower, robot.q_upper, robot.qd_max, robot.u_max,
                       end_torques=settings.end_torques,
                       collision_slots=settings.collision_slots if geometric else 0,
-                      l1_trust_region=not geometric)
+                      l1_trust_region=not geometric, state_cost=settings.velocity_regularization > 0,
+                      acceleration_cost=settings.acceleration_regularization > 0)
 
 
 def solver_options(settings: OcpSettings) -> dict:
@@ -132,11 +144,26 @@ def solver_options(settings: OcpSettings) -> dict:
     return {"tol": settings.ipopt_tol} if settings.method == "ipopt" else {}
 
 
-def solve_objective(objective: Objective, u_max: np.ndarray, regularization: float) -> Objective:
-    """The objective the subproblems minimise: the user's plus the normalised-torque regularisation."""
+def solve_objective(objective: Objective, u_max: np.ndarray, regularization: float,
+                    qd_max: np.ndarray | None = None, velocity_regularization: float = 0.0) -> Objective:
+    """The objective the subproblems minimise: the user's plus the normalised torque (and velocity)
+    regularisation."""
     n = len(u_max)
     R = objective.R_matrix(n) + regularization * np.diag(1.0 / np.asarray(u_max, float) ** 2)
-    return Objective(objective.c_e, objective.Q, R)
+    Q = None if objective.Q is None else np.asarray(objective.Q, float)
+    if velocity_regularization > 0:
+        Qv = np.zeros((2 * n, 2 * n))
+        Qv[n:, n:] = velocity_regularization * np.diag(1.0 / np.asarray(qd_max, float) ** 2)
+        Q = Qv if Q is None else Q + Qv
+    return Objective(objective.c_e, Q, R)
+
+
+def regularized(objective: Objective, pb: OcpProblem, settings: OcpSettings) -> tuple[Objective, dict]:
+    """The objective the subproblems minimise (see the module docstring) and the extra arguments of
+    :meth:`OcpSolver.solve` it needs (the acceleration weights)."""
+    obj = solve_objective(objective, pb.u_max, settings.regularization, pb.qd_max, settings.velocity_regularization)
+    kw = {"qdd_weights": settings.acceleration_regularization * (0.1 / pb.qd_max) ** 2} if pb.acceleration_cost else {}
+    return obj, kw
 
 
 def paper_weights(cm: CollisionModel, q: np.ndarray) -> np.ndarray:
@@ -197,14 +224,23 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
     t0 = time.perf_counter()
     pb = solver.problem
     u_max = pb.u_max
-    obj_solve = solve_objective(objective, u_max, settings.regularization)
+    obj_solve, reg_kw = regularized(objective, pb, settings)
+    qdd_w = reg_kw.get("qdd_weights")
+
+    def solved(traj: MidpointTrajectory) -> float:
+        """The objective the subproblems minimise, at traj (the user's J plus the regularisation)."""
+        v = evaluate(traj, obj_solve).objective
+        if qdd_w is not None:
+            v += float(np.sum(traj.interval_h[:, None] * qdd_w * traj.qdd ** 2))
+        return v
+
     paper = settings.trust_region == "paper"
     if settings.trust_region not in ("geometric", "paper"):
         raise ValueError(f"trust_region: 'geometric' or 'paper', got {settings.trust_region!r}")
     finder = None if paper else PairFinder(cm)
     current = start
     J0 = evaluate(start, objective).objective
-    J, Jreg = J0, evaluate(start, obj_solve).objective
+    J, Jreg = J0, solved(start)
     m = len(start.q)
     radius = np.full(m, 1.0 if paper else settings.radius_start_m)  # paper: beta per node
     margin = np.full(m, settings.margin_m)  # per node; grows where the certificate failed
@@ -224,14 +260,14 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
                 lin = _Linearisation(finder, current, settings, margin, forced)
             lb, ub = lin.box(radius)
             kw = dict(collision_rows=lin.A, collision_lb=lin.b)
-        sol = solver.solve(current, lb, ub, obj_solve, warm, **kw)
+        sol = solver.solve(current, lb, ub, obj_solve, warm, **kw, **reg_kw)
         solver_its += sol.iterations
         tr = sol.trajectory
         step = float(np.max(np.abs(tr.q - current.q))) if sol.converged else float("nan")
         box_nodes, pairs_active = 0, 0
         Jn, Jn_reg, cert = float("nan"), float("nan"), None
         if sol.converged:
-            Jn, Jn_reg = evaluate(tr, objective).objective, evaluate(tr, obj_solve).objective
+            Jn, Jn_reg = evaluate(tr, objective).objective, solved(tr)
             if paper:  # the 1-norm ball binds where its row's multiplier is nonzero (pinned nodes too)
                 lam = sol.multipliers[solver.l1_radius_rows()]
                 box_nodes = int(np.sum(np.abs(lam[1:-1]) > _ACTIVE_MULTIPLIER))
@@ -291,7 +327,7 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
                 break
     if accepted == 0:
         status = "fallback"
-    reg = evaluate(current, obj_solve).objective - J
+    reg = solved(current) - J
     return OptimizationResult(current, J, J0, status, reason, accepted, rejected, solver_its,
                               reg / max(abs(J), 1e-12), tuple(logs), time.perf_counter() - t0, min_clear)
 

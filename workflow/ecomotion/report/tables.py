@@ -26,7 +26,7 @@ SEGMENT_COLUMNS = {
     "end": "name of the end point",
     "c_e": "energy weight in J = integral of (1 + c_e u^T u) dt [1/(N^2 m^2)]",
     "method": "velocity_tuned (step ii) or optimized (step iii)",
-    "status": "ok (velocity tuned); optimal, max_iterations, stalled or fallback (optimised); failed",
+    "status": "ok (velocity tuned); converged, max_iterations, stalled or fallback (optimised); failed",
     "valid": "the trajectory exists and passed every check with its method's own result",
     "fallback": "optimised row whose motion is the velocity-tuned one (the optimisation failed a check)",
     "reason": "why a segment failed or fell back (empty otherwise)",
@@ -40,7 +40,12 @@ SEGMENT_COLUMNS = {
     "peak_torque_ratio": "largest |u| / u_max over the motion and the joints (1 ms samples, RNEA) [-]",
     "phases": "number of phases (linear pieces of the planned path) [-]",
     "path_vertices": "vertices of the planned path [-]",
-    "iterations": "solver iterations (IPOPT for velocity tuning, trust-region steps for the optimisation) [-]",
+    "iterations": "solver iterations (the cone program's for velocity tuning; accepted trust-region steps for "
+                  "the optimisation) [-]",
+    "rejected": "optimised rows: trust-region steps rejected (certificate failed or objective increased) [-]",
+    "solver_iterations": "optimised rows: iterations of the subproblem solver (IPOPT) over all steps [-]",
+    "stretch": "optimised rows: uniform time stretch applied after the iteration so that the limits hold "
+               "densely (1: none) [-]",
     "solve_time_s": "wall time of the solve [s]",
 }
 STATION_COLUMNS = {

@@ -1,0 +1,161 @@
+"""Benchmark and check step (iii) on every segment of a station: objective, convergence, speed, wrist motion.
+
+Starts from the velocity-tuned trajectories of a finished run (``results/<station>/<scenario>/
+tune_velocity``; run ``snakemake --cores 2 results/<station>/<scenario>/tuning_summary.parquet`` first),
+runs the trust-region iteration in this process and prints one line per segment and weight, then the
+station totals. No assertions. Optional comparisons, each printed as its own table:
+
+* ``--reference``: a long run of the same method (10 times the budget of accepted steps, relative
+  tolerance 1e-7) from the same start; the difference of the objectives in %.
+* ``--free``: the optimum without any clearance constraint (joint limits only); where it is itself
+  collision free (certified), the difference of the result to it in %.
+* ``--polish``: from the result, the same iteration without regularisation; how much the
+  regularisation moved the user's J (the nearest local optimum of J alone) in %.
+* ``--method sqp``: casadi's sqpmethod (QP solver ``--qpsol``) instead of IPOPT.
+
+    python benchmarks/bench_ocp.py --station stud_welding --ce 1e-8 0 --reference --free --polish
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "workflow"))
+
+from ecomotion.collision import certify_trajectory  # noqa: E402
+from ecomotion.io import read_trajectory  # noqa: E402
+from ecomotion.jobs import ce_label, station_path  # noqa: E402
+from ecomotion.ocp import OcpSettings, cached_solver, optimize  # noqa: E402
+from ecomotion.ocp.trust_region import problem_for, regularized, solver_options  # noqa: E402
+from ecomotion.station import load_station, segments  # noqa: E402
+from ecomotion.trajectory import Objective, evaluate  # noqa: E402
+
+WRIST = (3, 4, 5)
+
+
+def reversals(qd: np.ndarray, qd_max: float) -> int:
+    """Direction changes of one joint's velocity (sign changes; zero-speed samples skipped)."""
+    s = np.sign(qd)
+    s = s[s != 0]
+    return int(np.sum(s[1:] != s[:-1]))
+
+
+def travel(q: np.ndarray) -> float:
+    return float(np.abs(np.diff(q)).sum())
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--station", default="stud_welding")
+    ap.add_argument("--scenario", default="base")
+    ap.add_argument("--results", default=None, help="results folder (default results/<station>/<scenario>)")
+    ap.add_argument("--ce", type=float, nargs="+", default=[1e-8])
+    ap.add_argument("--segments", type=int, nargs="*", default=None)
+    ap.add_argument("--method", default="ipopt", choices=("ipopt", "sqp"))
+    ap.add_argument("--qpsol", default="osqp")
+    ap.add_argument("--trust-region", default="geometric", choices=("geometric", "paper"))
+    ap.add_argument("--reference", action="store_true")
+    ap.add_argument("--free", action="store_true")
+    ap.add_argument("--polish", action="store_true")
+    ap.add_argument("--cache", default=str(ROOT / "results" / ".cache"))
+    a = ap.parse_args()
+    st = load_station(station_path(ROOT / "stations", a.station))
+    res_dir = Path(a.results) if a.results else ROOT / "results" / a.station / a.scenario
+    cm, r = st.collision_model(), st.robot
+    settings = OcpSettings(method=a.method, trust_region=a.trust_region)
+    options = solver_options(settings)
+    if a.method == "sqp":
+        options = {"qpsol": a.qpsol, "max_iter": 100}
+    segs = a.segments if a.segments is not None else [sg.index for sg in segments(st)]
+    print(f"{a.station}/{a.scenario}: step (iii), method {a.method}{' / ' + a.qpsol if a.method == 'sqp' else ''}, "
+          f"trust region {a.trust_region}, N = {st.settings.N}")
+    head = (f"{'seg':>4} {'c_e':>7} {'J tuned':>9} {'J opt':>9} {'change':>8} {'status':>15} {'acc':>4} {'rej':>4} "
+            f"{'its':>5} {'wall s':>7} {'stretch':>8}")
+    extra = {"reference": [], "free": [], "polish": []}
+    totals = {}
+    for ce in a.ce:
+        obj = Objective(c_e=ce)
+        print(head)
+        rows = []
+        for k in segs:
+            start, _ = read_trajectory(res_dir / "tune_velocity" / f"seg{k:02d}" / f"ce{ce_label(ce)}.parquet")
+            if start is None:
+                print(f"{k:4d} {ce:7.0e}  (no verified velocity-tuned trajectory)")
+                continue
+            solver = cached_solver(r.model, problem_for(r, start.n_phases, start.N, settings), cache_dir=a.cache,
+                                   method=a.method, options=options)
+            t0 = time.perf_counter()
+            res = optimize(solver, cm, start, obj, settings)
+            wall = time.perf_counter() - t0
+            from ecomotion.retime import required_stretch
+
+            lam = required_stretch(r.model, res.trajectory, r.qd_max, r.u_max)
+            J0, J = res.start_objective, res.objective
+            rows.append((k, start, res))
+            print(f"{k:4d} {ce:7.0e} {J0:9.5f} {J:9.5f} {100 * (J / J0 - 1):7.2f}% {res.status:>15} "
+                  f"{res.iterations:4d} {res.rejected:4d} {res.solver_iterations:5d} {wall:7.2f} {lam:8.5f}",
+                  flush=True)
+            if a.reference:
+                long = optimize(solver, cm, start, obj, replace(settings, max_iterations=10 * settings.max_iterations,
+                                                                rel_tol=1e-7, step_tol=1e-7))
+                extra["reference"].append((k, ce, J, long.objective, long.status, long.iterations))
+            if a.free:
+                lb = np.tile(r.q_lower, (len(start.q), 1))
+                ub = np.tile(r.q_upper, (len(start.q), 1))
+                lb[[0, -1]] = ub[[0, -1]] = start.q[[0, -1]]
+                reg_obj, reg_kw = regularized(obj, solver.problem, settings)
+                free = solver.solve(start, lb, ub, reg_obj, **reg_kw)
+                ok = free.converged and certify_trajectory(cm, free.trajectory).ok
+                extra["free"].append((k, ce, J, evaluate(free.trajectory, obj).objective if free.converged else np.nan,
+                                      ok))
+            if a.polish:
+                plain = replace(settings, regularization=0.0, velocity_regularization=0.0,
+                                acceleration_regularization=0.0)
+                ps = cached_solver(r.model, problem_for(r, start.n_phases, start.N, plain), cache_dir=a.cache,
+                                   method=a.method, options=options)
+                pol = optimize(ps, cm, res.trajectory, obj, plain)
+                extra["polish"].append((k, ce, J, pol.objective, pol.status))
+        tt = sum(x[1].duration for x in rows), sum(x[2].trajectory.duration for x in rows)
+        ee = sum(evaluate(x[1], obj).energy_nm2s for x in rows), sum(evaluate(x[2].trajectory, obj).energy_nm2s
+                                                                    for x in rows)
+        totals[ce] = (tt, ee, rows)
+        stat = {}
+        for _, _, res in rows:
+            stat[res.status] = stat.get(res.status, 0) + 1
+        print(f"c_e = {ce:g}: travel {tt[0]:.3f} s -> {tt[1]:.3f} s ({100 * (tt[1] / tt[0] - 1):+.1f} %), "
+              f"energy {100 * ee[1] / ee[0]:.1f} % of velocity tuned; statuses {stat}")
+        for j in WRIST:
+            rv = [(reversals(s.qd[:, j], r.qd_max[j]), reversals(x.trajectory.qd[:, j], r.qd_max[j])) for _, s, x in rows]
+            tv = [(travel(s.q[:, j]), travel(x.trajectory.q[:, j])) for _, s, x in rows]
+            print(f"  joint {j + 1}: reversals {sum(v[0] for v in rv)} -> {sum(v[1] for v in rv)}, "
+                  f"travel {sum(v[0] for v in tv):.2f} -> {sum(v[1] for v in tv):.2f} rad")
+        print()
+    if extra["reference"]:
+        print("long reference run (10x the budget of accepted steps, rel_tol 1e-7) from the same start:")
+        print(f"{'seg':>4} {'c_e':>7} {'J':>9} {'J ref':>9} {'diff':>8} {'ref status':>15} {'ref acc':>7}")
+        for k, ce, J, Jr, s, it in extra["reference"]:
+            print(f"{k:4d} {ce:7.0e} {J:9.5f} {Jr:9.5f} {100 * (J / Jr - 1):7.3f}% {s:>15} {it:7d}")
+    if extra["free"]:
+        print("optimum without clearance constraints (joint limits only); certified where collision free:")
+        for k, ce, J, Jf, ok in extra["free"]:
+            print(f"{k:4d} {ce:7.0e} J {J:9.5f}  free {Jf:9.5f}  free certified {ok!s:5}"
+                  + (f"  diff {100 * (J / Jf - 1):7.3f}%" if ok else ""))
+    if extra["polish"]:
+        print("the regularisation's effect: the same iteration without it, from the result:")
+        for k, ce, J, Jp, s in extra["polish"]:
+            print(f"{k:4d} {ce:7.0e} J {J:9.5f} -> {Jp:9.5f} ({100 * (J / Jp - 1):+.3f} % above J alone's optimum) {s}")
+        for ce in a.ce:
+            tot = [(J, Jp) for k, c, J, Jp, s in extra["polish"] if c == ce]
+            print(f"c_e = {ce:g}: sum J {sum(t[0] for t in tot):.5f}, without regularisation "
+                  f"{sum(t[1] for t in tot):.5f} ({100 * (sum(t[0] for t in tot) / sum(t[1] for t in tot) - 1):+.3f} %)")
+
+
+if __name__ == "__main__":
+    main()
