@@ -215,6 +215,10 @@ class CollisionModel:
     def phi(self, q: np.ndarray) -> float:
         return self.clearance(q).phi
 
+    def tracker(self) -> "ClearanceTracker":
+        """A :class:`ClearanceTracker` over this model, for a scan of nearby configurations."""
+        return ClearanceTracker(self)
+
     def slack(self, q: np.ndarray) -> float:
         """Largest motion bound B that keeps clearance >= d_c from q (negative: q violates d_c)."""
         return self.slack_of(self.clearance(q))
@@ -281,9 +285,10 @@ class CollisionModel:
         qa, qb = np.asarray(qa, float), np.asarray(qb, float)
         d = qb - qa
         s, checks, lowest = 0.0, 0, np.inf
+        track, moved = self.tracker(), None
         while True:
             q = qa + s * d
-            c = self.clearance(q)
+            c = track.clearance(q, moved)
             checks += 1
             lowest = min(lowest, c.phi)
             sl = self.slack_of(c)
@@ -293,6 +298,7 @@ class CollisionModel:
                 return True, lowest, checks
             w = self.weights(q)
             ds = self._largest_step(w, np.abs(d), sl, 1.0 - s)
+            moved = self.motion_bound(w, np.abs(d) * ds)
             s = min(1.0, s + ds)
 
     def _largest_step(self, w, rate, slack, remaining) -> float:
@@ -336,6 +342,57 @@ def dense_min_clearance(cm: CollisionModel, path: np.ndarray, step_m: float = 1e
     return lowest, count
 
 
+class ClearanceTracker:
+    """The exact clearance at a sequence of configurations, each at most a known distance from the last.
+
+    Keeps a lower bound of every pair's distance: at the first configuration the bounding-volume
+    bounds (:meth:`CollisionModel.pair_lower_bounds`), then the last bound minus the motion bound
+    since (no point moved more, so no distance dropped more). At each configuration only the pairs
+    whose bound is below the smallest distance found so far are queried (penetrating pairs, bound
+    <= 0, always), in increasing order of their bound: the result is the exact minimum of the
+    full query (:meth:`CollisionModel.clearance`) at a fraction of its cost along a scan.
+    """
+
+    _REFRESH = 6  # queries in one step above which the bounds are refreshed from the bounding volumes
+
+    def __init__(self, cm: CollisionModel):
+        self.cm = cm
+        self._L = None
+
+    def clearance(self, q: np.ndarray, moved: float | None = None) -> Clearance:
+        """The clearance at q; ``moved``: an upper bound of any robot point's displacement since the
+        last call (None: a fresh start)."""
+        cm = self.cm
+        q = np.asarray(q, float)
+        pin.forwardKinematics(cm.model, cm.data, q)
+        if self._L is None or moved is None:
+            self._L = list(cm.pair_lower_bounds(q))
+        else:
+            self._L = [L - moved for L in self._L]
+        out, queries = [], 0
+        for w, (gm, gd) in enumerate(((cm._gm_env, cm._gd_env), (cm._gm_self, cm._gd_self))):
+            L = self._L[w]
+            if not len(L):
+                out.append((np.inf, ("", "")))
+                continue
+            pin.updateGeometryPlacements(cm.model, cm.data, gm, gd)
+            best, arg = np.inf, -1
+            for k in np.argsort(L, kind="stable"):
+                if L[k] > 0.0 and L[k] >= best:
+                    break
+                d = float(pin.computeDistance(gm, gd, int(k)).min_distance)
+                queries += 1
+                L[k] = d
+                if d < best:
+                    best, arg = d, int(k)
+            cp = gm.collisionPairs[arg]
+            out.append((best, (cm.names[cp.first], cm.names[cp.second])))
+        if queries > self._REFRESH:
+            fresh = cm.pair_lower_bounds(q)
+            self._L = [np.maximum(L, F) for L, F in zip(self._L, fresh)]
+        return Clearance(out[0][0], out[1][0], out[0][1], out[1][1])
+
+
 @dataclass(frozen=True)
 class TrajectoryCertificate:
     """Result of :func:`certify_trajectory`."""
@@ -366,6 +423,7 @@ def certify_trajectory(cm: CollisionModel, traj, min_slack: float = 1e-5,
     lowest, checks = np.inf, 0
     failed, pairs = [], {}
     h_all = traj.interval_h
+    track, moved = cm.tracker(), None
     for k in range(len(traj.qdd)):
         h = float(h_all[k])
         v0, a, q0 = traj.qd[k], traj.qdd[k], traj.q[k]
@@ -373,7 +431,7 @@ def certify_trajectory(cm: CollisionModel, traj, min_slack: float = 1e-5,
         w0 = cm.weights(q0)
         while True:
             q = q0 + v0 * tau + 0.5 * a * tau * tau
-            c = cm.clearance(q)
+            c = track.clearance(q, moved)
             checks += 1
             lowest = min(lowest, c.phi)
             if tau == 0.0:
@@ -382,18 +440,24 @@ def certify_trajectory(cm: CollisionModel, traj, min_slack: float = 1e-5,
             if sl < min_slack:
                 failed.append(k)
                 pairs[k] = c.pair
+                moved = None  # the next interval starts from a fresh bound
                 break
             if tau >= h:
+                moved = 0.0  # the next interval's first check is this configuration
                 break
             rate = np.abs(v0 + a * tau) + np.abs(a) * (h - tau)
             if not np.any(rate > 0):
+                moved = 0.0
                 break
             # lever arms at q, bounded from those at the interval's start: w(q) <= w(q0) + tail(|q - q0|)
-            tau = min(h, tau + cm._largest_step(cm.grown_weights(w0, q - q0), rate, sl, h - tau))
+            w = cm.grown_weights(w0, q - q0)
+            dt = cm._largest_step(w, rate, sl, h - tau)
+            moved = cm.motion_bound(w, rate * dt)  # no point moves more until the next check
+            tau = min(h, tau + dt)
         if failed and first_only:
             node_phi[k + 1:] = np.nan
             return TrajectoryCertificate(False, lowest, checks, tuple(failed), node_phi, tuple(pairs.values()))
-    c = cm.clearance(traj.q[-1])
+    c = track.clearance(traj.q[-1], moved)
     node_phi[-1] = c.phi
     lowest = min(lowest, c.phi)
     if cm.slack_of(c) < min_slack:
