@@ -133,7 +133,7 @@ def summaries(tiny_station, tiny_motion, fail_segment=None):
         for m, stretch in (("velocity_tuned", 1.0), ("optimized", 0.9)):
             t = MidpointTrajectory(tr.h * stretch, tr.N, tr.q, tr.qd / stretch, tr.qdd / stretch**2, tr.u)
             ok = not (m == "optimized" and k == fail_segment)
-            status = ("ok" if m == "velocity_tuned" else "optimal") if ok else "failed"
+            status = ("ok" if m == "velocity_tuned" else "converged") if ok else "failed"
             r = {"segment": k, "c_e": 1e-8, "method": m, "status": status, "reason": "" if ok else "boom"}
             if ok:
                 r |= {"travel_time_s": t.duration, "energy_nm2s": float(np.sum(t.interval_h[:, None] * t.u**2)),
@@ -260,7 +260,7 @@ def test_cycle_samples_and_mcap(tmp_path, tiny_station, tiny_motion):
     robot = tiny_station.robot
     meta_ok = {"status": "ok", "N": 20}
     parts = cycle_parts([(None, {"status": "failed"}), (tiny_motion[1], {"status": "fallback"}),
-                         (tiny_motion[2], {"status": "optimal"})],
+                         (tiny_motion[2], {"status": "converged"})],
                         [(tiny_motion[0], meta_ok), (tiny_motion[1], meta_ok), (tiny_motion[2], meta_ok)])
     assert [(k, m) for k, m, _ in parts] == [(0, "velocity_tuned"), (1, "velocity_tuned"), (2, "optimized")]
     df, meta = cycle_samples(robot, parts)

@@ -146,13 +146,11 @@ def test_required_stretch_is_infinite_when_gravity_alone_exceeds_a_limit(robot, 
     assert lam == np.inf and stretched is hold
 
 
-@pytest.mark.xfail(strict=True, reason="retime.required_stretch ignores joints whose torque is within the limit "
-                   "before stretching; slowing down moves the torque towards gravity, which can be beyond the limit")
 def test_required_stretch_meets_a_limit_that_only_the_motion_keeps(robot, tiny_station):
     """The arm falls freely for 0.2 s (qdd = -M^-1 g: torques near zero) while joint 1 turns at 1 rad/s,
     25 % above its velocity limit. Joint 3's limit (300 Nm) is above its torque in this motion but below
     its gravity torque (1575 Nm): any slower fall needs more than 300 Nm, so no lambda >= 1.25 meets both
-    limits and the answer is inf; required_stretch returns 1.25, after which joint 3 needs 2 times its limit."""
+    limits and the answer is inf (it used to return 1.25, after which joint 3 needs 2 times its limit)."""
     model, data = robot.model, robot.model.createData()
     q0 = tiny_station.home
     a = -np.linalg.solve(pin.crba(model, data, q0), pin.computeGeneralizedGravity(model, data, q0))
@@ -165,6 +163,7 @@ def test_required_stretch_meets_a_limit_that_only_the_motion_keeps(robot, tiny_s
     assert np.all(np.abs(tau) <= u_max)  # before stretching, only the velocity is beyond its limit
     lam = required_stretch(model, fall, qd_max, u_max)
     assert lam == np.inf or worst_ratio_after(model, fall, lam, qd_max, u_max) <= 1 + 1e-9
+    assert lam == np.inf  # and here no lambda exists
 
 
 URDF = Path(ecomotion.__file__).resolve().parent / "robots" / "irb6640" / "irb6640.urdf"

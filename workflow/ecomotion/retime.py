@@ -47,24 +47,29 @@ def interval_samples(traj: MidpointTrajectory, dt: float) -> tuple[np.ndarray, n
 
 def stretch_factor(tau: np.ndarray, g: np.ndarray, qd: np.ndarray, qd_max, u_max) -> float:
     """Smallest lambda > 0 with |qd| / lambda <= qd_max and |g + (tau - g) / lambda^2| <= u_max at
-    every sample (rows), below 1 where the samples have room; inf if a sample over its limit has
-    gravity alone beyond it (no slow-down helps).
+    every sample (rows), below 1 where the samples have room; inf if no lambda meets them all.
 
-    Per sample and joint the torque g + e mu, e = tau - g, mu = 1 / lambda^2, moves from g
-    (mu = 0) along e, so it stays within the limit for mu <= room / e with room = u_max - g
-    (e > 0) or -u_max - g (e < 0): lambda^2 >= e / room. Samples whose gravity is already
-    beyond the limit while tau is not are left out (no uniform scale is the remedy there).
+    Per sample and joint the torque g + e mu, e = tau - g, mu = 1 / lambda^2, moves along e from g
+    (mu = 0, infinitely slow) through tau (mu = 1), so the limit holds on an interval of mu:
+    [(-u_max - g) / e, (u_max - g) / e] for e > 0, mirrored for e < 0, everything or nothing for
+    e = 0. The velocity limits bound mu from above too. The smallest lambda is the largest mu
+    that every sample's interval holds; where gravity alone is beyond a limit, slowing down moves
+    the torque towards it, so that sample bounds lambda from above and the intersection can be empty.
     """
     u_max = np.broadcast_to(np.asarray(u_max, float), np.shape(tau))
-    lam2 = float(np.max((np.abs(qd) / qd_max) ** 2, initial=0.0))
     e = tau - g
-    room = np.where(e > 0, u_max - g, -u_max - g)
-    valid = room * np.sign(e) > 0
-    if np.any((np.abs(tau) > u_max) & ~valid):
-        return float("inf")
     with np.errstate(divide="ignore", invalid="ignore"):
-        need = np.where(valid, e / room, 0.0)
-    return float(np.sqrt(max(lam2, float(np.max(need, initial=0.0)))))
+        a, b = (-u_max - g) / e, (u_max - g) / e
+        lo = np.where(e > 0, a, np.where(e < 0, b, -np.inf))
+        hi = np.where(e > 0, b, np.where(e < 0, a, np.inf))
+    if np.any((e == 0) & (np.abs(g) > u_max)):
+        return float("inf")
+    with np.errstate(divide="ignore"):
+        mu_v = float(np.min((qd_max / np.abs(qd)) ** 2, initial=np.inf))
+    mu = min(float(np.min(hi, initial=np.inf)), mu_v)
+    if mu <= 0 or mu < float(np.max(lo, initial=-np.inf)):
+        return float("inf")
+    return 0.0 if mu == np.inf else float(1.0 / np.sqrt(mu))
 
 
 def limit_scale(model: pin.Model, traj: MidpointTrajectory, qd_max, u_max, dt: float = 1e-3) -> float:

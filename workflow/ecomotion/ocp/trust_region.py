@@ -30,7 +30,7 @@ fails, doubled after an accepted step up to 1): the paper's method.
 
 Converged (status "converged"): an accepted step at which no step-box bound
 is active and whose relative objective change is below ``rel_tol``, or whose
-largest joint step is below ``step_tol`` with no box active. Other ends:
+largest joint step [rad] and largest relative time-step change are both below ``step_tol`` with no box active. Other ends:
 "max_iterations" (``max_iterations`` accepted steps), "stalled" (
 ``max_rejections`` rejections in a row), "fallback" (no step accepted). Only
 accepted steps count as iterations; rejected ones are counted apart.
@@ -78,7 +78,7 @@ class OcpSettings:
     max_iterations: int = 60  # accepted steps
     max_rejections: int = 12  # rejected steps in a row before "stalled"
     rel_tol: float = 1e-5  # converged: relative objective change below this, no box active
-    step_tol: float = 1e-5  # converged: largest joint step [rad] below this, no box active
+    step_tol: float = 1e-5  # converged: largest joint step [rad] and relative time-step change below this, no box active
     margin_m: float = 3e-3  # linearised pairs are kept at d_c + margin [m]
     margin_max_m: float = 0.02  # largest margin after certificate failures [m]
     activation_m: float = 0.05  # pairs within d_c + activation (+ box reach) are linearised [m]
@@ -101,6 +101,8 @@ class IterationLog:
     accepted: bool
     objective: float  # the user's J of the attempt (nan if the subproblem failed)
     objective_change: float  # relative to the last accepted iterate (negative: better)
+    solved_change: float  # the same for the objective the subproblems minimise (J plus regularisation):
+    #                      what the stopping rule compares with rel_tol (positive: better)
     radius_min_m: float  # smallest step-box radius over the nodes (paper: smallest beta)
     radius_max_m: float
     box_active: int  # nodes at which a step-box bound is active
@@ -264,6 +266,8 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
         solver_its += sol.iterations
         tr = sol.trajectory
         step = float(np.max(np.abs(tr.q - current.q))) if sol.converged else float("nan")
+        # the time steps are variables too: a step that leaves q alone may still move h
+        step_h = float(np.max(np.abs(tr.h - current.h) / current.h)) if sol.converged else float("nan")
         box_nodes, pairs_active = 0, 0
         Jn, Jn_reg, cert = float("nan"), float("nan"), None
         if sol.converged:
@@ -281,7 +285,8 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
             if Jn_reg <= Jreg + _NO_INCREASE * max(1.0, abs(Jreg)):
                 cert = certify_trajectory(cm, tr)
         ok = cert is not None and cert.ok
-        logs.append(IterationLog(accepted, ok, Jn, (Jn - J) / max(abs(J), 1e-12), float(radius.min()),
+        logs.append(IterationLog(accepted, ok, Jn, (Jn - J) / max(abs(J), 1e-12),
+                                 (Jreg - Jn_reg) / max(abs(Jreg), 1e-12), float(radius.min()),
                                  float(radius.max()), box_nodes,
                                  pairs_active, step, cert.min_clearance_m if cert is not None else float("nan"),
                                  ok, sol.status, sol.iterations, time.perf_counter() - ti))
@@ -291,10 +296,10 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
             accepted += 1
             rejected_in_row = 0
             lin = None
-            if box_nodes == 0 and (change < settings.rel_tol or step < settings.step_tol):
+            if box_nodes == 0 and (change < settings.rel_tol or max(step, step_h) < settings.step_tol):
                 status = "converged"
                 reason = f"objective change {change:.1e} below {settings.rel_tol:g} with no step bound active" \
-                    if change < settings.rel_tol else f"step {step:.1e} rad below {settings.step_tol:g}"
+                    if change < settings.rel_tol else f"step {step:.1e} rad (time steps {step_h:.1e} relative) below {settings.step_tol:g}"
                 break
             if paper:
                 radius = np.minimum(1.0, radius * settings.radius_growth)
