@@ -26,6 +26,22 @@ Backward pass::
 
 Units: q [rad] (or [m] for prismatic joints), qd [rad/s], qdd [rad/s^2],
 tau [Nm] (or [N]); lengths [m], masses [kg], gravity [m/s^2].
+
+The drives (issue 12): the reflected rotor inertia k_g^2 J_m is pinocchio's
+``model.armature`` (set by :func:`ecomotion.robot.build_robot` when
+``settings.drives.rotor_inertia`` is on), so ``pin.rnea``, the casadi RNEA
+above and everything built on them see it alike. Friction is not modelled by
+pinocchio; it is added here, in one place, by :class:`Friction`:
+
+    tau = rnea(q, qd, qdd) + F_v qd + F_c sign(qd)          (sign(0) = 0)
+
+:func:`rnea` and :func:`rnea_rows` are the numpy inverse dynamics every
+numerical check uses (velocity tuning, retiming, the verdict, the export and
+the figures). The NLP of step (iii) needs a smooth function: its casadi RNEA
+(:func:`inverse_dynamics` with a friction model) uses F_c tanh(qd / eps) with
+eps = :data:`COULOMB_SMOOTHING_RAD_S`, equal to the sign within 1e-4 F_c for
+|qd| >= 5 eps; the optimised motion's torques are then recomputed with the
+exact model before they are checked and written (:func:`exact_torques`).
 """
 
 from __future__ import annotations
@@ -36,11 +52,135 @@ import os
 import pathlib
 import tempfile
 
+from dataclasses import dataclass
+
 import casadi as ca
 import numpy as np
 import pinocchio as pin
 
 from ecomotion.errors import EcomotionError
+
+#: eps [rad/s] of the NLP's smooth Coulomb friction F_c tanh(qd / eps) (about 0.3 to 0.5 % of the
+#: IRB 6640's speed limits; 1 - tanh(5) = 9e-5)
+COULOMB_SMOOTHING_RAD_S = 0.01
+
+
+@dataclass(frozen=True, eq=False)
+class Friction:
+    """Joint-side friction of every moving joint: tau_f = F_v qd + F_c sign(qd) [Nm] (sign(0) = 0).
+
+    viscous: F_v per joint [Nm s/rad] ([N s/m] for a prismatic joint); coulomb: F_c [Nm] ([N]).
+    """
+
+    viscous: np.ndarray
+    coulomb: np.ndarray
+
+    def __post_init__(self):
+        for name in ("viscous", "coulomb"):
+            a = np.atleast_1d(np.asarray(getattr(self, name), float)).copy()
+            if a.ndim != 1 or np.any(~(a >= 0)):
+                raise ValueError(f"Friction.{name}: expected one value >= 0 per joint, got {a}")
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+        if len(self.viscous) != len(self.coulomb):
+            raise ValueError("Friction: viscous and coulomb need the same length")
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.viscous)
+
+    def any(self) -> bool:
+        """Whether any friction coefficient is nonzero."""
+        return bool(np.any(self.viscous) or np.any(self.coulomb))
+
+    def torque(self, qd: np.ndarray, direction: np.ndarray | None = None) -> np.ndarray:
+        """The friction torque F_v qd + F_c sign(qd) [Nm], same shape as qd (..., n).
+
+        direction: where given, the Coulomb sign is sign(direction) instead (see
+        :func:`inside_velocity`: at an instant where qd = 0 the friction acts against the
+        motion next to it)."""
+        qd = np.asarray(qd, float)
+        return self.viscous * qd + self.coulomb * np.sign(qd if direction is None else direction)
+
+    def smooth_torque(self, qd, eps: float = COULOMB_SMOOTHING_RAD_S):
+        """F_v qd + F_c tanh(qd / eps): the NLP's smooth friction (numpy or casadi argument)."""
+        if isinstance(qd, (ca.SX, ca.MX, ca.DM)):
+            return ca.DM(self.viscous) * qd + ca.DM(self.coulomb) * ca.tanh(qd / eps)
+        qd = np.asarray(qd, float)
+        return self.viscous * qd + self.coulomb * np.tanh(qd / eps)
+
+    def key(self) -> dict:
+        """Plain values for digests and cache keys."""
+        return {"viscous": [float(f"{v:.12e}") for v in self.viscous],
+                "coulomb": [float(f"{v:.12e}") for v in self.coulomb]}
+
+
+def active(friction: Friction | None) -> Friction | None:
+    """``friction`` if it has a nonzero coefficient, else None (then nothing is added anywhere)."""
+    return friction if friction is not None and friction.any() else None
+
+
+#: a sample at an interval's end takes its Coulomb sign from the motion this fraction of the interval inside
+INSIDE_FRACTION = 1e-6
+
+
+def inside_velocity(qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """The velocity of the constant-acceleration motion a moment inside its interval, (..., n).
+
+    qd, qdd: the sample's velocity and its interval's acceleration (..., n); tau, h: the sample's time
+    within the interval and the interval's duration (...,). The time is clipped to
+    [f h, (1 - f) h], f = :data:`INSIDE_FRACTION`: where a joint starts from or comes to rest at an
+    interval's end (qd = 0 there, up to rounding), its Coulomb friction is that of the motion just
+    inside the interval (the breakaway torque of a start, the help of friction in a stop), not
+    sign(0) = 0, which would make the torque jump by F_c at every rest. Everywhere else the
+    sign is that of qd itself. Step (ii) uses the same convention at the ends of its pieces.
+    """
+    tau = np.asarray(tau, float)[..., None]
+    h = np.asarray(h, float)[..., None]
+    shift = np.clip(tau, INSIDE_FRACTION * h, (1.0 - INSIDE_FRACTION) * h) - tau
+    return np.asarray(qd, float) + np.asarray(qdd, float) * shift
+
+
+def sample_directions(traj, times: np.ndarray) -> np.ndarray:
+    """:func:`inside_velocity` of the samples of ``traj.sample(times)`` (each in the interval it reads)."""
+    t = traj.t
+    times = np.clip(np.asarray(times, float), 0.0, traj.duration)
+    k = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(traj.qdd) - 1)
+    tau = times - t[k]
+    qd = traj.qd[k] + traj.qdd[k] * tau[:, None]
+    return inside_velocity(qd, traj.qdd[k], tau, traj.interval_h[k])
+
+
+def rnea(model: pin.Model, data: pin.Data, q, qd, qdd, friction: Friction | None = None,
+         direction=None) -> np.ndarray:
+    """The joint torques of one state: pinocchio's RNEA (rotor inertia as armature) plus the friction [Nm]
+    (Coulomb sign from ``direction`` where given, see :meth:`Friction.torque`)."""
+    tau = pin.rnea(model, data, q, qd, qdd)
+    if friction is not None and friction.any():
+        tau = tau + friction.torque(qd, direction)
+    return tau
+
+
+def rnea_rows(model: pin.Model, data: pin.Data, q, qd, qdd, friction: Friction | None = None,
+              direction=None) -> np.ndarray:
+    """:func:`rnea` of the rows of (q, qd, qdd), (len(q), n) [Nm]."""
+    tau = np.array([pin.rnea(model, data, q[i], qd[i], qdd[i]) for i in range(len(q))]).reshape(len(q), -1)
+    if friction is not None and friction.any():
+        d = None if direction is None else np.asarray(direction, float).reshape(tau.shape)
+        tau = tau + friction.torque(np.asarray(qd, float).reshape(tau.shape), d)
+    return tau
+
+
+def exact_torques(model: pin.Model, traj, friction: Friction | None):
+    """The trajectory with its midpoint torques u recomputed by :func:`rnea` (exact Coulomb sign);
+    ``traj`` itself without friction (there the NLP's torques are the model's already)."""
+    if friction is None or not friction.any():
+        return traj
+    from dataclasses import replace
+
+    qm, vm = traj.midpoint_state()
+    return replace(traj, u=rnea_rows(model, model.createData(), qm, vm, traj.qdd, friction))
+
 
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
@@ -68,8 +208,11 @@ def _joint_kind_axis(model: pin.Model, i: int) -> tuple[str, np.ndarray]:
         "RevoluteUnaligned, PX/PY/PZ, PrismaticUnaligned) are supported")
 
 
-def inverse_dynamics(model: pin.Model) -> ca.Function:
-    """casadi SX Function ``f_id(q, qd, qdd) -> tau`` (all nv x 1), equal to ``pin.rnea``."""
+def inverse_dynamics(model: pin.Model, friction: Friction | None = None,
+                     smoothing: float = COULOMB_SMOOTHING_RAD_S) -> ca.Function:
+    """casadi SX Function ``f_id(q, qd, qdd) -> tau`` (all nv x 1), equal to ``pin.rnea``, plus
+    :meth:`Friction.smooth_torque` (eps = ``smoothing``) when a friction model with a nonzero
+    coefficient is given."""
     n = model.nv
     kinds = [None] + [_joint_kind_axis(model, i) for i in range(1, model.njoints)]
     if model.nq != n:
@@ -120,8 +263,12 @@ def inverse_dynamics(model: pin.Model) -> ca.Function:
             Rf = ca.mtimes(R, f[i][0])
             f[par][0] = f[par][0] + Rf
             f[par][1] = f[par][1] + ca.mtimes(R, f[i][1]) + ca.cross(p, Rf)
-    return ca.Function("f_id", [q, qd, qdd], [ca.vertcat(*tau)],
-                       ["q", "qd", "qdd"], ["tau"])
+    out = ca.vertcat(*tau)
+    if friction is not None and friction.any():
+        if friction.n_joints != n:
+            raise EcomotionError(f"dynamics: friction for {friction.n_joints} joints, the model has {n}")
+        out = out + friction.smooth_torque(qd, smoothing)
+    return ca.Function("f_id", [q, qd, qdd], [out], ["q", "qd", "qdd"], ["tau"])
 
 
 def model_digest(model: pin.Model) -> str:
@@ -142,10 +289,19 @@ def model_digest(model: pin.Model) -> str:
     return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
 
 
-def cached_inverse_dynamics(model: pin.Model, cache_dir: str | pathlib.Path) -> ca.Function:
-    """``inverse_dynamics(model)``, saved once under cache_dir/f_id_<digest>.casadi and reloaded."""
+def dynamics_digest(model: pin.Model, friction: Friction | None = None) -> str:
+    """:func:`model_digest`, and with a nonzero friction model a digest over both (and the smoothing)."""
+    if friction is None or not friction.any():
+        return model_digest(model)
+    blob = {"model": model_digest(model), "friction": friction.key(), "smoothing": COULOMB_SMOOTHING_RAD_S}
+    return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
+
+
+def cached_inverse_dynamics(model: pin.Model, cache_dir: str | pathlib.Path,
+                            friction: Friction | None = None) -> ca.Function:
+    """``inverse_dynamics(model, friction)``, saved once under cache_dir/f_id_<digest>.casadi and reloaded."""
     cache_dir = pathlib.Path(cache_dir)
-    path = cache_dir / f"f_id_{model_digest(model)}.casadi"
+    path = cache_dir / f"f_id_{dynamics_digest(model, friction)}.casadi"
     if path.exists():
         try:
             f = ca.Function.load(str(path))
@@ -153,7 +309,7 @@ def cached_inverse_dynamics(model: pin.Model, cache_dir: str | pathlib.Path) -> 
                 return f
         except Exception:  # corrupt or truncated file: rebuild below
             pass
-    f = inverse_dynamics(model)
+    f = inverse_dynamics(model, friction) if friction is not None and friction.any() else inverse_dynamics(model)
     cache_dir.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=".tmp", dir=cache_dir)
     os.close(fd)

@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 
+from .dynamics import rnea, sample_directions
 from .io import atomic_output, joint_cols
 from .model import Robot
 from .statuses import OPTIMIZED_VALID
@@ -103,11 +104,12 @@ def sample_motion(robot: Robot, traj: MidpointTrajectory, times: np.ndarray) -> 
     times = np.asarray(times, float)
     q, qd, qdd = traj.sample(times)
     model, data = robot.model, robot.model.createData()
+    direction = sample_directions(traj, times) if robot.friction is not None else np.zeros_like(q)
     u = np.empty_like(q)
     pos = np.empty((len(times), 3))
     quat = np.empty((len(times), 4))
     for i in range(len(times)):
-        u[i] = pin.rnea(model, data, q[i], qd[i], qdd[i])
+        u[i] = rnea(model, data, q[i], qd[i], qdd[i], robot.friction, direction[i])
         pin.framesForwardKinematics(model, data, q[i])
         M = data.oMf[robot.tcp_frame]
         pos[i] = M.translation

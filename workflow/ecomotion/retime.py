@@ -10,6 +10,16 @@ the constant-acceleration motion can exceed the limit, and
 :func:`stretch_to_limits` removes that by the smallest uniform slow-down.
 This is the project's one time-stretch formula (:func:`stretch_factor`), used
 by step (ii) per phase and by step (iii) on the whole motion.
+
+With the drive model's friction (:class:`ecomotion.dynamics.Friction`) the
+torque of every instant splits into G = g(q) + F_c sign(qd), which a slow-down
+keeps (sign(qd / lambda) = sign(qd)), the viscous part V = F_v qd, which scales
+with nu = 1 / lambda, and the rest E (inertia, rotor, velocity products), which
+scales with nu^2:
+
+    u(lambda) = G + V nu + E nu^2
+
+exactly. Every function below takes ``friction`` (None: none, the formulas above).
 """
 
 from __future__ import annotations
@@ -17,11 +27,32 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .trajectory import MidpointTrajectory, Objective
+from .dynamics import Friction, active, inside_velocity, rnea_rows
+from .trajectory import MidpointTrajectory, Objective, evaluate
 
 
-def time_scale(model: pin.Model, traj: MidpointTrajectory, lam: float) -> MidpointTrajectory:
+def _split(model: pin.Model, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, friction: Friction | None,
+           direction: np.ndarray | None = None):
+    """(G, V, E) of torques tau at states (q, qd) (rows): tau = G + V + E, u(lambda) = G + V nu + E nu^2
+    (the Coulomb sign from ``direction`` where given)."""
+    data = model.createData()
+    g = np.array([pin.computeGeneralizedGravity(model, data, x) for x in q]).reshape(np.shape(tau))
+    if friction is None:
+        return g, np.zeros_like(g), tau - g
+    G = g + friction.coulomb * np.sign(qd if direction is None else direction)
+    V = friction.viscous * qd
+    return G, V, tau - G - V
+
+
+def time_scale(model: pin.Model, traj: MidpointTrajectory, lam: float,
+               friction: Friction | None = None) -> MidpointTrajectory:
     """The trajectory slowed down uniformly by lam (every phase's h times lam)."""
+    friction = active(friction)
+    if friction is not None:
+        qm, vm = traj.midpoint_state()
+        G, V, E = _split(model, qm, vm, traj.u, friction)
+        return MidpointTrajectory(traj.h * lam, traj.N, traj.q, traj.qd / lam, traj.qdd / lam**2,
+                                  G + V / lam + E / lam**2)
     data = model.createData()
     qm, _ = traj.midpoint_state()
     g = np.array([pin.computeGeneralizedGravity(model, data, q) for q in qm])
@@ -33,6 +64,11 @@ def interval_samples(traj: MidpointTrajectory, dt: float) -> tuple[np.ndarray, n
     """(q, qd, qdd) at both ends of every interval and at equally spaced points at most dt apart
     inside it, each with that interval's constant acceleration (so a node is sampled twice, once
     with the acceleration before it and once with the one after)."""
+    return _samples(traj, dt)[:3]
+
+
+def _samples(traj: MidpointTrajectory, dt: float):
+    """:func:`interval_samples` and the Coulomb direction of every sample (:func:`~ecomotion.dynamics.inside_velocity`)."""
     h = traj.interval_h
     m = np.maximum(1, np.ceil(h / dt - 1e-9).astype(int))  # sub-intervals per interval
     k = np.repeat(np.arange(len(h)), m + 1)
@@ -42,7 +78,7 @@ def interval_samples(traj: MidpointTrajectory, dt: float) -> tuple[np.ndarray, n
     a = traj.qdd[k]
     qd = traj.qd[k] + a * tau
     q = traj.q[k] + traj.qd[k] * tau + 0.5 * a * tau**2
-    return q, qd, a
+    return q, qd, a, inside_velocity(qd, a, tau[:, 0], h[k])
 
 
 def stretch_factor(tau: np.ndarray, g: np.ndarray, qd: np.ndarray, qd_max, u_max) -> float:
@@ -67,25 +103,93 @@ def stretch_factor(tau: np.ndarray, g: np.ndarray, qd: np.ndarray, qd_max, u_max
     return float(np.sqrt(max(lam2, float(np.max(need, initial=0.0)))))
 
 
-def limit_scale(model: pin.Model, traj: MidpointTrajectory, qd_max, u_max, dt: float = 1e-3) -> float:
+def friction_stretch_factor(G: np.ndarray, V: np.ndarray, E: np.ndarray, qd: np.ndarray, qd_max, u_max) -> float:
+    """:func:`stretch_factor` for torques u(nu) = G + V nu + E nu^2, nu = 1 / lambda (rows: samples):
+    the smallest lambda > 0 such that every sample stays within its limits for all nu in (0, 1 / lambda];
+    inf if a sample over its limit has G beyond it.
+
+    Per sample, joint and side the torque reaches the bound where E nu^2 + V nu = c, c = u_max - G
+    (upper side; the lower side with -E, -V and c = u_max + G), first at the positive root
+    nu* = 2 c / (V + sqrt(V^2 + 4 E c)) (inf where there is none). Samples whose G is beyond the
+    limit while their torque is not are left out, as in :func:`stretch_factor`.
+    """
+    u_max = np.broadcast_to(np.asarray(u_max, float), np.shape(E))
+    tau = G + V + E
+    nu = np.inf
+    vel = np.abs(qd) / qd_max
+    if np.any(vel > 0):
+        nu = float(1.0 / np.max(vel))
+    for sign in (1.0, -1.0):
+        c = u_max - sign * G
+        e, v = sign * E, sign * V
+        valid = c > 0
+        if np.any((sign * tau > u_max) & ~valid):
+            return float("inf")
+        disc = v * v + 4.0 * e * np.where(valid, c, 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            den = v + np.sqrt(np.maximum(disc, 0.0))
+            root = np.where(valid & (disc >= 0) & (den > 0), 2.0 * c / den, np.inf)
+        nu = min(nu, float(np.min(root, initial=np.inf)))
+    return float(1.0 / nu) if nu > 0 else float("inf")
+
+
+def limit_scale(model: pin.Model, traj: MidpointTrajectory, qd_max, u_max, dt: float = 1e-3,
+                friction: Friction | None = None) -> float:
     """:func:`stretch_factor` over the samples of :func:`interval_samples` and the midpoint-rule
     torques u (with gravity at the midpoint configurations): the smallest uniform time scale with
     velocity and torque within their limits everywhere it looks (< 1: room to speed up)."""
     if traj.duration <= 0:
         return 1.0
+    friction = active(friction)
     data = model.createData()
-    q, qd, qdd = interval_samples(traj, dt)
-    qm, _ = traj.midpoint_state()
+    q, qd, qdd, direction = _samples(traj, dt)
+    qm, vm = traj.midpoint_state()
+    if friction is not None:
+        tau = np.vstack([rnea_rows(model, data, q, qd, qdd, friction, direction), traj.u])
+        G, V, E = _split(model, np.vstack([q, qm]), np.vstack([qd, vm]), tau, friction, np.vstack([direction, vm]))
+        return friction_stretch_factor(G, V, E, qd, np.asarray(qd_max, float), np.asarray(u_max, float))
     tau = np.array([pin.rnea(model, data, q[i], qd[i], qdd[i]) for i in range(len(q))] + list(traj.u))
     g = np.array([pin.computeGeneralizedGravity(model, data, x) for x in list(q) + list(qm)])
     return stretch_factor(tau, g, qd, np.asarray(qd_max, float), np.asarray(u_max, float))
 
 
-def required_stretch(model: pin.Model, traj: MidpointTrajectory, qd_max, u_max, dt: float = 1e-3) -> float:
+def required_stretch(model: pin.Model, traj: MidpointTrajectory, qd_max, u_max, dt: float = 1e-3,
+                     friction: Friction | None = None) -> float:
     """Smallest lambda >= 1 after which velocity and torque are within limits at every sample of
     :func:`interval_samples` (1.0 if none is needed; inf if no slow-down can help)."""
-    lam = limit_scale(model, traj, qd_max, u_max, dt)
+    lam = limit_scale(model, traj, qd_max, u_max, dt, friction)
     return 1.0 if lam <= 1.0 else lam * (1 + 1e-9)
+
+
+def best_scale(model: pin.Model, traj: MidpointTrajectory, objective: Objective, lam_min: float,
+               friction: Friction | None = None) -> float:
+    """The time scale lambda >= lam_min that minimises the objective of ``time_scale(traj, lambda)``.
+
+    With neither friction nor an electrical term it is max(lam_min, :func:`objective_scale`)
+    (closed form); otherwise the objective of u(lambda) = G + V nu + E nu^2 (see the module
+    docstring) is minimised numerically over [lam_min, 4 max(lam_min, 1)] (bounded Brent, to 1e-10
+    relative in lambda): J(lambda) = lambda T + sum h lambda L(u(lambda), qd / lambda) is smooth
+    and has one minimum on the scales that matter here (those near 1 of a solved phase).
+    """
+    friction = active(friction)
+    if friction is None and not objective.electrical:
+        return max(lam_min, objective_scale(model, traj, objective))
+    if traj.duration <= 0:
+        return lam_min
+    from scipy.optimize import minimize_scalar
+
+    qm, vm = traj.midpoint_state()
+    G, V, E = _split(model, qm, vm, traj.u, friction)
+
+    def J(lam: float) -> float:
+        scaled = MidpointTrajectory(traj.h * lam, traj.N, traj.q, traj.qd / lam, traj.qdd / lam**2,
+                                    G + V / lam + E / lam**2)
+        return evaluate(scaled, objective).objective
+
+    hi = 4.0 * max(lam_min, 1.0)
+    res = minimize_scalar(J, bounds=(lam_min, hi), method="bounded", options={"xatol": 1e-10 * hi})
+    lam = float(res.x)
+    return lam if J(lam) < J(lam_min) else lam_min
 
 
 def objective_scale(model: pin.Model, traj: MidpointTrajectory, objective: Objective) -> float:
@@ -124,9 +228,9 @@ def objective_scale(model: pin.Model, traj: MidpointTrajectory, objective: Objec
 
 
 def stretch_to_limits(model: pin.Model, traj: MidpointTrajectory, qd_max, u_max,
-                      dt: float = 1e-3) -> tuple[MidpointTrajectory, float]:
+                      dt: float = 1e-3, friction: Friction | None = None) -> tuple[MidpointTrajectory, float]:
     """(traj slowed down by :func:`required_stretch`, lambda); traj itself if none is needed or possible."""
-    lam = required_stretch(model, traj, qd_max, u_max, dt)
+    lam = required_stretch(model, traj, qd_max, u_max, dt, friction)
     if lam <= 1.0 + 1e-9 or not np.isfinite(lam):
         return traj, lam
-    return time_scale(model, traj, lam), lam
+    return time_scale(model, traj, lam, friction), lam

@@ -22,7 +22,8 @@ import pinocchio as pin
 import yaml
 
 from .bodies import Body, make_body, se3_from
-from .energy import Motors
+from .dynamics import Friction
+from .energy import DRIVE_KEYS, Motors
 from .errors import StationError
 from .messages import captured_stderr, first_error
 
@@ -83,6 +84,7 @@ class Robot:
     motors: Motors | None = None  # motor and gearbox data of the moving joints (None: not given)
     prismatic: tuple[bool, ...] = ()  # per joint: a linear axis (q in metres); () means all revolute
     reach_m: float = math.inf  # bound over all configurations of any robot point's distance from the base [m]
+    friction: Friction | None = None  # joint friction in the dynamics (settings.drives.friction), None: off
 
     @property
     def nq(self) -> int:
@@ -160,12 +162,13 @@ def build_robot(raw: dict, meshes: dict | None = None) -> Robot:
     model, geom, motors = _lock_joints(file, r, model, geom, joint_names, prismatic, motors)
     _check_serial(file, src, model, bool(r["locked_joints_deg"] or r.get("locked_joints_m")))
     _check_inertias(file, src, model)
+    motors, friction = _drives(file, raw.get("settings", {}).get("drives", {}), model, motors)
     tcp_frame = _attach_tool(file, raw["tool"], model, geom, tool_bodies)
     link_of, pairs = _self_pairs(file, r, model, geom, src.default_pairs)
     prismatic = tuple(joint_kind(model, j) == "prismatic" for j in range(1, model.njoints))
     return Robot(src.name, model, geom, link_of, tuple(model.names[1:]), model.lowerPositionLimit.copy(),
                  model.upperPositionLimit.copy(), model.velocityLimit.copy(), model.effortLimit.copy(), tcp_frame,
-                 pairs, str(src.urdf), tool_bodies, motors, prismatic, reach)
+                 pairs, str(src.urdf), tool_bodies, motors, prismatic, reach, friction)
 
 
 def _robot_source(file, r: dict) -> _Source:
@@ -473,7 +476,38 @@ def _motors(file, r: dict, default_file, n: int) -> Motors | None:
     keys = ("gear_ratio", "torque_constant_nm_a", "resistance_ohm")
     if not all(k in spec for k in keys):
         return None
-    for k in keys:
-        if len(spec[k]) != n:
+    for k in keys + DRIVE_KEYS:
+        if k in spec and len(spec[k]) != n:
             raise StationError(file, f"robot.motors.{k}", f"has {len(spec[k])} values, the robot has {n} joints")
-    return Motors(*(spec[k] for k in keys), spec.get("braking_recovery", False), spec.get("recovery_efficiency", 1.0))
+    return Motors(*(spec[k] for k in keys), spec.get("braking_recovery", False), spec.get("recovery_efficiency", 1.0),
+                  **{k: spec[k] for k in DRIVE_KEYS if k in spec})
+
+
+# settings.drives switch -> the robot.motors keys it needs
+DRIVE_SWITCHES = {"rotor_inertia": ("rotor_inertia_kgm2",),
+                  "friction": ("viscous_friction_nms_rad", "coulomb_friction_nm")}
+
+
+def _drives(file, drives: dict, model: pin.Model, motors: Motors | None) -> tuple[Motors | None, Friction | None]:
+    """settings.drives applied to the (reduced) model: the rotor inertia as pinocchio's armature
+    (k_g^2 J_m), the friction model, and a scenario's braking_recovery over the robot's own."""
+    for switch, keys in DRIVE_SWITCHES.items():
+        if not drives.get(switch, False):
+            continue
+        if motors is None:
+            raise StationError(file, f"settings.drives.{switch}", "is on, but the robot has no motor data",
+                               "give robot.motors (gear_ratio, torque_constant_nm_a, resistance_ohm and "
+                               + ", ".join(keys) + ")")
+        missing = [k for k in keys if not motors.has(k)]
+        if missing:
+            raise StationError(file, f"settings.drives.{switch}", "is on, but robot.motors gives no "
+                                                                  + " and no ".join(missing))
+    recovery = drives.get("braking_recovery")
+    if recovery is not None:
+        if motors is None:
+            raise StationError(file, "settings.drives.braking_recovery", "is set, but the robot has no motor data")
+        motors = Motors(**{**motors.as_dict(), "braking_recovery": bool(recovery)})
+    if drives.get("rotor_inertia", False):
+        model.armature = np.asarray(motors.armature(), float).copy()
+    friction = motors.friction() if drives.get("friction", False) else None
+    return motors, friction

@@ -10,7 +10,7 @@ job runs. :func:`segments` splits the sequence into rest-to-rest moves.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +21,7 @@ from .errors import StationError
 from .kinematics import solve_ik, tcp_target
 from .model import (UNIT_FACTOR, Body, Robot, build_environment, build_robot, check_sizes, digest,
                     read_station_file, se3_from)
+from .trajectory import Objective
 
 N_RANGE = (2, 500)
 CLEARANCE_RANGE = (0.0, 0.5)
@@ -35,6 +36,19 @@ class Settings:
     clearance_m: float
     energy_weights: tuple[float, ...]
     planner: dict
+    objective: str = "paper"  # "paper" (T + c_e int u^T u dt) or "electrical" (T + c_el E_el)
+    electrical_weights: tuple[float, ...] = ()
+    drives: dict = field(default_factory=dict)  # rotor_inertia, friction (bool), optional braking_recovery
+    plant: dict = field(default_factory=dict)  # cycles_per_year, price_per_kwh, currency, co2_kg_per_kwh
+
+    @property
+    def weights(self) -> tuple[float, ...]:
+        """The weights swept: c_e [1/(N^2 m^2)] (objective paper) or c_el [s/J] (objective electrical)."""
+        return self.electrical_weights if self.objective == "electrical" else self.energy_weights
+
+    @property
+    def weight_name(self) -> str:
+        return "c_el" if self.objective == "electrical" else "c_e"
 
 
 @dataclass(frozen=True)
@@ -49,6 +63,12 @@ class Station:
     welds: tuple[np.ndarray, ...]  # [rad]
     settings: Settings
     raw: dict
+
+    def objective(self, weight: float) -> Objective:
+        """The objective of the station's settings at one weight of the sweep (c_e or c_el)."""
+        if self.settings.objective == "electrical":
+            return Objective(c_el=float(weight), motors=self.robot.motors)
+        return Objective(c_e=float(weight))
 
     def collision_model(self, clearance: float | None = None) -> CollisionModel:
         return CollisionModel(self.robot, list(self.environment),
@@ -92,18 +112,23 @@ def _settings(raw: dict) -> Settings:
     if not CLEARANCE_RANGE[0] <= dc <= CLEARANCE_RANGE[1]:
         raise StationError(file, "settings.clearance_m",
                            f"must be between {CLEARANCE_RANGE[0]} and {CLEARANCE_RANGE[1]} m, got {dc}")
-    ce = s["energy_weights"]
-    if not ce:
-        raise StationError(file, "settings.energy_weights", "is empty; give at least one weight, e.g. [1.0e-8]")
-    for i, c in enumerate(ce):
-        if not (math.isfinite(c) and c >= 0):
-            raise StationError(file, f"settings.energy_weights[{i}]", f"must be zero or positive, got {c}")
-    if len(ce) > MAX_ENERGY_WEIGHTS:
-        raise StationError(file, "settings.energy_weights",
-                           f"lists {len(ce)} weights, more than the {MAX_ENERGY_WEIGHTS} supported",
-                           "each weight is two jobs per segment")
-    if len(set(ce)) != len(ce):
-        raise StationError(file, "settings.energy_weights", "lists a weight twice")
+    for key, example in (("energy_weights", "1.0e-8"), ("electrical_weights", "1.0e-4")):
+        ce = s[key]
+        if not ce:
+            raise StationError(file, f"settings.{key}", f"is empty; give at least one weight, e.g. [{example}]")
+        for i, c in enumerate(ce):
+            if not (math.isfinite(c) and c >= 0):
+                raise StationError(file, f"settings.{key}[{i}]", f"must be zero or positive, got {c}")
+        if len(ce) > MAX_ENERGY_WEIGHTS:
+            raise StationError(file, f"settings.{key}",
+                               f"lists {len(ce)} weights, more than the {MAX_ENERGY_WEIGHTS} supported",
+                               "each weight is two jobs per segment")
+        if len(set(ce)) != len(ce):
+            raise StationError(file, f"settings.{key}", "lists a weight twice")
+    plant = s["plant"]
+    for key in ("cycles_per_year", "price_per_kwh", "co2_kg_per_kwh"):
+        if not plant[key] >= 0 or (key == "cycles_per_year" and not plant[key] > 0):
+            raise StationError(file, f"settings.plant.{key}", f"must be {'positive' if key == 'cycles_per_year' else 'zero or positive'}, got {plant[key]}")
     p = s["planner"]
     if not 0 < p["time_limit_s"] <= TIME_LIMIT_MAX_S:
         raise StationError(file, "settings.planner.time_limit_s",
@@ -113,7 +138,8 @@ def _settings(raw: dict) -> Settings:
     if not p["range_rad"] >= 0:
         raise StationError(file, "settings.planner.range_rad",
                            f"must be zero (OMPL chooses) or positive, got {p['range_rad']}")
-    return Settings(int(s["N"]), float(dc), tuple(float(c) for c in ce), dict(p))
+    return Settings(int(s["N"]), float(dc), tuple(float(c) for c in s["energy_weights"]), dict(p), s["objective"],
+                    tuple(float(c) for c in s["electrical_weights"]), dict(s["drives"]), dict(plant))
 
 
 def _config(file, field, values, robot: Robot) -> np.ndarray:
@@ -161,6 +187,9 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
     settings = _settings(raw)
     meshes: dict = {}  # mesh files of the tool and the cell, read once, within one triangle budget
     robot = build_robot(raw, meshes)
+    if settings.objective == "electrical" and robot.motors is None:
+        raise StationError(file, "settings.objective", "electrical needs the robot's motor data",
+                           "give robot.motors (gear_ratio, torque_constant_nm_a, resistance_ohm)")
     env = build_environment(raw, meshes)
     base = se3_from(raw["robot"]["base"]["xyz"], raw["robot"]["base"]["rpy_deg"])
     check_sizes(file, robot, env, base)

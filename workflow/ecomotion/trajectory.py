@@ -22,22 +22,42 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .energy import Motors, joint_power
+
 
 @dataclass(frozen=True)
 class Objective:
-    """J = (t_f - t_s) + sum_i h_i L_i with L = x^T Q x + u^T R u at the midpoints.
+    """J = (t_f - t_s) + sum_i h_i L_i with L = x^T Q x + u^T R u at the midpoints, + c_el E_el.
 
     The paper's default (section III) is Q = 0, R = c_e I, i.e. L = c_e u^T u.
     Q is 2n x 2n over x = [q, qd] (midpoint state), R is n x n; None means zero
     or c_e I respectively.
+
+    The electrical objective (``settings.objective: electrical``) is J = T + c_el E_el with
+    E_el the electrical energy of the motor model ``motors`` [J] on the same midpoint grid
+    (:func:`ecomotion.energy.electrical_energy`: sum_i h_i sum_j max(P_ij, eta_j P_ij),
+    P = u qd + 3 R (u / (k_g k_t))^2) and c_el [s/J] the price of a joule in seconds.
     """
 
     c_e: float = 0.0
     Q: np.ndarray | None = None
     R: np.ndarray | None = None
+    c_el: float = 0.0  # weight of the electrical energy [s/J]
+    motors: Motors | None = None  # the motor model of E_el (needed when c_el > 0)
+
+    def __post_init__(self):
+        if self.c_el and self.motors is None:
+            raise ValueError("Objective: c_el > 0 needs the motor model (motors)")
+        if not self.c_el >= 0:
+            raise ValueError(f"Objective.c_el: must be >= 0, got {self.c_el}")
 
     def R_matrix(self, n: int) -> np.ndarray:
         return np.asarray(self.R, float) if self.R is not None else self.c_e * np.eye(n)
+
+    @property
+    def electrical(self) -> bool:
+        """Whether J has an electrical-energy term (c_el > 0)."""
+        return bool(self.c_el > 0)
 
 
 @dataclass(frozen=True)
@@ -161,6 +181,9 @@ def evaluate(
         x = np.hstack([qm, vm])
         L = L + np.einsum("ij,jk,ik->i", x, np.asarray(objective.Q, float), x)
     J = traj.duration + float(np.sum(hh * L))
+    if objective.electrical:
+        _, vm = traj.midpoint_state()
+        J += objective.c_el * float(np.sum(hh[:, None] * joint_power(objective.motors, vm, traj.u)))
     pv = float(np.max(np.abs(traj.qd) / qd_max)) if qd_max is not None else float("nan")
     pu = float(np.max(np.abs(traj.u) / u_max)) if u_max is not None else float("nan")
     return Evaluation(traj.duration, energy, J, pv, pu)

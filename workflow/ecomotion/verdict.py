@@ -62,7 +62,7 @@ def position_excess(traj: MidpointTrajectory, q_lower, q_upper) -> tuple[int, in
 def judge(robot: Robot, traj: MidpointTrajectory, cm: CollisionModel | None = None,
           limit_tol: float = LIMIT_TOL) -> Verdict:
     """The verdict on ``traj``; limit_tol: allowed dense overshoot of the velocity and torque limits."""
-    d = dense_limit_ratios(robot.model, traj, robot.qd_max, robot.u_max)
+    d = dense_limit_ratios(robot.model, traj, robot.qd_max, robot.u_max, friction=robot.friction)
     problems = []
     if max(d["residual_q"], d["residual_qd"]) > RESIDUAL_TOL:
         problems.append(f"midpoint equations off by {max(d['residual_q'], d['residual_qd']):.2e}")

@@ -2,7 +2,8 @@
 
 :func:`dense_limit_ratios` samples the motion densely in time (constant
 acceleration per interval, as :meth:`MidpointTrajectory.sample` reads it),
-recomputes the torque with pinocchio's RNEA at every sample, and reports the
+recomputes the torque with pinocchio's RNEA (plus the drive model's friction,
+:func:`ecomotion.dynamics.rnea_rows`) at every sample, and reports the
 worst velocity and torque ratios, plus the residuals of the midpoint equations
 and of u against the RNEA at the midpoints.
 """
@@ -12,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from .dynamics import Friction, rnea_rows, sample_directions
 from .trajectory import MidpointTrajectory
 
 
@@ -21,6 +23,7 @@ def dense_limit_ratios(
     qd_max: np.ndarray,
     u_max: np.ndarray,
     dt: float = 1e-3,
+    friction: Friction | None = None,
 ) -> dict:
     """Worst limit ratios of ``traj`` sampled every ``dt`` seconds (and at its end).
 
@@ -44,7 +47,8 @@ def dense_limit_ratios(
     T = traj.duration
     times = np.append(np.arange(0.0, T, dt), T) if T > 0 else np.array([0.0])
     q, qd, qdd = traj.sample(times)
-    tau = np.array([pin.rnea(model, data, q[i], qd[i], qdd[i]) for i in range(len(times))])
+    direction = sample_directions(traj, times) if friction is not None and friction.any() else None
+    tau = rnea_rows(model, data, q, qd, qdd, friction, direction)
     vr = np.abs(qd) / qd_max
     tr = np.abs(tau) / u_max
     iv = np.unravel_index(np.argmax(vr), vr.shape)
@@ -52,7 +56,7 @@ def dense_limit_ratios(
 
     res = traj.residuals()
     qm, vm = traj.midpoint_state()
-    u_id = np.array([pin.rnea(model, data, qm[i], vm[i], traj.qdd[i]) for i in range(len(qm))])
+    u_id = rnea_rows(model, data, qm, vm, traj.qdd, friction)
     du = np.abs(traj.u - u_id)
     return {
         "velocity_ratio": float(vr[iv]),

@@ -31,6 +31,29 @@ properties:
           items: {type: number, minimum: 0}
           minItems: 1
           description: The energy weights c_e to sweep.
+        objective: {enum: [paper, electrical], description: "What steps (ii) and (iii) minimise."}
+        electrical_weights:
+          type: array
+          items: {type: number, minimum: 0}
+          minItems: 1
+          description: The weights c_el [s/J] to sweep with objective electrical.
+        drives:
+          type: object
+          description: The drive model, merged key by key into the station's.
+          additionalProperties: false
+          properties:
+            rotor_inertia: {type: boolean}
+            friction: {type: boolean}
+            braking_recovery: {type: boolean}
+        plant:
+          type: object
+          description: What the plant pays, merged key by key into the station's.
+          additionalProperties: false
+          properties:
+            cycles_per_year: {type: number, exclusiveMinimum: 0}
+            price_per_kwh: {type: number, minimum: 0}
+            currency: {type: string}
+            co2_kg_per_kwh: {type: number, minimum: 0}
         planner:
           type: object
           description: Planner settings, merged key by key into the station's.

@@ -169,6 +169,22 @@ properties:
             minimum: 0
             maximum: 1
             description: "Fraction of the braking power recovered when braking_recovery is true [-]."
+          rotor_inertia_kgm2:
+            type: array
+            items: {type: number, minimum: 0}
+            description: >
+              Rotor inertia J_m per joint, motor plus gearbox input side, about the motor shaft [kg m^2]; in the
+              dynamics as the reflected inertia k_g^2 J_m (pinocchio's armature) when settings.drives.rotor_inertia is on.
+          viscous_friction_nms_rad:
+            type: array
+            items: {type: number, minimum: 0}
+            description: >
+              Viscous friction F_v per joint at the joint side [Nm s/rad] (a prismatic joint: [N s/m]); friction
+              torque F_v qd + F_c sign(qd) when settings.drives.friction is on.
+          coulomb_friction_nm:
+            type: array
+            items: {type: number, minimum: 0}
+            description: "Coulomb friction F_c per joint at the joint side [Nm] (a prismatic joint: [N])."
   tool:
     type: object
     description: The tool on the flange (tool0 frame, z out of the flange).
@@ -231,8 +247,65 @@ properties:
       energy_weights:
         type: array
         items: {type: number}
-        description: The energy weights c_e to sweep in J = integral of (1 + c_e u^T u) dt.
+        description: The energy weights c_e to sweep in J = integral of (1 + c_e u^T u) dt (objective paper).
         default: [0.0, 1.0e-9, 1.0e-8, 1.0e-7]
+      objective:
+        enum: [paper, electrical]
+        description: >
+          What steps (ii) and (iii) minimise: paper, the paper's J = T + c_e integral of u^T u dt, swept over
+          energy_weights; or electrical, J = T + c_el E_el with E_el the electrical energy of the motor model
+          (copper losses plus mechanical power per joint, braking power lost unless recovered) [J], swept over
+          electrical_weights. The electrical objective needs robot.motors.
+        default: paper
+      electrical_weights:
+        type: array
+        items: {type: number}
+        description: >
+          The weights c_el [s/J] to sweep in J = T + c_el E_el (objective electrical): the price of a joule in
+          seconds of travel time (1e-4 s/J: saving 10 kJ is worth 1 s).
+        default: [0.0, 3.0e-5, 1.0e-4, 3.0e-4]
+      drives:
+        type: object
+        description: >
+          The drive model in the dynamics of steps (ii) and (iii), the verdict and the reports (off by default,
+          so that the paper's results are reproduced): the motors' rotor inertia and joint friction from
+          robot.motors, and a braking_recovery over the robot's own.
+        additionalProperties: false
+        default: {}
+        properties:
+          rotor_inertia:
+            type: boolean
+            description: "Add the reflected rotor inertia k_g^2 J_m (robot.motors.rotor_inertia_kgm2) to every joint."
+            default: false
+          friction:
+            type: boolean
+            description: "Add the joint friction F_v qd + F_c sign(qd) (robot.motors viscous and Coulomb friction)."
+            default: false
+          braking_recovery:
+            type: boolean
+            description: "If given, overrides robot.motors.braking_recovery (whether braking power is recovered)."
+      plant:
+        type: object
+        description: What the plant pays for the robot's motions (station.parquet, summary); the motion only, welding excluded.
+        additionalProperties: false
+        default: {}
+        properties:
+          cycles_per_year:
+            type: number
+            description: "Cycles of the station per year [1/year] (default: 55 jobs per hour, 2 shifts of 8 h, 230 days)."
+            default: 200000
+          price_per_kwh:
+            type: number
+            description: "Price of electrical energy per kWh, in the currency below (default: EU industrial order of magnitude)."
+            default: 0.15
+          currency:
+            type: string
+            description: "Currency of price_per_kwh."
+            default: EUR
+          co2_kg_per_kwh:
+            type: number
+            description: "Emission factor of the electricity [kg CO2 per kWh] (default: EU grid average order of magnitude)."
+            default: 0.25
       planner:
         type: object
         description: Collision-free path planning (step i).
