@@ -30,11 +30,20 @@ objective is evaluated), its start s_k and its end s_{k+1} (both with the
 interval's a_k), so the solver limits the torque at both ends and the middle
 of every interval. Solvers consume only these arrays.
 
-Drive model (not built yet): rotor inertia (pinocchio ``model.armature``)
-already enters m; Coulomb friction, sign(qd_j) F_c with sign(qd_j) = sign(d_j)
-on a piece, is a constant and enters ``const``; viscous friction F_v d sdot is
-linear in sqrt(b), i.e. a coefficient on the solver's lifted variable
-y <= sqrt(b), a fourth array beside left/right.
+Drive model (``settings.drives``): the rotor inertia is pinocchio's
+``model.armature`` and enters m through the RNEA. The friction
+F_v qd + F_c sign(qd) (:class:`ecomotion.dynamics.Friction`) has, on a piece
+(qd = d sdot, sdot > 0 inside), a constant Coulomb part F_c sign(d), which
+enters ``const`` (also at the resting ends of the piece: the breakaway torque
+of the start, a conservative choice), and a viscous part F_v d sdot, linear in
+sqrt(b): the fourth array ``speed`` (the coefficient on sdot at each
+evaluation point, sdot = sqrt(b_mid) at the midpoint with b_mid = (b_k +
+b_{k+1}) / 2, sqrt(b_k) and sqrt(b_{k+1}) at the ends)::
+
+    tau = left * b_k + right * b_{k+1} + const + speed * sdot        [Nm]
+
+:meth:`TorqueRows.torques` evaluates it exactly; the cone program bounds sdot
+conservatively (:mod:`.socp`).
 """
 
 from __future__ import annotations
@@ -44,6 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ..dynamics import Friction, active
 from ..trajectory import Objective
 
 MIN_PIECE_LENGTH = 1e-12
@@ -58,17 +68,28 @@ class TorqueRows:
 
     left, right, const: (F, K, n) with F = len(FAMILIES) evaluation points per
     interval (midpoint, start, end): tau[f, k] = left[f, k] b_k + right[f, k] b_{k+1}
-    + const[f, k] [Nm], b in [1/s^2].
+    + const[f, k] + speed[f, k] sdot_f,k [Nm], b in [1/s^2]; speed (F, K, n) [Nm s]
+    (viscous friction F_v d) or None (no viscous friction).
     """
 
     left: np.ndarray
     right: np.ndarray
     const: np.ndarray
+    speed: np.ndarray | None = None
 
     def torques(self, b: np.ndarray) -> np.ndarray:
         """(F, K, n) torques of the grid profile b (K+1,) [Nm]."""
         b = np.asarray(b, float)
-        return self.left * b[None, :-1, None] + self.right * b[None, 1:, None] + self.const
+        tau = self.left * b[None, :-1, None] + self.right * b[None, 1:, None] + self.const
+        if self.speed is not None:
+            tau = tau + self.speed * point_speeds(b)[:, :, None]
+        return tau
+
+
+def point_speeds(b: np.ndarray) -> np.ndarray:
+    """sdot at the evaluation points (F, K) of the grid profile b (K+1,): sqrt of b_mid, b_k, b_{k+1}."""
+    b = np.maximum(np.asarray(b, float), 0.0)
+    return np.sqrt(np.stack([0.5 * (b[:-1] + b[1:]), b[:-1], b[1:]]))
 
 
 @dataclass(frozen=True)
@@ -83,7 +104,8 @@ class PieceGrid:
     m_node, c_node, g_node : (K+1, n)  the same coefficients at the nodes s
     b_max       : float   velocity bound on b [1/s^2] (inf if d = 0 for all limited joints)
     length      : float   ||d||_2 [rad]
-    rows        : TorqueRows  the torques of every interval in canonical form
+    rows        : TorqueRows  the torques of every interval in canonical form (friction included)
+    coulomb     : (n,)    F_c sign(d) [Nm], the Coulomb friction on the piece (zeros without friction)
     """
 
     q_a: np.ndarray
@@ -101,6 +123,7 @@ class PieceGrid:
     b_max: float
     length: float
     rows: TorqueRows
+    coulomb: np.ndarray | None = None
 
     @property
     def K(self) -> int:
@@ -167,9 +190,11 @@ def piece_grid(
     qd_max: np.ndarray,
     data: pin.Data | None = None,
     s: np.ndarray | None = None,
+    friction: Friction | None = None,
 ) -> PieceGrid:
     """Grid arrays of the linear piece q_a -> q_b with K equal intervals, or on the nodes s
-    (increasing from 0 to 1, K + 1 of them) if given."""
+    (increasing from 0 to 1, K + 1 of them) if given; ``friction``: the drive model's joint
+    friction (module docstring)."""
     if s is None:
         if K < 2:
             raise ValueError(f"K: need at least 2 intervals per piece, got {K}")
@@ -189,10 +214,18 @@ def piece_grid(
     q_node[-1] = q_b
     mn, cn, gn = torque_coefficients(model, data, q_node, d)
     rows = torque_rows(m, c, g, mn, cn, gn, np.diff(s))
+    friction = active(friction)
+    coulomb = None
+    if friction is not None:
+        coulomb = friction.coulomb * np.sign(d)
+        speed = np.broadcast_to(friction.viscous * d, rows.left.shape).copy()
+        rows = TorqueRows(rows.left, rows.right, rows.const + coulomb, speed if np.any(speed) else None)
     out = PieceGrid(q_a, q_b, d, s, s_mid, q_mid, m, c, g, mn, cn, gn, velocity_bound(d, qd_max),
-                    float(np.linalg.norm(d)), rows)
-    for arr in (q_a, q_b, d, s, s_mid, q_mid, m, c, g, mn, cn, gn, rows.left, rows.right, rows.const):
-        arr.setflags(write=False)
+                    float(np.linalg.norm(d)), rows, coulomb)
+    for arr in (q_a, q_b, d, s, s_mid, q_mid, m, c, g, mn, cn, gn, rows.left, rows.right, rows.const, rows.speed,
+                coulomb):
+        if arr is not None:
+            arr.setflags(write=False)
     return out
 
 
@@ -217,15 +250,20 @@ def path_grids(
     K: int,
     qd_max: np.ndarray,
     min_length: float = MIN_PIECE_LENGTH,
+    friction: Friction | None = None,
 ) -> list[PieceGrid]:
     """One :class:`PieceGrid` per kept linear piece of the path (see :func:`split_pieces`)."""
     data = model.createData()
-    return [piece_grid(model, qa, qb, K, qd_max, data) for qa, qb in split_pieces(path, min_length)]
+    return [piece_grid(model, qa, qb, K, qd_max, data, friction=friction) for qa, qb in split_pieces(path, min_length)]
 
 
 def static_torque_ratio(grid: PieceGrid, u_max: np.ndarray) -> float:
-    """max_j |g_j| / u_max_j over the grid's nodes and midpoints: > 1 means the robot cannot even hold still."""
-    return float(np.max(np.abs(np.vstack([grid.g, grid.g_node])) / np.asarray(u_max, float)))
+    """max_j |g_j (+ F_c sign(d_j))| / u_max_j over the grid's nodes and midpoints: > 1 means the robot
+    cannot even hold still (or, with friction, creep along the piece)."""
+    g = np.vstack([grid.g, grid.g_node])
+    if grid.coulomb is not None:
+        g = g + grid.coulomb
+    return float(np.max(np.abs(g) / np.asarray(u_max, float)))
 
 
 # --------------------------------------------------------------------------- evaluators on a grid
@@ -292,6 +330,18 @@ def grid_feasible(grid: PieceGrid, b: np.ndarray, u_max: np.ndarray, bounds=None
     return bool(np.all(r <= hi + tol) and np.all(r >= lo - tol))
 
 
+def grid_electrical_energy(grid: PieceGrid, b: np.ndarray, motors) -> np.ndarray:
+    """Electrical energy per interval and joint (K, n) [J] of the grid profile b (K+1,), midpoint rule in s:
+    max(P dt, eta P dt) with P dt = u d ds + k_cu u^2 dt at the interval's midpoint."""
+    b = np.maximum(np.asarray(b, float), 0.0)
+    dt = interval_durations(grid, b)[:, None]
+    tau = grid_torques(grid, b)
+    work = tau * grid.d[None, :] * grid.ds[:, None]  # integral of u qd dt = u d ds
+    with np.errstate(invalid="ignore"):
+        e = work + motors.copper_coefficient() * tau**2 * dt
+    return np.maximum(e, motors.recovered_fraction() * e)
+
+
 def grid_cost(grid: PieceGrid, b: np.ndarray, objective: Objective) -> tuple[float, float, float]:
     """(duration [s], J [s], energy sum dt tau^T tau [N^2 m^2 s]) of the grid profile b (K+1,)."""
     R, Qqq = cost_weights(objective, grid.d.size)
@@ -299,4 +349,7 @@ def grid_cost(grid: PieceGrid, b: np.ndarray, objective: Objective) -> tuple[flo
     tau = grid_torques(grid, np.maximum(np.asarray(b, float), 0.0))
     L = np.einsum("ij,jk,ik->i", tau, R, tau) + state_weights(grid, Qqq)
     E = float(np.sum(dt * np.einsum("ij,ij->i", tau, tau)))
-    return float(dt.sum()), float(np.sum(dt * (1.0 + L))), E
+    J = float(np.sum(dt * (1.0 + L)))
+    if objective.electrical:
+        J += objective.c_el * float(np.sum(grid_electrical_energy(grid, b, objective.motors)))
+    return float(dt.sum()), J, E

@@ -23,14 +23,17 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..retime import limit_scale, objective_scale, time_scale
+from .. import dynamics
+from ..dynamics import Friction
+from ..retime import best_scale, limit_scale, time_scale
 from ..trajectory import MidpointTrajectory, Objective
 from .constraints import PieceGrid, interval_durations
 
 
-def rnea_rows(model: pin.Model, data: pin.Data, q, qd, qdd) -> np.ndarray:
-    """RNEA torques of the rows of (q, qd, qdd), (len(q), n) [Nm]."""
-    return np.array([pin.rnea(model, data, q[i], qd[i], qdd[i]) for i in range(len(q))]).reshape(len(q), -1)
+def rnea_rows(model: pin.Model, data: pin.Data, q, qd, qdd, friction: Friction | None = None) -> np.ndarray:
+    """Inverse-dynamics torques of the rows of (q, qd, qdd), (len(q), n) [Nm]
+    (:func:`ecomotion.dynamics.rnea_rows`: RNEA plus the friction model)."""
+    return dynamics.rnea_rows(model, data, q, qd, qdd, friction)
 
 
 def phase_speeds(grid: PieceGrid, b: np.ndarray, N: int) -> np.ndarray:
@@ -46,7 +49,8 @@ def phase_speeds(grid: PieceGrid, b: np.ndarray, N: int) -> np.ndarray:
     return sigma
 
 
-def resample(model: pin.Model, data: pin.Data, grid: PieceGrid, b: np.ndarray, N: int) -> MidpointTrajectory:
+def resample(model: pin.Model, data: pin.Data, grid: PieceGrid, b: np.ndarray, N: int,
+             friction: Friction | None = None) -> MidpointTrajectory:
     """The piece as one phase of N equal intervals (see the module docstring), not yet time-scaled."""
     sigma = phase_speeds(grid, b, N)
     avg = 0.5 * (sigma[1:] + sigma[:-1])
@@ -58,8 +62,14 @@ def resample(model: pin.Model, data: pin.Data, grid: PieceGrid, b: np.ndarray, N
     q[-1] = grid.q_b
     qd = sigma[:, None] * grid.d[None, :]
     qdd = (qd[1:] - qd[:-1]) / h
-    u = rnea_rows(model, data, 0.5 * (q[1:] + q[:-1]), 0.5 * (qd[1:] + qd[:-1]), qdd)
+    u = rnea_rows(model, data, 0.5 * (q[1:] + q[:-1]), 0.5 * (qd[1:] + qd[:-1]), qdd, friction)
     return MidpointTrajectory(np.array([h]), N, q, qd, qdd, u)
+
+
+def node_speeds(traj: MidpointTrajectory, grid: PieceGrid) -> np.ndarray:
+    """Path speed sdot of the phase's nodes, (N+1,): the tangent points of the next solve's viscous rows."""
+    d = grid.d
+    return np.maximum(traj.qd @ d / float(d @ d), 0.0)
 
 
 def node_s(traj: MidpointTrajectory, grid: PieceGrid) -> np.ndarray:
@@ -69,7 +79,7 @@ def node_s(traj: MidpointTrajectory, grid: PieceGrid) -> np.ndarray:
 
 
 def scale_phase(model: pin.Model, traj: MidpointTrajectory, qd_max, u_max,
-                objective: Objective) -> tuple[MidpointTrajectory, float]:
+                objective: Objective, friction: Friction | None = None) -> tuple[MidpointTrajectory, float]:
     """The phase uniformly time-scaled by lambda = max(lambda_limits, lambda_objective), and lambda.
 
     lambda_limits is the smallest scale with the velocities and the torques at both ends and
@@ -78,8 +88,8 @@ def scale_phase(model: pin.Model, traj: MidpointTrajectory, qd_max, u_max,
     (0 for the time objective): the best uniform timing of the resampled phase.
     Raises ValueError if gravity alone exceeds a limit on the phase (no scaling helps).
     """
-    lam_lim = limit_scale(model, traj, qd_max, u_max, dt=0.5 * float(traj.h[0]))
+    lam_lim = limit_scale(model, traj, qd_max, u_max, dt=0.5 * float(traj.h[0]), friction=friction)
     if not np.isfinite(lam_lim):
         raise ValueError("static torque exceeds u_max on the path; no feasible timing")
-    lam = max(lam_lim * (1.0 + 1e-9), objective_scale(model, traj, objective))
-    return time_scale(model, traj, lam), lam
+    lam = best_scale(model, traj, objective, lam_lim * (1.0 + 1e-9), friction)
+    return time_scale(model, traj, lam, friction), lam

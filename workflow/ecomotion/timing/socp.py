@@ -94,6 +94,7 @@ class PieceSolution:
     iterations: int
     bounds: tuple
     solve_time_s: float
+    solves: int = 1  # cone programs solved (more than one: the tangent iteration of viscous friction)
 
 
 def status_name(raw: str) -> str:
@@ -122,12 +123,15 @@ def _cost_factor(R: np.ndarray, uscale: np.ndarray) -> np.ndarray:
 def _needed_rows(grid: PieceGrid, u_max: np.ndarray, lo: np.ndarray, hi: np.ndarray):
     """(need_hi, need_lo), each (F, K, n): the torque bounds not implied by the others.
 
-    At an evaluation point tau_j = m_j a + c_j b + g_j with 0 <= b <= b_max, so the
-    bound of joint j alone gives |a| <= a_j = (|bound_j| u_j + |c_j| b_max + |g_j|) / |m_j|;
+    At an evaluation point tau_j = m_j a + c_j b + g_j (+ v_j sdot, viscous friction) with
+    0 <= b <= b_max, so the bound of joint j alone gives
+    |a| <= a_j = (|bound_j| u_j + |c_j| b_max + |g_j| + |v_j| sqrt(b_max)) / |m_j|;
     with a_bar = min_j a_j (from rows that are kept: the joint attaining it can
     reach beyond its own bound), the bound hi_i of joint i is implied when
-    |m_i| a_bar + c_i b + g_i < hi_i u_i for every 0 <= b <= b_max (lo alike).
-    Dropping implied rows leaves the feasible set, hence the optimum, unchanged.
+    |m_i| a_bar + c_i b + g_i + v_i sdot < hi_i u_i for every 0 <= b <= b_max (lo alike).
+    Dropping implied rows leaves the feasible set, hence the optimum, unchanged (with viscous
+    friction: a row implied for the exact torque is dropped; the kept rows are the conservative
+    ones of :func:`cone_program`, so the optimum stays feasible).
     """
     F, K = grid.rows.left.shape[:2]
     if not np.isfinite(grid.b_max):
@@ -137,11 +141,16 @@ def _needed_rows(grid: PieceGrid, u_max: np.ndarray, lo: np.ndarray, hi: np.ndar
     g = grid.rows.const
     bmax = grid.b_max
     lim = np.maximum(np.abs(lo), np.abs(hi))[None] * u_max  # (1, K, n) largest |tau| allowed
+    v = grid.rows.speed
+    v_abs = 0.0 if v is None else np.abs(v) * math.sqrt(bmax)
     with np.errstate(divide="ignore", invalid="ignore"):
-        a_j = np.where(np.abs(m) > 0, (lim + np.abs(c) * bmax + np.abs(g)) / np.abs(m), np.inf)
+        a_j = np.where(np.abs(m) > 0, (lim + np.abs(c) * bmax + np.abs(g) + v_abs) / np.abs(m), np.inf)
     a_bar = np.min(a_j, axis=2, keepdims=True)  # (F, K, 1)
     span = np.abs(m) * a_bar
     c_hi, c_lo = np.maximum(c, 0.0) * bmax, np.minimum(c, 0.0) * bmax
+    if v is not None:
+        c_hi = c_hi + np.maximum(v, 0.0) * math.sqrt(bmax)
+        c_lo = c_lo + np.minimum(v, 0.0) * math.sqrt(bmax)
     with np.errstate(invalid="ignore"):
         need_hi = ~(span + c_hi + g < hi[None] * u_max)  # strict: the joints attaining a_bar stay
         need_lo = ~(-span + c_lo + g > lo[None] * u_max)
@@ -178,10 +187,46 @@ class _Rows:
         return A, np.concatenate(self.rhs)
 
 
+@dataclass(frozen=True)
+class ElectricalTerm:
+    """The electrical part c_el E_el of the objective on a piece: weight [s/J], k_cu = 3 R / (k_g k_t)^2 per
+    joint [W/(Nm)^2] and eta, the counted fraction of braking power (0: lost, 1: fully recovered)."""
+
+    c_el: float
+    copper: np.ndarray
+    eta: float
+
+    @classmethod
+    def of(cls, objective: Objective) -> "ElectricalTerm | None":
+        if not objective.electrical:
+            return None
+        m = objective.motors
+        return cls(float(objective.c_el), np.asarray(m.copper_coefficient(), float), float(m.recovered_fraction()))
+
+
+#: evaluation points of the families (midpoint, start, end) as weights on (b_k, b_{k+1})
+_W_LEFT = np.array([0.5, 1.0, 0.0])
+_W_RIGHT = np.array([0.5, 0.0, 1.0])
+
+
+def _tangent_points(beta0: np.ndarray, K: int) -> tuple[np.ndarray, np.ndarray]:
+    """(beta0 at the evaluation points (F, K), whether the point is a resting end (F, K)) of node values
+    beta0 (K+1,) with beta0_0 = beta0_K = 0."""
+    pts = _W_LEFT[:, None] * beta0[None, :-1] + _W_RIGHT[:, None] * beta0[None, 1:]
+    rest = np.zeros((3, K), bool)
+    rest[1, 0] = rest[2, K - 1] = True  # start of the first interval, end of the last: sdot = 0
+    return pts, rest
+
+
 def cone_program(grid: PieceGrid, u_max: np.ndarray, R: np.ndarray, w: np.ndarray, lo: np.ndarray,
-                 hi: np.ndarray) -> tuple:
+                 hi: np.ndarray, b0: np.ndarray | None = None, electrical: ElectricalTerm | None = None) -> tuple:
     """(P, q, A, b, cones, b_scale, beta_max) of the piece's cone program in Clarabel's form
-    min q^T x s.t. A x + s = b, s in cones; x = [beta_1..beta_{K-1}, y_1..y_{K-1}, r_0..r_{K-1}]."""
+    min q^T x s.t. A x + s = b, s in cones; x = [beta_1..beta_{K-1}, y_1..y_{K-1}, r_0..r_{K-1}]
+    and with ``electrical`` [q_kj, e_kj] (K n each, see the module docstring).
+
+    b0 (K+1,) [1/s^2]: the tangent points of the viscous friction's bound sdot <= (b + b0) / (2 sqrt(b0))
+    (needed when the grid has viscous friction; default: b_scale at every interior node).
+    """
     K, n = grid.K, grid.d.size
     nb = K - 1
     uscale = np.where(np.isfinite(u_max), u_max, 1.0)
@@ -196,21 +241,77 @@ def cone_program(grid: PieceGrid, u_max: np.ndarray, R: np.ndarray, w: np.ndarra
     has_l, has_r = k >= 1, k <= K - 2  # beta_0 = beta_K = 0 are constants
     out = _Rows()
     need_hi, need_lo = _needed_rows(grid, u_max, lo, hi)
+    visc = rows.speed is not None
+    if visc:
+        # viscous friction spd * sdot, sdot in units of sqrt(b_scale): bounded from above by the tangent
+        # (b + b0) / (2 sqrt(b0)) (linear in beta), from below by the lifted y (sdot >= y), whichever keeps
+        # the row conservative
+        spd = rows.speed * (math.sqrt(b_scale) / uscale)
+        beta0 = np.full(K + 1, 1.0) if b0 is None else np.asarray(b0, float) / b_scale
+        beta0 = beta0.copy()
+        beta0[0] = beta0[-1] = 0.0
+        pts, rest = _tangent_points(beta0, K)
+        floor = 1e-9
+        root = np.sqrt(np.maximum(pts, floor))[:, :, None]  # (F, K, 1)
+        moving = ~rest[:, :, None]
+        tan_l = np.where(moving, spd * _W_LEFT[:, None, None] / (2.0 * root), 0.0)
+        tan_r = np.where(moving, spd * _W_RIGHT[:, None, None] / (2.0 * root), 0.0)
+        tan_c = np.where(moving, spd * root / 2.0, 0.0)
+        y_l = np.where(moving, spd * _W_LEFT[:, None, None], 0.0)
+        y_r = np.where(moving, spd * _W_RIGHT[:, None, None], 0.0)
     # torque bounds, both sides, at every family's points (nonnegative cone)
     for sign, bound, need in ((1.0, hi, need_hi), (-1.0, lo, need_lo)):
         bnd = np.broadcast_to(np.asarray(bound, float)[None], (F, K, n)).ravel()
         keep = np.isfinite(bnd) & need.ravel()
         idx = np.nonzero(keep)[0]
-        lv, rv = left.ravel()[idx], right.ravel()[idx]
-        unit = sign / np.maximum(np.maximum(np.abs(lv) * has_l[idx], np.abs(rv) * has_r[idx]), 1e-12)  # unit rows
-        first = out.block(unit * (bnd[idx] - const.ravel()[idx]))
+        lv, rv, cv = left.ravel()[idx], right.ravel()[idx], const.ravel()[idx]
+        if visc:
+            up = (sign * spd).ravel()[idx] > 0  # the term grows the row: use the tangent (upper bound on sdot)
+            lv = lv + np.where(up, tan_l.ravel()[idx], 0.0)
+            rv = rv + np.where(up, tan_r.ravel()[idx], 0.0)
+            cv = cv + np.where(up, tan_c.ravel()[idx], 0.0)
+            yl = np.where(up, 0.0, y_l.ravel()[idx])  # else the lifted y (lower bound on sdot)
+            yr = np.where(up, 0.0, y_r.ravel()[idx])
+            scale = np.maximum.reduce([np.abs(lv) * has_l[idx], np.abs(rv) * has_r[idx],
+                                       np.abs(yl) * has_l[idx], np.abs(yr) * has_r[idx]])
+            unit = sign / np.maximum(scale, 1e-12)
+        else:
+            unit = sign / np.maximum(np.maximum(np.abs(lv) * has_l[idx], np.abs(rv) * has_r[idx]), 1e-12)  # unit rows
+        first = out.block(unit * (bnd[idx] - cv))
         rid = first + np.arange(idx.size)
         kk = k[idx]
         out.entries(rid, kk - 1, unit * lv, has_l[idx])
         out.entries(rid, kk, unit * rv, has_r[idx])
+        if visc:
+            out.entries(rid, nb + kk - 1, unit * yl, has_l[idx] & (yl != 0))
+            out.entries(rid, nb + kk, unit * yr, has_r[idx] & (yr != 0))
     if np.isfinite(beta_max):
         first = out.block(np.full(nb, beta_max))
         out.entries(first + np.arange(nb), np.arange(nb), np.ones(nb))
+    # the objective's midpoint torque, affine in beta (viscous friction by its tangent, exact at b0)
+    obj_l, obj_r, obj_c = left[0], right[0], const[0]
+    if visc:
+        obj_l, obj_r, obj_c = obj_l + tan_l[0], obj_r + tan_r[0], obj_c + tan_c[0]
+    kk = np.arange(K)
+    nx = 2 * nb + K
+    if electrical is not None:
+        # per interval and joint: copper epigraph qc (K n), energy slack e (K n), both times c_el [s]
+        qc0, e0 = nx, nx + K * n
+        nx += 2 * K * n
+        kj = np.arange(K * n).reshape(K, n)
+        omega = electrical.c_el * uscale[None, :] * grid.d[None, :] * grid.ds[:, None]  # work per unit torque
+        etas = [1.0] + ([electrical.eta] if 0.0 < electrical.eta < 1.0 else [])
+        for eta in etas:  # e >= eta (W + qc)
+            first = out.block((-eta * omega * obj_c).ravel())
+            rid = first + kj
+            for coef, col, ok in ((obj_l, kk - 1, kk >= 1), (obj_r, kk, kk <= K - 2)):
+                out.entries(rid, np.broadcast_to(col[:, None], (K, n)), eta * omega * coef,
+                            np.broadcast_to(ok[:, None], (K, n)))
+            out.entries(rid, qc0 + kj, np.full((K, n), eta))
+            out.entries(rid, e0 + kj, -np.ones((K, n)))
+        if electrical.eta == 0.0:  # e >= 0: braking power is lost
+            first = out.block(np.zeros(K * n))
+            out.entries(first + kj, e0 + kj, -np.ones((K, n)))
     n_lin = out.m
     # y_k^2 <= beta_k: s = (beta + 1, beta - 1, 2 y) in SOC(3)
     first = out.block(np.tile([1.0, -1.0, 0.0], nb))
@@ -222,11 +323,10 @@ def cone_program(grid: PieceGrid, u_max: np.ndarray, R: np.ndarray, w: np.ndarra
     L = _cost_factor(R, uscale)
     p = L.shape[0]
     d = 3 + p
-    kk = np.arange(K)
     rhs = np.zeros((K, d))
     rhs[:, 2] = 2.0 * np.sqrt(1.0 + w)
     if p:
-        rhs[:, 3:] = 2.0 * const[0] @ L.T
+        rhs[:, 3:] = 2.0 * obj_c @ L.T
     first = out.block(rhs)
     base = first + d * kk
     r_col = 2 * nb + kk
@@ -238,15 +338,34 @@ def cone_program(grid: PieceGrid, u_max: np.ndarray, R: np.ndarray, w: np.ndarra
         out.entries(base + 1, col, np.ones(K), ok)
     if p:
         rid = base[:, None] + 3 + np.arange(p)[None, :]
-        for coef, col, ok in ((left[0], kk - 1, kk >= 1), (right[0], kk, kk <= K - 2)):
+        for coef, col, ok in ((obj_l, kk - 1, kk >= 1), (obj_r, kk, kk <= K - 2)):
             vals = -2.0 * coef @ L.T  # (K, p)
             out.entries(rid, np.broadcast_to(col[:, None], (K, p)), vals, np.broadcast_to(ok[:, None], (K, p)))
-    nx = 2 * nb + K
-    A, b = out.matrix(nx)
-    q = np.zeros(nx)
-    q[2 * nb:] = 2.0 * grid.ds / math.sqrt(b_scale)
     cones = [clarabel.NonnegativeConeT(n_lin)] + [clarabel.SecondOrderConeT(3)] * nb \
         + [clarabel.SecondOrderConeT(d)] * K
+    if electrical is not None:
+        # copper: qc_kj sigma_k >= a_kj^2 tau_kj^2, a = sqrt(2 c_el k_cu ds / sqrt(b_scale)) u_scale:
+        # s = (qc + sigma, qc - sigma, 2 a tau) in SOC(3)
+        a = np.sqrt(2.0 * electrical.c_el * electrical.copper[None, :] * grid.ds[:, None]
+                    / math.sqrt(b_scale)) * uscale[None, :]  # (K, n)
+        first = out.block(np.stack([np.zeros((K, n)), np.zeros((K, n)), 2.0 * a * obj_c], axis=2))
+        base = first + 3 * kj  # (K, n)
+        out.entries(base, qc0 + kj, -np.ones((K, n)))
+        out.entries(base + 1, qc0 + kj, -np.ones((K, n)))
+        for y_node, ok in ((kk, kk >= 1), (kk + 1, kk + 1 <= K - 1)):
+            col = np.broadcast_to((nb + y_node - 1)[:, None], (K, n))
+            okb = np.broadcast_to(ok[:, None], (K, n))
+            out.entries(base, col, -np.ones((K, n)), okb)
+            out.entries(base + 1, col, np.ones((K, n)), okb)
+        for coef, col, ok in ((obj_l, kk - 1, kk >= 1), (obj_r, kk, kk <= K - 2)):
+            out.entries(base + 2, np.broadcast_to(col[:, None], (K, n)), -2.0 * a * coef,
+                        np.broadcast_to(ok[:, None], (K, n)))
+        cones += [clarabel.SecondOrderConeT(3)] * (K * n)
+    A, b = out.matrix(nx)
+    q = np.zeros(nx)
+    q[2 * nb:2 * nb + K] = 2.0 * grid.ds / math.sqrt(b_scale)
+    if electrical is not None:
+        q[e0:] = 1.0
     return sp.csc_matrix((nx, nx)), q, A, b, cones, b_scale, beta_max
 
 
@@ -259,27 +378,18 @@ def _settings(options: dict) -> clarabel.DefaultSettings:
     return s
 
 
-def solve_piece(grid: PieceGrid, u_max: np.ndarray, objective: Objective, bounds=None,
-                options: dict | None = None) -> PieceSolution:
-    """Solve the cone program of one piece (see the module docstring).
+#: the tangent iteration (viscous friction) stops when the objective of the exact torques changed by
+#: less than SCP_TOL relative (the solver's own tolerance: where the optimum is flat the profile may
+#: still wander within it) or sqrt(b) by less than SCP_TOL of the speed scale sqrt(b_scale) at every
+#: node; or after SCP_MAX_ITERATIONS solves. Every solve's profile meets the exact torque limits.
+SCP_TOL = 1e-7
+SCP_MAX_ITERATIONS = 20
 
-    bounds: (lo, hi), each (K, n), torque bounds per interval and joint as
-    fractions of u_max, applied at the midpoint, start and end of the interval
-    (default -/+1). options: Clarabel settings overriding :data:`DEFAULT_CLARABEL`.
-    Raises :class:`ConvexSolveError` if the solve neither converges nor does so
-    after a retry with the other equilibration setting.
-    """
-    t0 = time.perf_counter()
-    K, n = grid.K, grid.d.size
-    u_max = np.asarray(u_max, float)
-    R, Qqq = cost_weights(objective, n)
-    if bounds is None:
-        hi = np.tile(np.where(np.isfinite(u_max), 1.0, np.inf), (K, 1))
-        lo = -hi
-    else:
-        lo, hi = (np.asarray(x, float) for x in bounds)
-    P, q, A, b, cones, b_scale, beta_max = cone_program(grid, u_max, R, state_weights(grid, Qqq), lo, hi)
-    opts = {**DEFAULT_CLARABEL, **(options or {})}
+
+def _solve_once(grid, u_max, R, w, lo, hi, b0, electrical, opts):
+    """One cone program: (profile b (K+1,), Clarabel's status, our status, iterations)."""
+    K = grid.K
+    P, q, A, b, cones, b_scale, beta_max = cone_program(grid, u_max, R, w, lo, hi, b0, electrical)
     iterations = 0
     for attempt in (opts, {**opts, "equilibrate_enable": not opts["equilibrate_enable"]}):
         sol = clarabel.DefaultSolver(P, q, A, b, cones, _settings(attempt)).solve()
@@ -296,6 +406,46 @@ def solve_piece(grid: PieceGrid, u_max: np.ndarray, objective: Objective, bounds
     if not np.all(np.isfinite(beta)) or beta.min(initial=1.0) <= 0.0:
         raise ConvexSolveError("numerical_error", f"convex solve: Clarabel reported '{raw}' but the profile "
                                                   f"has no positive speed on a piece of length {grid.length:.3g} rad")
-    bb = np.concatenate([[0.0], beta * b_scale, [0.0]])
+    return np.concatenate([[0.0], beta * b_scale, [0.0]]), raw, status, iterations, b_scale
+
+
+def solve_piece(grid: PieceGrid, u_max: np.ndarray, objective: Objective, bounds=None,
+                options: dict | None = None, b0: np.ndarray | None = None) -> PieceSolution:
+    """Solve the cone program of one piece (see the module docstring).
+
+    bounds: (lo, hi), each (K, n), torque bounds per interval and joint as
+    fractions of u_max, applied at the midpoint, start and end of the interval
+    (default -/+1). options: Clarabel settings overriding :data:`DEFAULT_CLARABEL`.
+    b0 (K+1,): with viscous friction, the first tangent points (e.g. the profile of the
+    previous grid at these nodes); default b_scale at every interior node. The tangent
+    iteration then repeats the solve at the last profile until it moves by less than
+    :data:`SCP_TOL`. Raises :class:`ConvexSolveError` if a solve neither converges nor does so
+    after a retry with the other equilibration setting.
+    """
+    t0 = time.perf_counter()
+    K, n = grid.K, grid.d.size
+    u_max = np.asarray(u_max, float)
+    R, Qqq = cost_weights(objective, n)
+    if bounds is None:
+        hi = np.tile(np.where(np.isfinite(u_max), 1.0, np.inf), (K, 1))
+        lo = -hi
+    else:
+        lo, hi = (np.asarray(x, float) for x in bounds)
+    opts = {**DEFAULT_CLARABEL, **(options or {})}
+    electrical = ElectricalTerm.of(objective)
+    w = state_weights(grid, Qqq)
+    bb, raw, status, iterations, b_scale = _solve_once(grid, u_max, R, w, lo, hi, b0, electrical, opts)
+    solves = 1
     duration, J, E = grid_cost(grid, bb, objective)
-    return PieceSolution(grid, bb, duration, J, E, status, raw, iterations, (lo, hi), time.perf_counter() - t0)
+    if grid.rows.speed is not None:  # sequential tangents: convex and conservative at every solve
+        while solves < SCP_MAX_ITERATIONS:
+            b_prev, J_prev = bb, J
+            bb, raw, status, its, b_scale = _solve_once(grid, u_max, R, w, lo, hi, b_prev, electrical, opts)
+            iterations += its
+            solves += 1
+            duration, J, E = grid_cost(grid, bb, objective)
+            if abs(J - J_prev) <= SCP_TOL * abs(J_prev) or \
+                    np.max(np.abs(np.sqrt(bb) - np.sqrt(b_prev))) <= SCP_TOL * math.sqrt(b_scale):
+                break
+    return PieceSolution(grid, bb, duration, J, E, status, raw, iterations, (lo, hi), time.perf_counter() - t0,
+                         solves)

@@ -29,10 +29,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from ..dynamics import Friction, active
 from ..errors import SolverError
 from ..trajectory import Evaluation, MidpointTrajectory, Objective, evaluate
 from .constraints import MIN_PIECE_LENGTH, PieceGrid, cost_weights, piece_grid, split_pieces, static_torque_ratio
-from .parametrize import node_s, resample, rnea_rows, scale_phase
+from .parametrize import node_s, node_speeds, resample, rnea_rows, scale_phase
 from .socp import CONVERGED, ConvexSolveError, PieceSolution, solve_piece
 
 
@@ -98,28 +99,31 @@ class TimingResult:
     pieces: tuple = ()
 
 
-def _tune_piece(model, data, grid: PieceGrid, qd_max, u_max, objective, settings: TimingSettings):
+def _tune_piece(model, data, grid: PieceGrid, qd_max, u_max, objective, settings: TimingSettings,
+                friction: Friction | None = None):
     """(last solution, scaled phase, iterations, re-grids, time scale) of one piece (see the module docstring)."""
     hi = np.tile(np.where(np.isfinite(u_max), 1.0 - settings.torque_margin, np.inf), (grid.K, 1))
     sol = solve_piece(grid, u_max, objective, (-hi, hi), settings.clarabel)
     iterations, regrids = sol.iterations, 0
-    ph = resample(model, data, grid, sol.b, settings.N)
+    ph = resample(model, data, grid, sol.b, settings.N, friction)
     hi = np.tile(hi[:1], (settings.N, 1))
     while regrids < settings.max_regrids:
-        nodes = piece_grid(model, grid.q_a, grid.q_b, settings.N, qd_max, data, s=node_s(ph, grid))
+        nodes = piece_grid(model, grid.q_a, grid.q_b, settings.N, qd_max, data, s=node_s(ph, grid),
+                           friction=friction)
+        b0 = node_speeds(ph, grid) ** 2 if nodes.rows.speed is not None else None
         try:
-            new = solve_piece(nodes, u_max, objective, (-hi, hi), settings.clarabel)
+            new = solve_piece(nodes, u_max, objective, (-hi, hi), settings.clarabel, b0=b0)
         except ConvexSolveError:
             if regrids == 0:
                 raise
             break  # keep the last converged re-grid; the time scale restores the limits
         regrids += 1
         iterations += new.iterations
-        sol, grid, ph = new, nodes, resample(model, data, nodes, new.b, settings.N)
+        sol, grid, ph = new, nodes, resample(model, data, nodes, new.b, settings.N, friction)
         if abs(ph.duration / sol.duration_s - 1.0) <= settings.regrid_tol:
             break
     try:
-        ph, lam = scale_phase(model, ph, qd_max, u_max, objective)
+        ph, lam = scale_phase(model, ph, qd_max, u_max, objective, friction)
     except ValueError as e:
         raise SolverError(f"velocity tuning: {e}") from None
     return sol, ph, iterations, regrids, lam
@@ -143,10 +147,12 @@ def tune_velocity(
     u_max: np.ndarray,
     objective: Objective = Objective(),
     settings: TimingSettings = TimingSettings(),
+    friction: Friction | None = None,
 ) -> TimingResult:
     """Convex velocity tuning of a piecewise-linear path, resting at every vertex.
 
     path: (V, n) vertices [rad]; qd_max, u_max: (n,) symmetric limits [rad/s], [Nm].
+    friction: the drive model's joint friction (the rotor inertia is in the model's armature).
     Returns the resampled :class:`MidpointTrajectory` (one phase of
     ``settings.N`` intervals per kept piece) with its evaluation. Raises
     ValueError on bad input, :class:`ConvexSolveError` (a SolverError with the
@@ -175,17 +181,18 @@ def tune_velocity(
                             time.perf_counter() - t0, 0, 0, convex_objective=0.0, convex_energy_nm2s=0.0,
                             time_scale=(1.0,))
     pieces[-1] = (pieces[-1][0], path[-1])  # the last kept piece ends exactly at the path end
-    grids = [piece_grid(model, qa, qb, settings.K, qd_max, data) for qa, qb in pieces]
+    friction = active(friction)
+    grids = [piece_grid(model, qa, qb, settings.K, qd_max, data, friction=friction) for qa, qb in pieces]
     for gr in grids:
         r = static_torque_ratio(gr, u_max)
         if r > 1.0:
-            raise SolverError(f"velocity tuning: gravity torque alone is {r:.3f} x u_max on the path; "
-                              "no feasible timing")
+            what = "gravity torque alone" if friction is None else "gravity and Coulomb friction torque"
+            raise SolverError(f"velocity tuning: {what} is {r:.3f} x u_max on the path; no feasible timing")
     sols: list[PieceSolution] = []
     phases, iterations, regrids, scales = [], 0, [], []
     for i, gr in enumerate(grids):
         try:
-            sol, ph, its, nreg, lam = _tune_piece(model, data, gr, qd_max, u_max, objective, settings)
+            sol, ph, its, nreg, lam = _tune_piece(model, data, gr, qd_max, u_max, objective, settings, friction)
         except ConvexSolveError as e:
             raise ConvexSolveError(e.status, f"velocity tuning: piece {i + 1} of {len(grids)}: {e}") from None
         sols.append(sol)
