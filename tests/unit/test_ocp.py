@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ecomotion.dynamics import inverse_dynamics
+from ecomotion.dynamics import Friction, inverse_dynamics
 from ecomotion.ocp import INCONSISTENT_BOUNDS, OcpProblem, OcpSolver, cached_solver
 from ecomotion.ocp.kernels import compiled, compiler
 from ecomotion.ocp.transcription import transcribe, transcribe_sx
@@ -104,8 +104,16 @@ def time_optimal(model, one_phase, line):
     return one_phase.solve(line, *ends_fixed(model, line), Objective(0.0))
 
 
+FRICTION = Friction([140.0, 85.0], [210.0, 130.0])  # the IRB 6640's J2, J3 estimates
+COPPER = np.array([3.2e-6, 1.5e-5])
+
+
 @pytest.mark.parametrize("kw", [dict(), dict(P=2, state_cost=True, end_torques=True, collision_slots=2),
-                                dict(P=3, l1_trust_region=True, end_torques=True)])
+                                dict(P=3, l1_trust_region=True, end_torques=True),
+                                dict(P=2, end_torques=True, friction=FRICTION, electrical=True, copper=COPPER),
+                                dict(P=1, end_torques=True, electrical=True, copper=COPPER, recovery=0.6,
+                                     l1_trust_region=True),
+                                dict(P=2, friction=FRICTION, electrical=True, copper=COPPER, recovery=1.0)])
 def test_structured_derivatives_equal_casadi_ad(model, f_id, kw):
     """The hand-assembled gradient, Jacobian and Hessian equal casadi's AD of the same NLP as one SX graph."""
     kw = dict(kw)

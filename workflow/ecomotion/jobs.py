@@ -76,8 +76,22 @@ def plan_params(st: Station, sg: Segment) -> dict:
 
 
 def timing_params(st: Station, sg: Segment, c_e: float) -> dict:
-    return {"station_file": st.file, "geometry": st.geometry_digest, "segment": sg.index, "c_e": float(c_e),
-            "N": st.settings.N, "clearance_m": st.settings.clearance_m}
+    """A tuning (or optimisation) job's definition; ``c_e`` is the weight of the station's objective.
+
+    The objective and the drive model are passed (and the motor data where they use it), so that
+    switching either reruns these jobs and not the planning."""
+    out = {"station_file": st.file, "geometry": st.geometry_digest, "segment": sg.index, "c_e": float(c_e),
+           "N": st.settings.N, "clearance_m": st.settings.clearance_m}
+    s = st.settings
+    if s.objective != "paper" or any(s.drives.values()) or s.drives.get("braking_recovery") is not None:
+        out |= {"objective": s.objective, "drives": dict(s.drives),
+                "motors": st.robot.motors.as_dict() if st.robot.motors is not None else None}
+    return out
+
+
+def station_overrides(p: dict) -> dict:
+    """The settings a tuning or optimisation job loads its station with (from :func:`timing_params`)."""
+    return {"clearance_m": p["clearance_m"], "N": p["N"]} | {k: p[k] for k in ("objective", "drives") if k in p}
 
 
 CACHE_DIR = "results/.cache"  # casadi functions and solvers, keyed by robot, tool and problem size
@@ -133,7 +147,7 @@ def standalone(rule: str, argv: list[str] | None = None) -> tuple[dict, dict, di
                       cfg.get("scenarios", {}).get(a.scenario, {}))
     sg = segments(st)[int(a.segment[3:])]
     wc = {"station": a.station, "scenario": a.scenario, "segment": a.segment,
-          "ce": ce_label(a.ce if a.ce is not None else st.settings.energy_weights[0])}
+          "ce": ce_label(a.ce if a.ce is not None else st.settings.weights[0])}
     out = {k: v.format(**wc) for k, v in PATHS[rule].items() if k != "log"}
     log = PATHS[rule]["log"].format(**wc)
     inputs: dict = {}

@@ -13,6 +13,7 @@ import logging
 
 import numpy as np
 
+from .dynamics import exact_torques
 from .errors import EcomotionError
 from .ocp import OcpSettings, cached_solver, optimize
 from .ocp.trust_region import problem_for, solver_options
@@ -20,7 +21,7 @@ from .planning import PathResult, plan_segment
 from .retime import stretch_to_limits
 from .station import Station
 from .timing import ConvexSolveError, TimingSettings, tune_velocity
-from .trajectory import MidpointTrajectory, Objective, evaluate
+from .trajectory import MidpointTrajectory, evaluate
 from .verdict import OPTIMIZED_LIMIT_TOL, judge
 
 log = logging.getLogger("ecomotion")
@@ -57,7 +58,8 @@ def tune_step(st: Station, index: int, path: np.ndarray | None, c_e: float, N: i
     try:
         if path is None or len(path) < 2:
             raise EcomotionError("no collision-free path (planning failed)")
-        res = tune_velocity(robot.model, path, robot.qd_max, robot.u_max, Objective(c_e=c_e), TimingSettings(N=N))
+        res = tune_velocity(robot.model, path, robot.qd_max, robot.u_max, st.objective(c_e), TimingSettings(N=N),
+                            friction=robot.friction)
         traj = res.trajectory
         v = judge(robot, traj, st.collision_model())
         ev = res.evaluation
@@ -86,7 +88,7 @@ def ocp_step(st: Station, index: int, start: MidpointTrajectory | None, c_e: flo
     (``converged``, ``max_iterations``, ``stalled``) or ``fallback`` with the reason.
     """
     robot, cm = st.robot, st.collision_model()
-    objective = Objective(c_e=c_e)
+    objective = st.objective(c_e)
     row = {"segment": index, "c_e": c_e, "method": "optimized"}
     iters: list[dict] = []
     try:
@@ -94,17 +96,18 @@ def ocp_step(st: Station, index: int, start: MidpointTrajectory | None, c_e: flo
             raise EcomotionError("no verified velocity-tuned trajectory to start from")
         res = None
         try:
-            solver = cached_solver(robot.model, problem_for(robot, start.n_phases, N, settings),
+            solver = cached_solver(robot.model, problem_for(robot, start.n_phases, N, settings, objective),
                                    cache_dir=cache_dir, method=settings.method, options=solver_options(settings))
             res = optimize(solver, cm, start, objective, settings)
             iters = [dataclasses.asdict(x) for x in res.log]
-            traj, status, reason = res.trajectory, res.status, res.reason
+            # the NLP's Coulomb friction is smooth: the torques of the exact model are the ones checked and written
+            traj, status, reason = exact_torques(robot.model, res.trajectory, robot.friction), res.status, res.reason
         except (EcomotionError, RuntimeError, ValueError) as e:  # casadi raises RuntimeError
             traj, status, reason = start, "fallback", f"optimisation failed: {e}"
         J0 = evaluate(start, objective).objective
         stretch, v = 1.0, None
         if status != "fallback":
-            traj, stretch = stretch_to_limits(robot.model, traj, robot.qd_max, robot.u_max)
+            traj, stretch = stretch_to_limits(robot.model, traj, robot.qd_max, robot.u_max, friction=robot.friction)
             v = judge(robot, traj, cm, OPTIMIZED_LIMIT_TOL)
             if v.ok and evaluate(traj, objective).objective > J0:
                 v = dataclasses.replace(v, ok=False, reason="worse than the velocity-tuned start after retiming")

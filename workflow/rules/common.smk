@@ -73,7 +73,7 @@ def per_segment(template, station, scenario):
 def per_segment_ce(template, station, scenario):
     st = STATIONS[(station, scenario)]
     return expand(template, station=station, scenario=scenario, segment=segment_ids(station, scenario),
-                  ce=[jobs.ce_label(c) for c in st.settings.energy_weights])
+                  ce=[jobs.ce_label(c) for c in st.settings.weights])
 
 
 def print_comparisons():

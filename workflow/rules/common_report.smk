@@ -7,7 +7,7 @@ REPORT_CATEGORY = "{station} ({scenario})"
 
 
 def ce_labels(station, scenario):
-    return [jobs.ce_label(c) for c in STATIONS[(station, scenario)].settings.energy_weights]
+    return [jobs.ce_label(c) for c in STATIONS[(station, scenario)].settings.weights]
 
 
 def ce_subcategory(wc):

@@ -18,7 +18,7 @@ from ecomotion.station import load_station
 def main(input, output, params, log):
     jobs.start_log(log)
     p = params.ocp
-    st = load_station(p["station_file"], {"clearance_m": p["clearance_m"], "N": p["N"]})
+    st = load_station(p["station_file"], jobs.station_overrides(p))
     ok = read_meta(input.trajectory).get("status") == "ok"
     start = trajectory_from_frame(read_table(input.trajectory), p["N"]) if ok else None
     traj, iters, row = ocp_step(st, p["segment"], start, p["c_e"], p["N"], p["cache_dir"],

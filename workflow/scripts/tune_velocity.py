@@ -16,7 +16,7 @@ from ecomotion.station import load_station
 def main(input, output, params, log):
     jobs.start_log(log)
     p = params.timing
-    st = load_station(p["station_file"], {"clearance_m": p["clearance_m"], "N": p["N"]})
+    st = load_station(p["station_file"], jobs.station_overrides(p))
     path = path_vertices(read_table(input.path)) if read_meta(input.path).get("status") == "ok" else None
     traj, row = tune_step(st, p["segment"], path, p["c_e"], p["N"])
     write_table(trajectory_frame(traj) if traj is not None else pd.DataFrame(), output.trajectory,

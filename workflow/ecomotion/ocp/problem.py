@@ -38,6 +38,24 @@ Objective (paper (2a) with Phi the duration)::
 with x_i the midpoint state; R (n x n) and Q (2n x 2n) are parameters of
 every solve, so one solver serves every energy weight; the Q term exists
 only with ``state_cost``.
+
+The drive model (issue 12):
+
+* ``friction``: the joint friction F_v qd + F_c sign(qd) is added to f_ID in the
+  dynamics rows (at the midpoint state) and in the ``ends`` rows, with the smooth
+  Coulomb term F_c tanh(v / eps) of :meth:`ecomotion.dynamics.Friction.smooth_torque`;
+  in the ends rows v is the velocity a quarter interval inside (3 qd_node + qd_other) / 4,
+  so that at a resting node the friction acts as in the motion next to it (the
+  convention of the dense checks, :func:`ecomotion.dynamics.inside_velocity`). The
+  rotor inertia is in f_ID already (pinocchio's armature).
+* ``electrical``: the objective gains c_el sum_p h_p sum_{i in p} sum_j P_max,j e_ij with one
+  slack e_ij per interval and joint, e_ij >= P_ij / P_max,j and e_ij >= eta P_ij / P_max,j
+  (e_ij >= 0 when eta = 0: braking power lost; no second row when eta = 1), P_ij = u_ij vm_ij +
+  k_cu,j u_ij^2 the electrical power of the motor model at the midpoint and
+  P_max,j = u_max,j qd_max,j the joint's peak mechanical power (the slacks' unit); at the
+  optimum P_max e = max(P, eta P), the integrand of :func:`ecomotion.energy.electrical_energy`.
+  c_el [s/J] is a parameter of every solve; k_cu = 3 R / (k_g k_t)^2 (``copper``) and
+  eta (``recovery``) are the problem's.
 """
 
 from __future__ import annotations
@@ -45,6 +63,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..dynamics import COULOMB_SMOOTHING_RAD_S, Friction, active
 
 
 def _frozen(a, n: int, name: str) -> np.ndarray:
@@ -73,6 +93,10 @@ class OcpProblem:
     end_torque_curvature: bool = True
     collision_slots: int = 0
     l1_trust_region: bool = False
+    friction: Friction | None = None  # joint friction in the dynamics rows (smooth Coulomb term)
+    electrical: bool = False  # the electrical-energy objective block with its slacks
+    copper: np.ndarray | None = None  # (n,) k_cu = 3 R / (k_g k_t)^2 [W/(Nm)^2] (electrical)
+    recovery: float = 0.0  # eta, counted fraction of braking power (electrical)
 
     def __post_init__(self):
         n, P, N = int(self.n), int(self.P), int(self.N)
@@ -90,6 +114,16 @@ class OcpProblem:
             raise ValueError("OcpProblem: qd_max and u_max must be positive")
         object.__setattr__(self, "h_min", float(self.h_min))
         object.__setattr__(self, "h_max", float(self.h_max))
+        object.__setattr__(self, "friction", active(self.friction))
+        if self.friction is not None and self.friction.n_joints != n:
+            raise ValueError(f"OcpProblem: friction for {self.friction.n_joints} joints, the problem has {n}")
+        if self.electrical:
+            if self.copper is None:
+                raise ValueError("OcpProblem: electrical needs the copper coefficients k_cu")
+            object.__setattr__(self, "copper", _frozen(self.copper, n, "copper"))
+            if np.any(~(self.copper >= 0)) or not 0.0 <= self.recovery <= 1.0:
+                raise ValueError("OcpProblem: copper must be >= 0 and recovery in [0, 1]")
+        object.__setattr__(self, "recovery", float(self.recovery))
 
     @property
     def M(self) -> int:
@@ -105,4 +139,13 @@ class OcpProblem:
                 "qd_max": num(self.qd_max), "u_max": num(self.u_max), "h_min": num(self.h_min),
                 "h_max": num(self.h_max), "state_cost": self.state_cost, "end_torques": self.end_torques,
                 "end_torque_curvature": self.end_torque_curvature,
-                "collision_slots": self.collision_slots, "l1_trust_region": self.l1_trust_region}
+                "collision_slots": self.collision_slots, "l1_trust_region": self.l1_trust_region} | self._drive_key()
+
+    def _drive_key(self) -> dict:
+        """The drive model's part of the key (empty without it, so older keys are unchanged)."""
+        out = {}
+        if self.friction is not None:
+            out["friction"] = self.friction.key() | {"smoothing": COULOMB_SMOOTHING_RAD_S}
+        if self.electrical:
+            out["electrical"] = {"copper": [float(f"{v:.12e}") for v in self.copper], "recovery": self.recovery}
+        return out

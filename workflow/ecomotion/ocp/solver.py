@@ -147,6 +147,9 @@ class OcpSolver:
         if pb.l1_trust_region:
             self._put(lbx, "s", np.zeros((M + 1, n)))
             self._put(ubx, "s", np.full((M + 1, n), np.inf))
+        if pb.electrical:  # energy slacks: e >= 0 when braking power is lost, else free (rows e >= eta P)
+            self._put(lbx, "e", np.full((M, n), 0.0 if pb.recovery == 0.0 else -np.inf))
+            self._put(ubx, "e", np.full((M, n), np.inf))
         self._lbx, self._ubx = lbx, ubx
 
     def _put(self, x: np.ndarray, key: str, rows: np.ndarray):
@@ -160,7 +163,7 @@ class OcpSolver:
 
     def parameters(self, objective: Objective, collision_rows: np.ndarray | None = None,
                    l1_weights: np.ndarray | None = None) -> np.ndarray:
-        """p = [vec(R); vec(Q); A; W1] of a solve."""
+        """p = [vec(R); vec(Q); c_el; A; W1] of a solve."""
         pb, n, M = self.problem, self.n, self.M
         p = np.zeros(self.np)
         po = self._poff
@@ -176,6 +179,10 @@ class OcpSolver:
                 p[po["Q"]:po["Q"] + 4 * n * n] = Q.ravel(order="F")
             elif np.any(Q != 0.0):
                 raise ValueError("objective.Q is nonzero but this problem has state_cost=False")
+        if pb.electrical:
+            p[po["cel"]] = float(objective.c_el)
+        elif objective.electrical:
+            raise ValueError("objective has an electrical term (c_el > 0) but this problem has electrical=False")
         K = pb.collision_slots
         if K and collision_rows is not None:
             A = np.asarray(collision_rows, float)
@@ -204,6 +211,10 @@ class OcpSolver:
         x[o["ts"]:o["ts"] + self.P] = t[:-1]
         x[o["tf"]:o["tf"] + self.P] = t[1:]
         x[o["h"]:o["h"] + self.P] = h
+        if pb.electrical:  # the slacks at their values e = max(P, eta P)
+            _, vm = init.midpoint_state()
+            P = (init.u * vm + pb.copper * init.u**2) / (pb.u_max * pb.qd_max)
+            self._put(x, "e", np.maximum(P, pb.recovery * P))
         return x
 
     def bounds(self, q_lb, q_ub, torque_lb=None, torque_ub=None) -> tuple[np.ndarray, np.ndarray]:
@@ -249,8 +260,10 @@ class OcpSolver:
         if pb.l1_trust_region:
             c = np.zeros((M + 1, n)) if l1_center is None else np.asarray(l1_center, float)
             r = np.full(M + 1, np.inf) if l1_radius is None else np.asarray(l1_radius, float)
-            lbg[ro["l1"]:] = np.hstack([-c, c, np.full((M + 1, 1), -np.inf)]).ravel()
-            ubg[ro["l1"]:] = np.hstack([np.full((M + 1, 2 * n), np.inf), r[:, None]]).ravel()
+            lbg[ro["l1"]:ro["el"]] = np.hstack([-c, c, np.full((M + 1, 1), -np.inf)]).ravel()
+            ubg[ro["l1"]:ro["el"]] = np.hstack([np.full((M + 1, 2 * n), np.inf), r[:, None]]).ravel()
+        if pb.electrical:  # e - eta P / P_max >= 0
+            ubg[ro["el"]:] = np.inf
         return lbg, ubg
 
     def l1_radius_rows(self) -> np.ndarray:

@@ -1,9 +1,10 @@
 """Transcription of an :class:`~.problem.OcpProblem` into a casadi NLP with structured derivatives.
 
 Variable vector x (in this order): q (M+1, n), qd (M+1, n), qdd (M, n),
-w (M, n), t_s (P), t_f (P), h (P), and with the 1-norm trust region the
-slacks s (M+1, n); node- (or midpoint-) major, joint fastest. Parameter
-vector p: vec(R), [vec(Q)], [collision rows A ((M+1) K n)], [1-norm weights
+w (M, n), t_s (P), t_f (P), h (P), with the 1-norm trust region the
+slacks s (M+1, n), with the electrical objective the energy slacks e (M, n);
+node- (or midpoint-) major, joint fastest. Parameter vector p: vec(R),
+[vec(Q)], [c_el], [collision rows A ((M+1) K n)], [1-norm weights
 ((M+1) n)]. Constraint vector g, in blocks::
 
     dynamics   (3n per interval)  q_{i+1} - q_i - h vm,  qd_{i+1} - qd_i - h a,  f_ID(qm, vm, a)/u_max - w   = 0
@@ -11,6 +12,10 @@ vector p: vec(R), [vec(Q)], [collision rows A ((M+1) K n)], [1-norm weights
     ends       (2n per interval)  f_ID(q_i, qd_i, a)/u_max,  f_ID(q_{i+1}, qd_{i+1}, a)/u_max         in [-1, 1]
     collision  (K per node)       A_k q_k                                                              >= b_k
     l1         (2n+1 per node)    s - q >= -qbar,  s + q >= qbar,  w . s <= m
+    electrical (n or 2n per int.) e - P(vm, u)/P_max,  [e - eta P(vm, u)/P_max]                         >= 0
+
+with f_ID including the drive model's friction where the problem has one
+(:mod:`.problem`).
 
 Every nonlinear term belongs to one instance of a small *block* (an interval,
 an interval end, a node) and depends on a few values y = T z, z being the
@@ -31,6 +36,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..dynamics import COULOMB_SMOOTHING_RAD_S
 from .problem import OcpProblem
 
 
@@ -45,7 +51,8 @@ def offsets(pb: OcpProblem) -> dict:
     o["tf"] = o["ts"] + P
     o["h"] = o["tf"] + P
     o["s"] = o["h"] + P
-    o["nx"] = o["s"] + (n * (M + 1) if pb.l1_trust_region else 0)
+    o["e"] = o["s"] + (n * (M + 1) if pb.l1_trust_region else 0)
+    o["nx"] = o["e"] + (n * M if pb.electrical else 0)
     return o
 
 
@@ -54,7 +61,8 @@ def param_offsets(pb: OcpProblem) -> dict:
     n, M, K = pb.n, pb.M, pb.collision_slots
     o = {"R": 0}
     o["Q"] = n * n
-    o["A"] = o["Q"] + (4 * n * n if pb.state_cost else 0)
+    o["cel"] = o["Q"] + (4 * n * n if pb.state_cost else 0)
+    o["A"] = o["cel"] + (1 if pb.electrical else 0)
     o["W1"] = o["A"] + (M + 1) * K * n
     o["np"] = o["W1"] + ((M + 1) * n if pb.l1_trust_region else 0)
     return o
@@ -68,8 +76,14 @@ def row_offsets(pb: OcpProblem) -> dict:
     o["ends"] = o["time"] + 2 * P - 1
     o["col"] = o["ends"] + (2 * n * M if pb.end_torques else 0)
     o["l1"] = o["col"] + (M + 1) * K
-    o["ng"] = o["l1"] + ((2 * n + 1) * (M + 1) if pb.l1_trust_region else 0)
+    o["el"] = o["l1"] + ((2 * n + 1) * (M + 1) if pb.l1_trust_region else 0)
+    o["ng"] = o["el"] + (electrical_rows(pb) * n * M if pb.electrical else 0)
     return o
+
+
+def electrical_rows(pb: OcpProblem) -> int:
+    """Rows per interval and joint of the electrical block: e >= P, and e >= eta P for 0 < eta < 1."""
+    return 2 if 0.0 < pb.recovery < 1.0 else 1
 
 
 @dataclass(frozen=True, eq=False)
@@ -105,6 +119,7 @@ def _blocks(pb: OcpProblem, f_id: ca.Function) -> list[Block]:
     i = np.arange(M)[None, :]
     inv_u = ca.DM(1.0 / pb.u_max)
     u_max = ca.DM(pb.u_max)
+    fr = pb.friction
     blocks = []
 
     # -- dynamics and running cost, one instance per interval:
@@ -122,7 +137,8 @@ def _blocks(pb: OcpProblem, f_id: ca.Function) -> list[Block]:
 
     def dyn(y, pi, p):
         qm, vm, a, h = y[:n], y[n:2 * n], y[2 * n:3 * n], y[4 * n]
-        return ca.vertcat(-h * vm, -h * a, f_id(qm, vm, a) * inv_u)
+        tau = f_id(qm, vm, a) if fr is None else f_id(qm, vm, a) + fr.smooth_torque(vm)
+        return ca.vertcat(-h * vm, -h * a, tau * inv_u)
 
     def running(y, p):
         qm, vm, w, h = y[:n], y[n:2 * n], y[3 * n:4 * n], y[4 * n]
@@ -138,14 +154,27 @@ def _blocks(pb: OcpProblem, f_id: ca.Function) -> list[Block]:
     blocks.append(Block("dyn", gidx, zy, zw, 4 * n + 1, 3 * n, ro["dyn"], tuple(glin), dyn, running))
 
     # -- torque at both ends of every interval: instance (i, e), z = y = [q, qd, qdd_i] of node i + e
+    #    (with friction also qd of the interval's other node, for the Coulomb term's direction)
     if pb.end_torques:
         e = np.tile([0, 1], M)[None, :]
         ii = np.repeat(np.arange(M), 2)[None, :]
         gidx = np.vstack([o["q"] + n * (ii + e) + j, o["qd"] + n * (ii + e) + j, o["qdd"] + n * ii + j])
-        jj3 = np.arange(3 * n)
-        blocks.append(Block("ends", gidx, jj3, np.ones(3 * n), 3 * n, n, ro["ends"], (),
-                            lambda y, pi, p: f_id(y[:n], y[n:2 * n], y[2 * n:]) * inv_u,
-                            curvature=pb.end_torque_curvature))
+        if fr is None:
+            jj3 = np.arange(3 * n)
+            blocks.append(Block("ends", gidx, jj3, np.ones(3 * n), 3 * n, n, ro["ends"], (),
+                                lambda y, pi, p: f_id(y[:n], y[n:2 * n], y[2 * n:]) * inv_u,
+                                curvature=pb.end_torque_curvature))
+        else:
+            gidx = np.vstack([gidx, o["qd"] + n * (ii + 1 - e) + j])
+            jj4 = np.arange(4 * n)
+
+            def ends(y, pi, p):
+                q, qd, a, qd_far = y[:n], y[n:2 * n], y[2 * n:3 * n], y[3 * n:]
+                coulomb = ca.DM(fr.coulomb) * ca.tanh((0.75 * qd + 0.25 * qd_far) / COULOMB_SMOOTHING_RAD_S)
+                return (f_id(q, qd, a) + ca.DM(fr.viscous) * qd + coulomb) * inv_u
+
+            blocks.append(Block("ends", gidx, jj4, np.ones(4 * n), 4 * n, n, ro["ends"], (), ends,
+                                curvature=pb.end_torque_curvature))
 
     # -- linearised clearance rows: instance per node, z = y = q_k, pi = A_k (K x n, row-major)
     if K:
@@ -165,6 +194,31 @@ def _blocks(pb: OcpProblem, f_id: ca.Function) -> list[Block]:
         blocks.append(Block("l1", gidx, np.arange(2 * n), np.ones(2 * n), 2 * n, 2 * n + 1, ro["l1"],
                             tuple(glin), lambda y, pi, p: ca.vertcat(ca.DM.zeros(2 * n), ca.dot(pi, y[n:])),
                             pidx=pidx))
+
+    # -- the electrical energy: instance per interval, z = [qd_i, qd_{i+1}, w_i, e_i, h_p],
+    #    y = [vm, w, e, h]; rows e - eta P / P_max >= 0, running cost c_el h sum P_max e. The slacks are
+    #    powers in units of each joint's peak mechanical power P_max = u_max qd_max (IPOPT's barrier
+    #    then pushes them by amounts of the order of their own scale)
+    if pb.electrical:
+        p_max = ca.DM(pb.u_max * pb.qd_max)
+        gidx = np.vstack([o["qd"] + n * i + j, o["qd"] + n * (i + 1) + j, o["w"] + n * i + j,
+                          o["e"] + n * i + j, o["h"] + np.arange(M)[None, :] // N])
+        jj = np.arange(n)
+        zy = np.concatenate([jj, jj, n + jj, 2 * n + jj, [3 * n]])
+        zw = np.concatenate([np.full(2 * n, 0.5), np.ones(2 * n + 1)])
+        copper = ca.DM(pb.copper)
+        etas = [1.0] + ([pb.recovery] if electrical_rows(pb) == 2 else [])
+
+        def power_rows(y, pi, p):
+            vm, u, ev = y[:n], u_max * y[n:2 * n], y[2 * n:3 * n]
+            P = (u * vm + copper * u * u) / p_max
+            return ca.vertcat(*[ev - eta * P for eta in etas])
+
+        def energy_cost(y, p):
+            return p[po["cel"]] * y[3 * n] * ca.dot(p_max, y[2 * n:3 * n])
+
+        blocks.append(Block("el", gidx, zy, zw, 3 * n + 1, electrical_rows(pb) * n, ro["el"], (),
+                            power_rows, energy_cost))
     return blocks
 
 

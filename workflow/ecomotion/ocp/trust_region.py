@@ -42,6 +42,7 @@ torques hardly enter u^T u); J as the user defined it is what is reported.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -118,13 +119,18 @@ class OptimizationResult:
     min_clearance_m: float = float("nan")
 
 
-def problem_for(robot, n_phases: int, N: int, settings: OcpSettings) -> OcpProblem:
-    """The discrete problem that ``settings`` needs for a robot's motion of n_phases phases of N intervals."""
+def problem_for(robot, n_phases: int, N: int, settings: OcpSettings, objective: Objective | None = None) -> OcpProblem:
+    """The discrete problem that ``settings`` needs for a robot's motion of n_phases phases of N intervals
+    (with the robot's friction, and the electrical block if ``objective`` has an electrical term)."""
     geometric = settings.trust_region == "geometric"
+    electrical = objective is not None and objective.electrical
+    motors = objective.motors if electrical else None
     return OcpProblem(robot.nq, n_phases, N, robot.q_lower, robot.q_upper, robot.qd_max, robot.u_max,
                       end_torques=settings.end_torques,
                       collision_slots=settings.collision_slots if geometric else 0,
-                      l1_trust_region=not geometric)
+                      l1_trust_region=not geometric, friction=getattr(robot, "friction", None),
+                      electrical=electrical, copper=motors.copper_coefficient() if electrical else None,
+                      recovery=motors.recovered_fraction() if electrical else 0.0)
 
 
 def solver_options(settings: OcpSettings) -> dict:
@@ -136,7 +142,7 @@ def solve_objective(objective: Objective, u_max: np.ndarray, regularization: flo
     """The objective the subproblems minimise: the user's plus the normalised-torque regularisation."""
     n = len(u_max)
     R = objective.R_matrix(n) + regularization * np.diag(1.0 / np.asarray(u_max, float) ** 2)
-    return Objective(objective.c_e, objective.Q, R)
+    return dataclasses.replace(objective, R=R)
 
 
 def paper_weights(cm: CollisionModel, q: np.ndarray) -> np.ndarray:
