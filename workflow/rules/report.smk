@@ -26,6 +26,9 @@ rule report_station:
         description=lambda wc: station_of(wc).description,
         motors=motors_of,
         trajectory_keys=trajectory_keys,
+        plant=lambda wc: station_of(wc).settings.plant,
+        objective=lambda wc: station_of(wc).settings.objective,
+        qd_max=lambda wc: station_of(wc).robot.qd_max.tolist(),
     log:
         PATHS["report_station"]["log"],
     threads: 1

@@ -16,8 +16,8 @@ def main(input, output, params, log):
     motors = Motors(**params.motors) if params.motors else None
     trajs = {tuple(k): read_trajectory(f)[0] for k, f in zip(params.trajectory_keys, input.trajectories)}
     seg = tables.segments_table(read_table(input.plans), read_table(input.tuned), read_table(input.optimized),
-                                params.names, tables.electrical_table(trajs, motors))
-    st = tables.station_table(seg)
+                                params.names, tables.trajectory_table(trajs, motors, params.qd_max))
+    st = tables.station_table(seg, params.plant, params.objective)
     par = tables.pareto_table(st)
     write_table(seg, output.segments)
     write_table(st, output.station)

@@ -53,6 +53,7 @@ def _ce_text(c: float) -> str:
 def pareto_figure(pareto: pd.DataFrame, title: str, stem: str | Path, longer: float = 0.10) -> list[Path]:
     """Cycle travel time against energy over the c_e sweep (paper Fig. 5), both measures, both methods."""
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), constrained_layout=True)
+    wname = "c_el" if "objective" in pareto and (pareto["objective"] == "electrical").any() else "c_e"
     for ax, col, scale, ylabel in ((axes[0], "energy_nm2s", 1e-6, r"energy $\int u^T u\,dt$ [$10^6$ N$^2$m$^2$s]"),
                                    (axes[1], "electrical_energy_j", 1e-3, "electrical energy estimate [kJ]")):
         for m in ("velocity_tuned", "optimized"):
@@ -68,7 +69,7 @@ def pareto_figure(pareto: pd.DataFrame, title: str, stem: str | Path, longer: fl
                 ax.plot(inc["cycle_travel_time_s"], inc[col] * scale, "o", mfc="none", color=st["color"], ms=8,
                         label=f"{st['label']}: incomplete cycle")
             for _, r in g.iterrows():
-                ax.annotate(f"c_e={_ce_text(r['c_e'])}", (r["cycle_travel_time_s"], r[col] * scale),
+                ax.annotate(f"{wname}={_ce_text(r['c_e'])}", (r["cycle_travel_time_s"], r[col] * scale),
                             textcoords="offset points", xytext=(5, 4), fontsize=7, color=st["color"])
         for ce, g in pareto.groupby("c_e"):
             a = g[g["method"] == "velocity_tuned"]
@@ -91,7 +92,8 @@ def pareto_figure(pareto: pd.DataFrame, title: str, stem: str | Path, longer: fl
     fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=9)
     axes[0].set_title("paper's measure (Fig. 5)")
     axes[1].set_title("motor model (copper losses, braking)")
-    fig.suptitle(f"{title}: Pareto front over the energy weight c_e (grey arrows: velocity tuned -> optimised)")
+    what = "the electrical weight c_el of T + c_el E_el" if wname == "c_el" else "the energy weight c_e"
+    fig.suptitle(f"{title}: Pareto front over {what} (grey arrows: velocity tuned -> optimised)")
     return save(fig, stem)
 
 

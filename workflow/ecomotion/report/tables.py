@@ -16,6 +16,7 @@ import pandas as pd
 
 from ..energy import Motors, electrical_energy
 from ..statuses import OPTIMIZED_VALID, TUNED_VALID
+from ..trajectory import MidpointTrajectory
 
 METHODS = ("velocity_tuned", "optimized")
 VALID = {"velocity_tuned": TUNED_VALID, "optimized": OPTIMIZED_VALID}
@@ -38,6 +39,10 @@ SEGMENT_COLUMNS = {
     "min_clearance_m": "smallest clearance phi along the continuous motion (certified checks) [m]",
     "peak_velocity_ratio": "largest |qd| / qd_max over the motion and the joints (1 ms samples) [-]",
     "peak_torque_ratio": "largest |u| / u_max over the motion and the joints (1 ms samples, RNEA) [-]",
+    "wrist_travel_rad": "angle travelled by the wrist joints 4-6 together, integral of |qd| dt (empty for robots with "
+                        "fewer than 6 joints) [rad]",
+    "wrist_reversals": "direction reversals of the wrist joints 4-6 together (sign changes of qd at the nodes, "
+                       "ignoring |qd| below 0.1 % of its limit) [-]",
     "phases": "number of phases (linear pieces of the planned path) [-]",
     "path_vertices": "vertices of the planned path [-]",
     "iterations": "solver iterations (IPOPT for velocity tuning, trust-region steps for the optimisation) [-]",
@@ -58,6 +63,17 @@ STATION_COLUMNS = {
                               "(empty on velocity-tuned rows)",
     "energy_change_pct": "the same for energy_nm2s [%]",
     "electrical_energy_change_pct": "the same for electrical_energy_j [%]",
+    "objective": "what was minimised: paper (c_e is the weight of u^T u [1/(N^2 m^2)]) or electrical "
+                 "(c_e holds c_el, the weight of the electrical energy [s/J])",
+    "electrical_energy_kj": "electrical energy of the cycle [kJ]",
+    "energy_mwh_per_year": "electrical energy per year at settings.plant.cycles_per_year cycles [MWh/year]",
+    "energy_cost_per_year": "its cost at settings.plant.price_per_kwh [currency/year]",
+    "currency": "currency of energy_cost_per_year (settings.plant.currency)",
+    "co2_t_per_year": "its CO2 at settings.plant.co2_kg_per_kwh [t/year]",
+    "wrist_travel_rad": "wrist_travel_rad summed over the segments [rad]",
+    "wrist_reversals": "wrist_reversals summed over the segments [-]",
+    "wrist_travel_change_pct": "optimised against velocity tuned, over the segments both have [%]",
+    "wrist_reversal_ratio": "optimised wrist reversals / velocity-tuned ones, over the segments both have [-]",
 }
 PARETO_COLUMNS = {
     "method": "velocity_tuned or optimized",
@@ -66,7 +82,9 @@ PARETO_COLUMNS = {
     "energy_nm2s": "integral of u^T u dt over the cycle [N^2 m^2 s]",
     "electrical_energy_j": "electrical energy estimate of the cycle [J]",
     "complete": "every segment has a trajectory",
-    "pareto_optimal": "no other complete point of the same method is at least as fast and as low in energy_nm2s",
+    "pareto_optimal": "no other complete point of the same method is at least as fast and as low in the objective's "
+                      "energy (energy_nm2s for objective paper, electrical_energy_j for electrical)",
+    "objective": "paper or electrical (what c_e weighs)",
 }
 SUMMARY_COLUMNS = {
     "station": "station name",
@@ -85,7 +103,23 @@ SUMMARY_COLUMNS = {
     "velocity_tuned_electrical_energy_j": "electrical energy estimate of the cycle, velocity tuned [J]",
     "optimized_electrical_energy_j": "the same, optimised [J]",
     "electrical_energy_change_pct": "optimised against velocity tuned [%]",
+    "objective": "paper or electrical (what c_e weighs)",
+    "velocity_tuned_electrical_energy_kj": "electrical energy per cycle, velocity tuned [kJ]",
+    "optimized_electrical_energy_kj": "the same, optimised [kJ]",
+    "velocity_tuned_energy_mwh_per_year": "electrical energy per year, velocity tuned [MWh/year]",
+    "optimized_energy_mwh_per_year": "the same, optimised [MWh/year]",
+    "saving_mwh_per_year": "velocity tuned minus optimised [MWh/year]",
+    "saving_cost_per_year": "its cost [currency/year]",
+    "currency": "currency of saving_cost_per_year",
+    "saving_co2_t_per_year": "its CO2 [t/year]",
+    "wrist_travel_change_pct": "wrist joints 4-6: optimised travel against velocity tuned [%]",
+    "wrist_reversal_ratio": "wrist joints 4-6: optimised direction reversals / velocity-tuned ones [-]",
 }
+
+#: default of settings.plant (the station schema's), for tables built without a station
+PLANT_DEFAULTS = {"cycles_per_year": 200000, "price_per_kwh": 0.15, "currency": "EUR", "co2_kg_per_kwh": 0.25}
+#: |qd| below this fraction of its limit is not a direction (for counting reversals)
+REVERSAL_DEADBAND = 1e-3
 
 
 def _change(new, base) -> float:
@@ -93,6 +127,50 @@ def _change(new, base) -> float:
 
 
 # -- segments ------------------------------------------------------------------------------
+def wrist_joints(n: int) -> list[int]:
+    """Indices of the wrist joints 4-6 of a six-axis arm (the last three joints of a robot with at least 6)."""
+    return list(range(n - 3, n)) if n >= 6 else []
+
+
+def joint_travel(traj: MidpointTrajectory) -> np.ndarray:
+    """Angle travelled per joint, integral of |qd| dt (n,), exact for the constant acceleration of every
+    interval (a velocity that changes sign inside an interval is split at its zero)."""
+    h = traj.interval_h[:, None]
+    v0, v1 = traj.qd[:-1], traj.qd[1:]
+    same = v0 * v1 >= 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        split = 0.5 * h * (v0**2 + v1**2) / (np.abs(v0) + np.abs(v1))
+    return np.sum(np.where(same, 0.5 * h * np.abs(v0 + v1), np.nan_to_num(split)), axis=0)
+
+
+def direction_reversals(traj: MidpointTrajectory, qd_max: np.ndarray) -> np.ndarray:
+    """Direction reversals per joint (n,): sign changes of qd over the nodes, where |qd| below
+    :data:`REVERSAL_DEADBAND` of qd_max counts as no direction (a stop between phases does not count,
+    a change of direction across it does)."""
+    out = []
+    for j in range(traj.n_joints):
+        v = traj.qd[:, j]
+        sig = np.sign(v[np.abs(v) > REVERSAL_DEADBAND * qd_max[j]])
+        out.append(int(np.sum(sig[1:] != sig[:-1])))
+    return np.array(out, int)
+
+
+def trajectory_table(trajectories: dict, motors: Motors | None, qd_max: np.ndarray | None = None) -> pd.DataFrame:
+    """:func:`electrical_table` and the wrist's travel and reversals per (method, segment, c_e) -> trajectory."""
+    el = electrical_table(trajectories, motors)
+    rows = []
+    for (method, segment, ce), traj in trajectories.items():
+        r = {"segment": int(segment), "c_e": float(ce), "method": method, "wrist_travel_rad": np.nan,
+             "wrist_reversals": np.nan}
+        if traj is not None and wrist_joints(traj.n_joints) and qd_max is not None:
+            w = wrist_joints(traj.n_joints)
+            r |= {"wrist_travel_rad": float(joint_travel(traj)[w].sum()),
+                  "wrist_reversals": float(direction_reversals(traj, np.asarray(qd_max, float))[w].sum())}
+        rows.append(r)
+    wr = pd.DataFrame(rows, columns=["segment", "c_e", "method", "wrist_travel_rad", "wrist_reversals"])
+    return el.merge(wr, on=["segment", "c_e", "method"], how="left") if len(el) else el
+
+
 def electrical_table(trajectories: dict, motors: Motors | None) -> pd.DataFrame:
     """Electrical energy per (method, segment, c_e) -> trajectory (None for a failed one)."""
     rows = []
@@ -130,11 +208,13 @@ def _has(s: pd.DataFrame) -> pd.Series:
     return ~(s["status"].eq("failed") | s["travel_time_s"].isna())
 
 
-def station_table(seg: pd.DataFrame) -> pd.DataFrame:
-    """One row per energy weight and method: cycle sums and the optimised change against velocity tuned.
+def station_table(seg: pd.DataFrame, plant: dict | None = None, objective: str = "paper") -> pd.DataFrame:
+    """One row per energy weight and method: cycle sums and the optimised change against velocity tuned;
+    what the plant pays at ``plant`` (settings.plant: cycles per year, price, emission factor).
 
     The changes are taken over the segments that both methods have (all of them unless one failed).
     """
+    plant = PLANT_DEFAULTS | (plant or {})
     rows = []
     sums = ("cycle_travel_time_s", "energy_nm2s", "electrical_energy_j", "copper_loss_j")
     cols = ("travel_time_s", "energy_nm2s", "electrical_energy_j", "copper_loss_j")
@@ -149,14 +229,30 @@ def station_table(seg: pd.DataFrame) -> pd.DataFrame:
                  "fallbacks": int(s["fallback"].sum())}
             r |= {k: float(s[c].sum(min_count=1)) for k, c in zip(sums, cols)}
             r |= {"travel_time_change_pct": np.nan, "energy_change_pct": np.nan, "electrical_energy_change_pct": np.nan}
+            r |= {"objective": objective} | plant_costs(r["electrical_energy_j"], plant)
+            r |= {k: float(s[k].sum(min_count=1)) if k in s else np.nan for k in ("wrist_travel_rad", "wrist_reversals")}
+            r |= {"wrist_travel_change_pct": np.nan, "wrist_reversal_ratio": np.nan}
             if m == "optimized":
                 common = both[both].index
                 a, b = per["optimized"].loc[common], per["velocity_tuned"].loc[common]
                 for key, c in (("travel_time_change_pct", "travel_time_s"), ("energy_change_pct", "energy_nm2s"),
                                ("electrical_energy_change_pct", "electrical_energy_j")):
                     r[key] = _change(a[c].sum(min_count=1), b[c].sum(min_count=1))
+                if "wrist_travel_rad" in a:
+                    r["wrist_travel_change_pct"] = _change(a["wrist_travel_rad"].sum(min_count=1),
+                                                           b["wrist_travel_rad"].sum(min_count=1))
+                    rb = b["wrist_reversals"].sum(min_count=1)
+                    r["wrist_reversal_ratio"] = float(a["wrist_reversals"].sum(min_count=1) / rb) if rb > 0 else np.nan
             rows.append(r)
     return pd.DataFrame(rows, columns=list(STATION_COLUMNS))
+
+
+def plant_costs(energy_j: float, plant: dict) -> dict:
+    """Per cycle [kJ], per year [MWh/year], its cost [currency/year] and CO2 [t/year] of one cycle's energy."""
+    kwh_year = energy_j / 3.6e6 * plant["cycles_per_year"]
+    return {"electrical_energy_kj": energy_j / 1e3, "energy_mwh_per_year": kwh_year / 1e3,
+            "energy_cost_per_year": kwh_year * plant["price_per_kwh"], "currency": plant["currency"],
+            "co2_t_per_year": kwh_year * plant["co2_kg_per_kwh"] / 1e3}
 
 
 def _pct(v: float, fmt: str) -> str:
@@ -167,7 +263,10 @@ def format_comparison(station: str, st: pd.DataFrame) -> str:
     """The paper's Table II for every weight: cycle travel time and energy (velocity tuned = 100%).
 
     Sums over a cycle with failed segments are marked "incomplete" (they leave those segments out).
+    With objective electrical the energy is the electrical energy in kJ (:func:`format_electrical_comparison`).
     """
+    if "objective" in st and (st["objective"] == "electrical").any():
+        return format_electrical_comparison(station, st)
     out = [f"{station}: velocity tuned vs optimised, summed over the segments (paper Table II)"]
     out.append(f"{'c_e':>8}  {'method':<15} {'cycle travel time':>18} {'energy':>9} {'electrical':>18} "
                f"{'failed':>7} {'fallbacks':>9}")
@@ -181,6 +280,31 @@ def format_comparison(station: str, st: pd.DataFrame) -> str:
                 tt += f" ({_pct(r['travel_time_change_pct'], '+.1f')})"
                 el += f" ({_pct(r['electrical_energy_change_pct'], '+.1f')})"
             line = (f"{ce:>8.0e}  {r['method']:<15} {tt:>18} {_pct(rel, '.1f'):>9} {el:>18} "
+                    f"{r['failed']:>7d} {r['fallbacks']:>9d}")
+            out.append(line + ("  incomplete" if not r["complete"] else ""))
+    return "\n".join(out)
+
+
+def format_electrical_comparison(station: str, st: pd.DataFrame) -> str:
+    """Table II of the electrical objective: cycle travel time, electrical energy per cycle in kJ (velocity
+    tuned = 100%) and per year, for every c_el."""
+    cur = st["currency"].iloc[0] if "currency" in st and len(st) else ""
+    out = [f"{station}: velocity tuned vs optimised, objective T + c_el E_el, summed over the segments "
+           "(paper Table II, electrical energy)"]
+    out.append(f"{'c_el':>8}  {'method':<15} {'cycle travel time':>18} {'energy per cycle':>22} "
+               f"{'per year':>13} {'cost/year':>12} {'failed':>7} {'fallbacks':>9}")
+    for ce, g in st.groupby("c_e", sort=True):
+        base = g[g["method"] == "velocity_tuned"].iloc[0]
+        for _, r in g.iterrows():
+            e = r["electrical_energy_j"]
+            rel = 100 * e / base["electrical_energy_j"] if base["electrical_energy_j"] > 0 else np.nan
+            tt = f"{r['cycle_travel_time_s']:.2f} s" if np.isfinite(r["cycle_travel_time_s"]) else "-"
+            el = f"{e / 1e3:.2f} kJ ({_pct(rel, '.1f')})" if np.isfinite(e) else "-"
+            if r["method"] == "optimized":
+                tt += f" ({_pct(r['travel_time_change_pct'], '+.1f')})"
+            yr = f"{r['energy_mwh_per_year']:.2f} MWh" if np.isfinite(r["energy_mwh_per_year"]) else "-"
+            cost = f"{r['energy_cost_per_year']:.0f} {cur}" if np.isfinite(r["energy_cost_per_year"]) else "-"
+            line = (f"{ce:>8.0e}  {r['method']:<15} {tt:>18} {el:>22} {yr:>13} {cost:>12} "
                     f"{r['failed']:>7d} {r['fallbacks']:>9d}")
             out.append(line + ("  incomplete" if not r["complete"] else ""))
     return "\n".join(out)
@@ -203,12 +327,20 @@ def front(pareto: pd.DataFrame, method: str = "optimized", energy: str = "energy
     return g[keep].sort_values("cycle_travel_time_s")
 
 
+def objective_energy(objective: str) -> str:
+    """The energy column an objective trades against time: energy_nm2s (paper) or electrical_energy_j."""
+    return "electrical_energy_j" if objective == "electrical" else "energy_nm2s"
+
+
 def pareto_table(station: pd.DataFrame) -> pd.DataFrame:
-    """The points of the c_e sweep for both methods, with the Pareto-optimal ones flagged per method."""
+    """The points of the c_e sweep for both methods, with the Pareto-optimal ones flagged per method
+    (in the energy of the station's objective)."""
+    objective = str(station["objective"].iloc[0]) if "objective" in station and len(station) else "paper"
     df = station[["method", "c_e", "cycle_travel_time_s", "energy_nm2s", "electrical_energy_j", "complete"]].copy()
     df["pareto_optimal"] = False
+    df["objective"] = objective
     for m in METHODS:
-        df.loc[front(df, m).index, "pareto_optimal"] = True
+        df.loc[front(df, m, objective_energy(objective)).index, "pareto_optimal"] = True
     order = {m: i for i, m in enumerate(METHODS)}
     return (df.assign(_o=df["method"].map(order)).sort_values(["_o", "c_e"], kind="stable")
             .drop(columns="_o").reset_index(drop=True)[list(PARETO_COLUMNS)])
@@ -265,6 +397,17 @@ def summary_table(stations: dict[tuple[str, str], pd.DataFrame]) -> pd.DataFrame
                 r[f"optimized_{short}"] = float(op[k])
             for k in ("travel_time_change_pct", "energy_change_pct", "electrical_energy_change_pct"):
                 r[k] = float(op[k])
+            r["objective"] = vt.get("objective", "paper")
+            for k in ("electrical_energy_kj", "energy_mwh_per_year"):
+                r[f"velocity_tuned_{k}"] = float(vt.get(k, np.nan))
+                r[f"optimized_{k}"] = float(op.get(k, np.nan))
+            r["saving_mwh_per_year"] = float(vt.get("energy_mwh_per_year", np.nan) - op.get("energy_mwh_per_year", np.nan))
+            r["saving_cost_per_year"] = float(vt.get("energy_cost_per_year", np.nan)
+                                              - op.get("energy_cost_per_year", np.nan))
+            r["currency"] = vt.get("currency", "")
+            r["saving_co2_t_per_year"] = float(vt.get("co2_t_per_year", np.nan) - op.get("co2_t_per_year", np.nan))
+            r["wrist_travel_change_pct"] = float(op.get("wrist_travel_change_pct", np.nan))
+            r["wrist_reversal_ratio"] = float(op.get("wrist_reversal_ratio", np.nan))
             rows.append(r)
     return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
 
