@@ -263,7 +263,7 @@ properties:
         description: >
           The weights c_el [s/J] to sweep in J = T + c_el E_el (objective electrical): the price of a joule in
           seconds of travel time (1e-4 s/J: saving 10 kJ is worth 1 s).
-        default: [0.0, 3.0e-5, 1.0e-4, 3.0e-4]
+        default: [0.0, 1.0e-4, 3.0e-4, 1.0e-3]
       drives:
         type: object
         description: >

@@ -1,0 +1,88 @@
+"""The drive model and the electrical objective through the workflow, on the tiny station.
+
+Two runs in temporary copies of the project. ``zero``: the tiny station gives zero rotor inertia and
+zero friction in robot.motors, scenarios ``base`` (the drive model off, as today) and ``zero`` (the
+drive model on, with those zeros): the same tables, timings apart. ``el``: the tiny station as it is
+(the built-in estimates of the IRB 6640's drives), the drive model on and objective electrical.
+"""
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from ecomotion.dynamics import rnea_rows
+from ecomotion.energy import electrical_energy
+from ecomotion.io import read_trajectory
+from ecomotion.station import load_station
+from ecomotion.verdict import judge
+from runs import TEST_CONFIG, assert_same_tables, copy_project, plan, write_overlay
+
+pytestmark = pytest.mark.slow
+ZERO = {"rotor_inertia_kgm2": [0.0] * 6, "viscous_friction_nms_rad": [0.0] * 6, "coulomb_friction_nm": [0.0] * 6}
+DRIVES = {"rotor_inertia": True, "friction": True}
+C_EL = [0.0, 1.0e-3]
+EL = {"drives": DRIVES, "objective": "electrical", "electrical_weights": C_EL}
+
+
+@pytest.fixture(scope="module")
+def zero(tmp_path_factory):
+    d = copy_project(tmp_path_factory.mktemp("zero"))
+    tiny = d / "stations" / "tiny" / "station.yaml"
+    raw = yaml.safe_load(tiny.read_text())
+    raw["robot"]["motors"] = ZERO
+    tiny.write_text(yaml.safe_dump(raw, sort_keys=False))
+    overlay = write_overlay(d, "zero", {"scenarios": {"base": {}, "zero": {"drives": DRIVES}},
+                                        "run_scenarios": ["base", "zero"]})
+    plan(d, (TEST_CONFIG, overlay), execute=True)
+    return d
+
+
+@pytest.fixture(scope="module")
+def el(tmp_path_factory):
+    d = copy_project(tmp_path_factory.mktemp("el"))
+    overlay = write_overlay(d, "el", {"scenarios": {"el": EL}, "run_scenarios": ["el"]})
+    plan(d, (TEST_CONFIG, overlay), execute=True)
+    return d
+
+
+def test_zero_drive_parameters_give_todays_tables(zero):
+    """Every table of the run (plans, trajectories, summaries, reports) equal, timing columns apart."""
+    assert assert_same_tables(zero / "results" / "tiny" / "base", zero / "results" / "tiny" / "zero") > 20
+
+
+def test_electrical_objective_end_to_end(el, zero):
+    res = el / "results" / "tiny" / "el"
+    st = load_station(el / "stations" / "tiny", EL)
+    r = st.robot
+    assert np.any(r.model.armature) and r.friction is not None
+    seg = pd.read_parquet(res / "report" / "segments.parquet")
+    assert sorted(seg["c_e"].unique()) == C_EL and seg["valid"].all()
+    folder = {"velocity_tuned": "tune_velocity", "optimized": "solve_ocp"}
+    data = r.model.createData()
+    for _, row in seg.iterrows():
+        traj, _ = read_trajectory(res / folder[row["method"]] / f"seg{row['segment']:02d}" / f"ce{row['c_e']:g}.parquet")
+        # the written torques are the inverse dynamics with the rotor inertia and the friction
+        qm, vm = traj.midpoint_state()
+        np.testing.assert_allclose(traj.u, rnea_rows(r.model, data, qm, vm, traj.qdd, r.friction),
+                                   rtol=1e-9, atol=1e-6 * r.u_max.max())
+        assert judge(r, traj).ok or row["method"] == "optimized"
+        # the job's objective is T + c_el E_el of the motor model the report uses
+        e = electrical_energy(r.motors, traj).electrical_energy_j
+        assert row["electrical_energy_j"] == pytest.approx(e)
+        assert row["objective"] == pytest.approx(traj.duration + row["c_e"] * e, rel=1e-9)
+    both = seg.pivot_table(index=["segment", "c_e"], columns="method", values="objective")
+    assert np.all(both["optimized"] <= both["velocity_tuned"] * (1 + 1e-9))
+    station = pd.read_parquet(res / "report" / "station.parquet")
+    assert set(station["objective"]) == {"electrical"}
+    assert np.allclose(station["electrical_energy_kj"], station["electrical_energy_j"] / 1e3)
+    assert np.all(station["energy_mwh_per_year"] > 0)
+    text = (res / "report" / "comparison.txt").read_text()
+    assert "c_el" in text and "kJ" in text and "MWh" in text
+    summary = pd.read_parquet(el / "results" / "summary.parquet")
+    assert len(summary) == len(C_EL) and set(summary["objective"]) == {"electrical"}
+    assert np.all(np.isfinite(summary["saving_mwh_per_year"]))
+    # the drive model changes the motion: the tuned cycle is slower than without it (run zero's base)
+    base = pd.read_parquet(zero / "results" / "tiny" / "base" / "report" / "station.parquet")
+    t = lambda df: df[(df["c_e"] == 0) & (df["method"] == "velocity_tuned")]["cycle_travel_time_s"].iloc[0]  # noqa: E731
+    assert t(station) > t(base)
