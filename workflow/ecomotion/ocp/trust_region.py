@@ -51,6 +51,7 @@ monotone motions. J as the user defined it is what is reported and compared.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -131,14 +132,20 @@ class OptimizationResult:
     min_clearance_m: float = float("nan")
 
 
-def problem_for(robot, n_phases: int, N: int, settings: OcpSettings) -> OcpProblem:
-    """The discrete problem that ``settings`` needs for a robot's motion of n_phases phases of N intervals."""
+def problem_for(robot, n_phases: int, N: int, settings: OcpSettings, objective: Objective | None = None) -> OcpProblem:
+    """The discrete problem that ``settings`` needs for a robot's motion of n_phases phases of N intervals
+    (with the robot's friction, and the electrical block if ``objective`` has an electrical term)."""
     geometric = settings.trust_region == "geometric"
+    electrical = objective is not None and objective.electrical
+    motors = objective.motors if electrical else None
     return OcpProblem(robot.nq, n_phases, N, robot.q_lower, robot.q_upper, robot.qd_max, robot.u_max,
                       end_torques=settings.end_torques,
                       collision_slots=settings.collision_slots if geometric else 0,
                       l1_trust_region=not geometric, state_cost=settings.velocity_regularization > 0,
-                      acceleration_cost=settings.acceleration_regularization > 0)
+                      acceleration_cost=settings.acceleration_regularization > 0,
+                      friction=getattr(robot, "friction", None),
+                      electrical=electrical, copper=motors.copper_coefficient() if electrical else None,
+                      recovery=motors.recovered_fraction() if electrical else 0.0)
 
 
 def solver_options(settings: OcpSettings) -> dict:
@@ -157,7 +164,7 @@ def solve_objective(objective: Objective, u_max: np.ndarray, regularization: flo
         Qv = np.zeros((2 * n, 2 * n))
         Qv[n:, n:] = velocity_regularization * np.diag(1.0 / np.asarray(qd_max, float) ** 2)
         Q = Qv if Q is None else Q + Qv
-    return Objective(objective.c_e, Q, R)
+    return dataclasses.replace(objective, Q=Q, R=R)
 
 
 def regularized(objective: Objective, pb: OcpProblem, settings: OcpSettings) -> tuple[Objective, dict]:
