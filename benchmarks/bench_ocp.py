@@ -14,6 +14,7 @@ station totals. No assertions. Optional comparisons, each printed as its own tab
 * ``--method sqp``: casadi's sqpmethod (QP solver ``--qpsol``) instead of IPOPT.
 
     python benchmarks/bench_ocp.py --station stud_welding --ce 1e-8 0 --reference --free --polish
+    python benchmarks/bench_ocp.py --station stud_welding --ce 1e-8 0 --method sqp --qpsol osqp --set max_rejections=2
 """
 
 from __future__ import annotations
@@ -65,11 +66,18 @@ def main():
     ap.add_argument("--free", action="store_true")
     ap.add_argument("--polish", action="store_true")
     ap.add_argument("--cache", default=str(ROOT / "results" / ".cache"))
+    ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="OcpSettings overrides, e.g. max_rejections=2 rel_tol=1e-5")
     a = ap.parse_args()
     st = load_station(station_path(ROOT / "stations", a.station))
     res_dir = Path(a.results) if a.results else ROOT / "results" / a.station / a.scenario
     cm, r = st.collision_model(), st.robot
-    settings = OcpSettings(method=a.method, trust_region=a.trust_region)
+    over = {}
+    for kv in a.set:
+        key, value = kv.split("=", 1)
+        kind = type(OcpSettings.__dataclass_fields__[key].default)
+        over[key] = value == "True" if kind is bool else kind(value)
+    settings = OcpSettings(method=a.method, trust_region=a.trust_region, **over)
     options = solver_options(settings)
     if a.method == "sqp":
         options = {"qpsol": a.qpsol, "max_iter": 100}

@@ -78,7 +78,7 @@ class OcpSettings:
     trust_region: str = "geometric"  # "geometric" (linearised pairs + step box) or "paper"
     max_iterations: int = 60  # accepted steps
     max_rejections: int = 12  # rejected steps in a row before "stalled"
-    rel_tol: float = 1e-5  # converged: relative objective change below this, no box active
+    rel_tol: float = 1e-4  # converged: relative objective change below this, no box active
     step_tol: float = 1e-5  # converged: largest joint step [rad] and relative time-step change below this, no box active
     margin_m: float = 3e-3  # linearised pairs are kept at d_c + margin [m]
     margin_max_m: float = 0.02  # largest margin after certificate failures [m]
