@@ -1,18 +1,19 @@
 # The two commands of the README: `make run` (main job on the built-in stations) and `make test`.
-# Both create the virtual environment first; only python3 (3.11) is needed on the machine.
+# Both create the virtual environment first, with the exact versions of requirements.lock
+# (pyproject.toml declares the compatible ranges); only python3 (3.11 to 3.13) is needed.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= 2
 
-.PHONY: venv run test lint report clean
+.PHONY: venv run test lint report lock clean
 
 venv: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml
+$(VENV)/.installed: pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e ".[test]"
+	$(BIN)/python -m pip install -q -c requirements.lock -e ".[test]"
 	touch $@
 
 run: venv
@@ -27,6 +28,15 @@ lint: venv
 
 report: venv
 	$(BIN)/snakemake --report results/report.html
+
+# Refresh requirements.lock: the newest versions within pyproject.toml's ranges, resolved in a
+# fresh environment of this Python (then run `make test` on every supported Python).
+lock:
+	rm -rf .lock-venv
+	$(PYTHON) -m venv .lock-venv
+	.lock-venv/bin/python -m pip install -q -e ".[test]"
+	.lock-venv/bin/python -m pip freeze --exclude-editable > requirements.lock
+	rm -rf .lock-venv
 
 clean:
 	rm -rf results .snakemake report.html

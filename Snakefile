@@ -13,6 +13,7 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/prepare.smk"
 include: "workflow/rules/plan.smk"
 include: "workflow/rules/timing.smk"
 include: "workflow/rules/ocp.smk"
@@ -22,8 +23,8 @@ include: "workflow/rules/report.smk"
 rule all:
     input:
         [
-            expand(PATHS["report_station"]["comparison"], station=st, scenario=sc)
-            for st, sc in STATIONS
+            PATHS["report_station"]["comparison"].format(station=station, scenario=scenario)
+            for station, scenario in STATIONS
         ],
         report_targets(),
     default_target: True

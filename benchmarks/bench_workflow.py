@@ -1,14 +1,29 @@
-"""Benchmark: a cold `snakemake --cores 2` on a station, all three steps, with one energy weight.
+"""Benchmark: a cold Snakemake run, its wall time, the Snakemake process's own CPU, and each rule's jobs.
 
-Copies the project to a temporary folder (so nothing is cached), runs the
-workflow on one station with the given weight(s), and prints per-stage totals
-from the rules' benchmark files and the slowest segments. No assertions.
+Copies a project tree (this one by default, or another checkout with ``--tree``, e.g. an older
+commit in a ``git worktree``) to a temporary folder, so nothing is cached, runs it with its own
+library on the path, and prints:
 
-    python benchmarks/bench_workflow.py --station stud_welding --ce 1e-8
-    python benchmarks/bench_workflow.py --station stud_welding            # the station's own sweep
+* the wall time of the run and of ``snakemake --report`` (``--report``), and the CPU time of
+  the Snakemake process alone (``getrusage(RUSAGE_SELF)`` inside it: its threads, not its jobs)
+  and of everything (the process and all its jobs);
+* per rule: jobs, mean wall time of a job (Snakemake's own record: from the job's start to its
+  last output), mean solve time (the planner's, the cone programs' or the optimisation's
+  ``*_time_s`` of the job's summary row) and the difference, the per-job overhead.
+
+    python benchmarks/bench_workflow.py                                   # make run's workflow, cold
+    python benchmarks/bench_workflow.py --station stud_welding --ce 1e-8  # one station, one weight
+    python benchmarks/bench_workflow.py --tree /tmp/base15 --json before.json
+
+No assertions; the numbers depend on the machine and its load (say so when quoting them).
 """
 
+from __future__ import annotations
+
 import argparse
+import base64
+import json
+import os
 import shutil
 import subprocess
 import sys
@@ -20,44 +35,112 @@ import pandas as pd
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+# The Snakemake process, with its own CPU time written at exit (its threads only, not its jobs).
+SELF_CPU = """import json, resource, sys, time
+t0 = time.perf_counter()
+try:
+    from snakemake.cli import main
+    sys.argv = ["snakemake"] + sys.argv[2:]
+    main()
+finally:
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    json.dump({"cpu_s": r.ru_utime + r.ru_stime, "wall_s": time.perf_counter() - t0}, open(sys.argv[1], "w"))
+"""
+SOLVE_COLUMNS = {"plan_path": ("stats", ("planning_time_s", "simplify_time_s")),
+                 "tune_velocity": ("summary", ("solve_time_s",)), "solve_ocp": ("summary", ("solve_time_s",))}
+
+
+def job_walls(project: Path) -> pd.DataFrame:
+    """One row per job from Snakemake's metadata: rule, its outputs, wall time [s] (start to last output)."""
+    rows = {}
+    for f in (project / ".snakemake" / "metadata").iterdir():
+        d = json.loads(f.read_text())
+        out = base64.b64decode(f.name.replace("@", "/") + "===").decode()
+        key = (d["rule"], d["starttime"])
+        r = rows.setdefault(key, {"rule": d["rule"], "start": d["starttime"], "end": d["endtime"], "outputs": []})
+        r["end"] = max(r["end"], d["endtime"])
+        r["outputs"].append(out)
+    df = pd.DataFrame(rows.values())
+    df["wall_s"] = df["end"] - df["start"]
+    return df
+
+
+def solve_time(project: Path, rule: str, outputs: list[str]) -> float:
+    if rule not in SOLVE_COLUMNS:
+        return 0.0
+    suffix, cols = SOLVE_COLUMNS[rule]
+    f = [o for o in outputs if o.endswith(f"_{suffix}.parquet") or o.endswith(f"{suffix}.parquet")]
+    if not f:
+        return float("nan")
+    row = pd.read_parquet(project / f[0]).iloc[0]
+    return float(sum(0.0 if pd.isna(row.get(c)) else row[c] for c in cols))
+
+
+def run(tree: Path, config: dict | None, cores: int, report: bool) -> dict:
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        for item in ("Snakefile", "workflow", "config", "stations", "profiles"):
+            src = tree / item
+            if src.exists():
+                (shutil.copytree if src.is_dir() else shutil.copy)(src, d / item)
+        args = ["--cores", str(cores), "--quiet"]
+        if config:
+            (d / "bench.yaml").write_text(yaml.safe_dump(config))
+            args += ["--configfile", "bench.yaml"]
+        env = {**os.environ, "PYTHONPATH": str(tree / "workflow")}
+        (d / "self_cpu.py").write_text(SELF_CPU)
+        t0 = time.perf_counter()
+        before = os.times()
+        r = subprocess.run([sys.executable, "self_cpu.py", "master.json", *args], cwd=d, env=env,
+                           capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+        after = os.times()
+        if r.returncode != 0:
+            print(r.stdout[-3000:], r.stderr[-3000:])
+            sys.exit(1)
+        master = json.loads((d / "master.json").read_text())
+        out = {"tree": str(tree), "wall_s": wall, "master_cpu_s": master["cpu_s"],
+               "total_cpu_s": (after.children_user - before.children_user) + (after.children_system - before.children_system)}
+        if report:
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "snakemake", "--report", "results/report.html",
+                            *args[2:]], cwd=d, env=env, capture_output=True, text=True, check=True)
+            out["report_wall_s"] = time.perf_counter() - t0
+        jobs = job_walls(d)
+        jobs["solve_s"] = [solve_time(d, r, o) for r, o in zip(jobs["rule"], jobs["outputs"])]
+        jobs["overhead_s"] = jobs["wall_s"] - jobs["solve_s"]
+        per = jobs.groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "mean"), solve_s=("solve_s", "mean"),
+                                       overhead_s=("overhead_s", "mean"))
+        out["rules"] = per.reset_index().to_dict("records")
+        out["jobs"] = int(len(jobs))
+        out["overhead_total_s"] = float(jobs["overhead_s"].sum())
+        return out
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--station", default="stud_welding")
+    ap.add_argument("--tree", type=Path, default=ROOT, help="project checkout to run (its workflow/ on the path)")
+    ap.add_argument("--station", default=None, help="one station (default: the config's, as make run)")
     ap.add_argument("--ce", type=float, nargs="*", default=None, help="energy weights (default: the station's)")
     ap.add_argument("--cores", type=int, default=2)
+    ap.add_argument("--report", action="store_true", help="also time snakemake --report, as make run does")
+    ap.add_argument("--json", type=Path, default=None, help="write the numbers to this file")
     a = ap.parse_args()
-    with tempfile.TemporaryDirectory() as d:
-        d = Path(d)
-        for item in ("Snakefile", "workflow", "config", "stations"):
-            src = ROOT / item
-            (shutil.copytree if src.is_dir() else shutil.copy)(src, d / item)
-        scen = {"bench": {"energy_weights": a.ce}} if a.ce else {"bench": {}}
-        cfg = {"stations": [a.station], "scenarios": scen, "run_scenarios": ["bench"]}
-        (d / "bench.yaml").write_text(yaml.safe_dump(cfg))
-        t0 = time.perf_counter()
-        r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", str(a.cores), "--configfile", "bench.yaml",
-                            "--quiet"], cwd=d, capture_output=True, text=True)
-        wall = time.perf_counter() - t0
-        if r.returncode != 0:
-            print(r.stdout[-3000:], r.stderr[-3000:])
-            sys.exit(1)
-        res = d / "results" / a.station / "bench"
-        print(f"station {a.station}, weights {a.ce or 'station default'}, --cores {a.cores}")
-        print(f"wall time of the whole run (cold): {wall:.1f} s")
-        for stage in ("plan_path", "tune_velocity", "solve_ocp"):
-            files = sorted((res / "benchmarks" / stage).glob("*.tsv"))
-            if not files:
-                continue
-            df = pd.concat([pd.read_csv(f, sep="\t").assign(job=f.stem) for f in files])
-            print(f"{stage:14s} jobs {len(df):3d}  total {df['s'].sum():7.1f} s  mean {df['s'].mean():5.2f} s  "
-                  f"max {df['s'].max():5.2f} s")
-            top = df.sort_values("s", ascending=False).head(3)
-            print("   slowest: " + ", ".join(f"{j} {s:.1f} s" for j, s in zip(top["job"], top["s"])))
-        comparison = res / "report" / "comparison.txt"
-        if comparison.exists():
-            print(comparison.read_text())
+    config = None
+    if a.station or a.ce:
+        config = {"stations": [a.station or "stud_welding"], "run_scenarios": ["bench"],
+                  "scenarios": {"bench": {"energy_weights": a.ce} if a.ce else {}}}
+    out = run(a.tree.resolve(), config, a.cores, a.report)
+    print(f"tree {out['tree']}: {out['jobs']} jobs, --cores {a.cores}")
+    print(f"wall of the run (cold): {out['wall_s']:.1f} s" +
+          (f", of snakemake --report: {out['report_wall_s']:.1f} s" if "report_wall_s" in out else ""))
+    print(f"CPU: Snakemake process {out['master_cpu_s']:.1f} s, everything {out['total_cpu_s']:.1f} s")
+    print(f"{'rule':20s} {'jobs':>5s} {'wall':>8s} {'solve':>8s} {'overhead':>9s}  (means per job, s)")
+    for r in out["rules"]:
+        print(f"{r['rule']:20s} {r['jobs']:5d} {r['wall_s']:8.2f} {r['solve_s']:8.2f} {r['overhead_s']:9.2f}")
+    print(f"overhead of all jobs together: {out['overhead_total_s']:.1f} s")
+    if a.json:
+        a.json.write_text(json.dumps(out, indent=1))
 
 
 if __name__ == "__main__":

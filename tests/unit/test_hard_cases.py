@@ -8,9 +8,11 @@ import numpy as np
 import yaml
 
 from dense_clearance import dense_trajectory_clearance
-from ecomotion.pipeline import ocp_step, plan_step, tune_step
+from ecomotion.steps.optimize import ocp_step
+from ecomotion.steps.plan import plan_step
+from ecomotion.steps.tune import tune_step
 from ecomotion.station import load_station, segments
-from ecomotion.verdict import judge
+from ecomotion.acceptance.verdict import judge
 
 TINY = yaml.safe_load((Path(__file__).resolve().parents[2] / "stations/tiny/station.yaml").read_text())
 N = 8
@@ -141,7 +143,7 @@ def test_solver_failure_falls_back_to_the_verified_start(tmp_path, monkeypatch):
     sg = segments(st)[0]
     path, _ = plan_step(st, 0, sg.q_start, sg.q_end, st.settings.planner)
     tv, _ = tune_step(st, 0, path.vertices, 1e-8, N)
-    import ecomotion.pipeline as pl
+    import ecomotion.steps.optimize as pl
 
     def broken(*a, **k):
         raise RuntimeError("Restoration_Failed (simulated)")

@@ -12,6 +12,7 @@ import pinocchio as pin
 import pytest
 import yaml
 
+from ecomotion import columns
 from ecomotion.energy import Motors, copper_loss, electrical_energy, electrical_power, motor_current
 from ecomotion.errors import StationError
 from ecomotion.export import SCHEMAS, TCP_COLS, cycle_parts, cycle_samples, read_mcap, write_mcap
@@ -133,7 +134,7 @@ def summaries(tiny_station, tiny_motion, fail_segment=None):
         for m, stretch in (("velocity_tuned", 1.0), ("optimized", 0.9)):
             t = MidpointTrajectory(tr.h * stretch, tr.N, tr.q, tr.qd / stretch, tr.qdd / stretch**2, tr.u)
             ok = not (m == "optimized" and k == fail_segment)
-            status = ("ok" if m == "velocity_tuned" else "optimal") if ok else "failed"
+            status = ("ok" if m == "velocity_tuned" else "converged") if ok else "failed"
             r = {"segment": k, "c_e": 1e-8, "method": m, "status": status, "reason": "" if ok else "boom"}
             if ok:
                 r |= {"travel_time_s": t.duration, "energy_nm2s": float(np.sum(t.interval_h[:, None] * t.u**2)),
@@ -151,7 +152,7 @@ def summaries(tiny_station, tiny_motion, fail_segment=None):
 
 def test_segment_and_station_tables(tiny_station, tiny_motion):
     seg, trajs = summaries(tiny_station, tiny_motion)
-    assert list(seg.columns) == list(tables.SEGMENT_COLUMNS)
+    assert list(seg.columns) == columns.SEGMENTS.names
     assert len(seg) == 6 and seg["valid"].all() and not seg["fallback"].any()
     for _, r in seg.iterrows():
         tr = trajs[(r["method"], r["segment"], r["c_e"])]
@@ -160,7 +161,7 @@ def test_segment_and_station_tables(tiny_station, tiny_motion):
             electrical_energy(tiny_station.robot.motors, tr).electrical_energy_j)
     assert seg.loc[seg["segment"] == 1, "start"].iloc[0] == "left"
     st = tables.station_table(seg)
-    assert list(st.columns) == list(tables.STATION_COLUMNS)
+    assert list(st.columns) == columns.STATION.names
     vt, op = st.iloc[0], st.iloc[1]
     assert vt["method"] == "velocity_tuned" and op["method"] == "optimized"
     s = seg[seg["method"] == "optimized"]
@@ -195,7 +196,7 @@ def test_pareto_front_and_tradeoff():
                        "energy_change_pct": -1.0, "electrical_energy_change_pct": -2.0,
                        "electrical_energy_j": [9, 8, 7, 6, 10, 9, 6, 5.0]})
     par = tables.pareto_table(st)
-    assert list(par.columns) == list(tables.PARETO_COLUMNS)
+    assert list(par.columns) == columns.PARETO.names
     op = par[par["method"] == "optimized"]
     assert list(op["pareto_optimal"]) == [True, True, True, False]  # (13, 60) is dominated by (12, 50)
     tr = tables.tradeoff(par)  # 10% longer than 10 s = 11 s: between (10, 100) and (11.5, 95) -> 96.67
@@ -207,19 +208,37 @@ def test_pareto_front_and_tradeoff():
     assert tr["energy"] == pytest.approx(10 - 1 * 1 / 1.5)  # between (10, 10) and (11.5, 9)
     assert "saves" in tables.tradeoff_text(tables.tradeoff(par))
     summary = tables.summary_table({("a", "base"): st, ("b", "fast"): st})
-    assert list(summary.columns) == list(tables.SUMMARY_COLUMNS) and len(summary) == 8
+    assert list(summary.columns) == columns.SUMMARY.names and len(summary) == 8
     r = summary.iloc[2]
     assert (r["station"], r["c_e"]) == ("a", 2) and r["optimized_cycle_travel_time_s"] == 12
     assert "<table>" in tables.summary_html(summary)
 
 
-def test_readme_documents_every_column():
-    readme = (ROOT / "README.md").read_text()
-    documented = set(re.findall(r"^\| `([a-z0-9_*]+)`", readme, flags=re.M))
-    for cols in (tables.SEGMENT_COLUMNS, tables.STATION_COLUMNS, tables.PARETO_COLUMNS, tables.SUMMARY_COLUMNS):
-        assert set(cols) <= documented, set(cols) - documented
-    for c in ["t_s", "segment", "method", "q*_rad", "qd*_rad_s", "qdd*_rad_s2", "u*_nm"] + TCP_COLS:
-        assert c in documented, c
+def readme_tables(text: str) -> list[list[str]]:
+    """The column lists of the README: every Markdown table whose rows start with a `name`."""
+    out, cur = [], []
+    for line in text.splitlines() + [""]:
+        m = re.match(r"^\| `([A-Za-z0-9_*]+)` \|", line)
+        if m:
+            cur.append(m.group(1))
+        elif cur:
+            out.append(cur)
+            cur = []
+    return out
+
+
+def test_readme_lists_every_table_with_its_columns():
+    """Each table of ecomotion.columns (and the optimisation's iteration log) has a README column table
+    with exactly its columns, in order."""
+    import dataclasses
+
+    from ecomotion.ocp.trust_region import IterationLog
+
+    listed = readme_tables((ROOT / "README.md").read_text())
+    for table in columns.TABLES:
+        assert table.names in listed, f"README has no column table for {table.name}: {table.names}"
+    assert [f.name for f in dataclasses.fields(IterationLog)] in listed, "the iteration log's columns"
+    assert [c for c in columns.SAMPLES.names if c.startswith("tcp_")] == TCP_COLS
 
 
 # -- figures -----------------------------------------------------------------------------------
@@ -260,7 +279,7 @@ def test_cycle_samples_and_mcap(tmp_path, tiny_station, tiny_motion):
     robot = tiny_station.robot
     meta_ok = {"status": "ok", "N": 20}
     parts = cycle_parts([(None, {"status": "failed"}), (tiny_motion[1], {"status": "fallback"}),
-                         (tiny_motion[2], {"status": "optimal"})],
+                         (tiny_motion[2], {"status": "converged"})],
                         [(tiny_motion[0], meta_ok), (tiny_motion[1], meta_ok), (tiny_motion[2], meta_ok)])
     assert [(k, m) for k, m, _ in parts] == [(0, "velocity_tuned"), (1, "velocity_tuned"), (2, "optimized")]
     df, meta = cycle_samples(robot, parts)

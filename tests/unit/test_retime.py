@@ -1,4 +1,4 @@
-"""Uniform time scaling (ecomotion/retime.py), the project's one time-stretch formula.
+"""Uniform time scaling (ecomotion/acceptance/retime.py), the project's one time-stretch formula.
 
 time_scale: t -> lambda t keeps the path and the midpoint equations, maps qd -> qd / lambda,
 qdd -> qdd / lambda^2 and u -> g + (u - g) / lambda^2 (against pinocchio's RNEA).
@@ -13,7 +13,7 @@ import pinocchio as pin
 import pytest
 
 import ecomotion
-from ecomotion.retime import (interval_samples, limit_scale, objective_scale, required_stretch, stretch_to_limits,
+from ecomotion.acceptance.retime import (interval_samples, limit_scale, objective_scale, required_stretch, stretch_to_limits,
                               time_scale)
 from ecomotion.timing import tune_velocity
 from ecomotion.trajectory import MidpointTrajectory, Objective, evaluate

@@ -170,14 +170,15 @@ def test_locked_joints_reduce_the_model(two_dof_station):
 
 def test_editing_one_weld_changes_only_its_two_segments(tmp_path):
     """IK of later welds is seeded from earlier ones; it must not ripple through the sequence."""
-    from ecomotion import jobs
+    from ecomotion.jobs.params import plan_params
+    from ecomotion.prepared import prepare
 
     root = Path(__file__).resolve().parents[2] / "stations" / "stud_welding" / "station.yaml"
     d = yaml.safe_load(root.read_text())
-    a = load_station(root)
+    a = prepare(root)
     d["welds"][6]["tcp"]["xyz"][0] += 0.02
-    b = load_station(write(tmp_path, d))
-    pa = [{**jobs.plan_params(a, s), "station_file": ""} for s in segments(a)]
-    pb = [{**jobs.plan_params(b, s), "station_file": ""} for s in segments(b)]
+    b = prepare(write(tmp_path, d))
+    pa = [plan_params(a, s) for s in a.segments()]
+    pb = [plan_params(b, s) for s in b.segments()]
     changed = [i for i, (x, y) in enumerate(zip(pa, pb)) if x != y]
     assert changed == [6, 7]

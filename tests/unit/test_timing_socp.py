@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 import ecomotion
-import ecomotion.pipeline as pipeline
+import ecomotion.steps.tune as pipeline
 import ecomotion.timing.socp as socp
 from ecomotion.station import load_station, segments
 from ecomotion.timing import ConvexSolveError, TimingSettings, tune_velocity

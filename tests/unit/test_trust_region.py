@@ -16,7 +16,7 @@ from ecomotion.planning import plan_segment
 from ecomotion.station import segments
 from ecomotion.timing import TimingSettings, tune_velocity
 from ecomotion.trajectory import Objective, evaluate
-from ecomotion.verify import dense_limit_ratios
+from ecomotion.acceptance.measure import dense_limit_ratios
 
 N = 10
 

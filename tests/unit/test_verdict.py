@@ -5,7 +5,7 @@ import pinocchio as pin
 import pytest
 
 from ecomotion.trajectory import MidpointTrajectory
-from ecomotion.verdict import judge, position_excess
+from ecomotion.acceptance.verdict import judge, position_excess
 
 N, H = 5, 0.1  # five intervals of 0.1 s; the parabola's vertex is in the middle of interval 2
 PEAK_INTERVAL = 2

@@ -14,7 +14,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from ecomotion.jobs import PATHS
+from ecomotion.jobs.layout import PATHS
 
 ROOT = Path(__file__).resolve().parents[2]
 TEST_CONFIG = "config/test/config.yaml"
@@ -74,7 +74,7 @@ _STATION_DIR = re.compile(r"results/(?P<station>[^/]+)/(?P<scenario>[^/]+)/")
 
 
 def job_of(path: str) -> Job:
-    """The job that writes an output file, from the output templates in ecomotion.jobs.PATHS."""
+    """The job that writes an output file, from the output templates in ecomotion.jobs.layout.PATHS."""
     path = str(path)
     for rule, rx in _OUTPUTS:
         m = rx.search(path)

@@ -38,13 +38,13 @@ def project(tmp_path_factory):
 def test_tables_agree_with_the_trajectories(project):
     from ecomotion.energy import electrical_energy
     from ecomotion.io import read_trajectory
-    from ecomotion.report.tables import PARETO_COLUMNS, SEGMENT_COLUMNS, STATION_COLUMNS, SUMMARY_COLUMNS
+    from ecomotion.columns import PARETO, SEGMENTS, STATION, SUMMARY
     from ecomotion.station import load_station
 
     res = project / "results" / "tiny" / "base"
     st = load_station(project / "stations" / "tiny")
     seg = pd.read_parquet(res / "report" / "segments.parquet")
-    assert list(seg.columns) == list(SEGMENT_COLUMNS)
+    assert list(seg.columns) == SEGMENTS.names
     assert len(seg) == 3 * 2 * 2  # segments x weights x methods
     folder = {"velocity_tuned": "tune_velocity", "optimized": "solve_ocp"}
     for _, r in seg.iterrows():
@@ -57,16 +57,16 @@ def test_tables_agree_with_the_trajectories(project):
         assert r["energy_nm2s"] == pytest.approx(float(np.sum(traj.interval_h[:, None] * traj.u**2)), rel=1e-9)
         assert r["electrical_energy_j"] == pytest.approx(electrical_energy(st.robot.motors, traj).electrical_energy_j)
     station = pd.read_parquet(res / "report" / "station.parquet")
-    assert list(station.columns) == list(STATION_COLUMNS)
+    assert list(station.columns) == STATION.names
     for _, r in station.iterrows():
         s = seg[(seg["c_e"] == r["c_e"]) & (seg["method"] == r["method"])]
         assert r["cycle_travel_time_s"] == pytest.approx(s["travel_time_s"].sum())
         assert r["electrical_energy_j"] == pytest.approx(s["electrical_energy_j"].sum())
         assert r["failed"] == (~s["valid"] & ~s["fallback"]).sum()
     pareto = pd.read_parquet(res / "report" / "pareto.parquet")
-    assert list(pareto.columns) == list(PARETO_COLUMNS) and len(pareto) == 4
+    assert list(pareto.columns) == PARETO.names and len(pareto) == 4
     summary = pd.read_parquet(project / "results" / "summary.parquet")
-    assert list(summary.columns) == list(SUMMARY_COLUMNS)
+    assert list(summary.columns) == SUMMARY.names
     assert list(summary["station"]) == ["tiny", "tiny"]
     op = station[station["method"] == "optimized"].set_index("c_e")["cycle_travel_time_s"]
     assert np.allclose(summary.set_index("c_e")["optimized_cycle_travel_time_s"], op)

@@ -1,24 +1,30 @@
-"""Parquet tables of paths and trajectories: the only module that touches result files.
+"""Result files: Parquet tables and text, and the one atomic writer that every result file goes through.
 
-Every write goes to a temporary name in the target folder and is renamed into
-place, so a killed job never leaves a half-written file that looks done.
-Column names are snake_case with units: ``q1_rad``, ``qd1_rad_s``,
+:func:`atomic_output` yields a temporary name in the target folder and renames it into place
+when the write succeeded, so a killed job never leaves a half-written file that looks done; the
+tables and texts here, the figures (:mod:`ecomotion.report.figures`), the MCAP export
+(:mod:`ecomotion.export`) and the prepared stations (:mod:`ecomotion.prepared`) all use it.
+(The casadi solver caches of :mod:`ecomotion.ocp` and :mod:`ecomotion.dynamics` keep their own.)
+
+The segment jobs read and write with pyarrow alone (no pandas: it would double their start-up);
+:func:`read_table` and :func:`write_table` give and take pandas DataFrames for the report jobs.
+Column names are snake_case with units (:mod:`ecomotion.columns`): ``q1_rad``, ``qd1_rad_s``,
 ``qdd1_rad_s2``, ``u1_nm``, ``t_s``, ``h_s``, ``clearance_m``.
 """
 
 from __future__ import annotations
 
 import json
-from contextlib import contextmanager
 import os
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .columns import Table
 from .trajectory import MidpointTrajectory
 
 
@@ -39,8 +45,7 @@ def atomic_output(path: str | Path):
             os.unlink(tmp)
 
 
-def write_table(df: pd.DataFrame, path: str | Path, meta: dict | None = None) -> None:
-    table = pa.Table.from_pandas(df, preserve_index=False)
+def _write_arrow(table: pa.Table, path: str | Path, meta: dict | None) -> None:
     if meta:
         md = dict(table.schema.metadata or {})
         md[b"ecomotion"] = json.dumps(meta, default=str).encode()
@@ -49,8 +54,50 @@ def write_table(df: pd.DataFrame, path: str | Path, meta: dict | None = None) ->
         pq.write_table(table, tmp)
 
 
-def read_table(path: str | Path) -> pd.DataFrame:
+def write_table(df, path: str | Path, meta: dict | None = None) -> None:
+    """A pandas DataFrame as Parquet (its index left out), with ``meta`` as JSON metadata."""
+    _write_arrow(pa.Table.from_pandas(df, preserve_index=False), path, meta)
+
+
+def write_columns(columns: dict, path: str | Path, meta: dict | None = None) -> None:
+    """Named columns (arrays or lists of equal length) as Parquet, without pandas."""
+    _write_arrow(pa.table(columns), path, meta)
+
+
+_ARROW = {"int": pa.int64(), "float": pa.float64(), "bool": pa.bool_(), "str": pa.string()}
+
+
+def write_rows(table: Table, rows: list[dict], path: str | Path, meta: dict | None = None) -> None:
+    """Rows of one of the :mod:`ecomotion.columns` tables (each from :meth:`Table.row`) as Parquet."""
+    rows = [table.row(**r) for r in rows]
+    _write_arrow(pa.table({c.name: pa.array([r[c.name] for r in rows], _ARROW[c.kind]) for c in table.columns}),
+                 path, meta)
+
+
+def write_records(records: list[dict], path: str | Path, meta: dict | None = None) -> None:
+    """A list of flat dicts (one per row, e.g. dataclasses.asdict of log entries) as Parquet."""
+    _write_arrow(pa.Table.from_pylist(records), path, meta)
+
+
+def concat_tables(paths: list[str | Path], path: str | Path, order: tuple[str, ...] = ()) -> None:
+    """The rows of several tables of one schema, one after the other, stably sorted by the ``order``
+    columns they have, as one table."""
+    t = pa.concat_tables([pq.read_table(f).replace_schema_metadata(None) for f in paths])
+    keys = [(k, "ascending") for k in order if k in t.column_names]
+    _write_arrow(t.sort_by(keys) if keys else t, path, None)
+
+
+def read_table(path: str | Path):
+    """A Parquet table as a pandas DataFrame."""
+    import pandas as pd
+
     return pd.read_parquet(path)
+
+
+def read_columns(path: str | Path) -> dict[str, np.ndarray]:
+    """A Parquet table as numpy columns, without pandas."""
+    t = pq.read_table(path)
+    return {name: t.column(name).to_numpy() for name in t.column_names}
 
 
 def read_meta(path: str | Path) -> dict:
@@ -62,57 +109,76 @@ def joint_cols(prefix: str, unit: str, n: int) -> list[str]:
     return [f"{prefix}{j + 1}_{unit}" for j in range(n)]
 
 
+def _joint_count(columns) -> int:
+    return sum(1 for c in columns if c.startswith("q") and c.endswith("_rad") and not c.startswith("qd"))
+
+
 # -- paths ---------------------------------------------------------------------------------
-def path_frame(vertices: np.ndarray, clearance: np.ndarray) -> pd.DataFrame:
+def path_columns(vertices: np.ndarray, clearance: np.ndarray) -> dict[str, np.ndarray]:
+    """A planned path (rows: vertices [rad]) with the clearance at each vertex (:data:`columns.PATH`)."""
     n = vertices.shape[1] if len(vertices) else 6
-    df = pd.DataFrame(np.asarray(vertices, float).reshape(-1, n), columns=joint_cols("q", "rad", n))
-    df.insert(0, "vertex", np.arange(len(df), dtype=np.int64))
-    df["clearance_m"] = np.asarray(clearance, float)
-    return df
+    v = np.asarray(vertices, float).reshape(-1, n)
+    cols = {"vertex": np.arange(len(v), dtype=np.int64)}
+    cols |= {c: v[:, j] for j, c in enumerate(joint_cols("q", "rad", n))}
+    cols["clearance_m"] = np.asarray(clearance, float)
+    return cols
 
 
-def path_vertices(df: pd.DataFrame) -> np.ndarray:
-    cols = [c for c in df.columns if c.startswith("q") and c.endswith("_rad")]
-    return df[cols].to_numpy(float)
+def path_vertices(columns) -> np.ndarray:
+    """The vertices of a path table (columns or a DataFrame)."""
+    names = [c for c in columns if c.startswith("q") and c.endswith("_rad")]
+    return np.column_stack([np.asarray(columns[c], float) for c in names]) if names else np.zeros((0, 0))
+
+
+def read_path(path: str | Path) -> np.ndarray | None:
+    """The vertices of a plan_path output; None if the planning failed (status not ok)."""
+    return path_vertices(read_columns(path)) if read_meta(path).get("status") == "ok" else None
 
 
 # -- trajectories --------------------------------------------------------------------------
-def trajectory_frame(traj: MidpointTrajectory) -> pd.DataFrame:
-    """One row per node; midpoint columns (qdd, u) belong to the interval that starts at the node
-    and are empty on the last row."""
+def trajectory_columns(traj: MidpointTrajectory | None) -> dict[str, np.ndarray]:
+    """One row per node (:data:`columns.TRAJECTORY`); midpoint columns (qdd, u) belong to the interval
+    that starts at the node and are empty on the last row. No columns for a failed one (None)."""
+    if traj is None:
+        return {}
     n = traj.n_joints
-    rows = len(traj.q)
-    df = pd.DataFrame({"node": np.arange(rows, dtype=np.int64), "t_s": traj.t})
-    phase = np.append(traj.phase_of_interval, traj.n_phases - 1 if traj.n_phases else 0)
-    df["phase"] = phase.astype(np.int64)
-    df["h_s"] = traj.h[phase]
+    phase = np.append(traj.phase_of_interval, traj.n_phases - 1 if traj.n_phases else 0).astype(np.int64)
+    cols = {"node": np.arange(len(traj.q), dtype=np.int64), "t_s": np.asarray(traj.t, float), "phase": phase,
+            "h_s": np.asarray(traj.h[phase], float)}
     pad = np.full((1, n), np.nan)
     for name, unit, arr in (("q", "rad", traj.q), ("qd", "rad_s", traj.qd),
                             ("qdd", "rad_s2", np.vstack([traj.qdd, pad])), ("u", "nm", np.vstack([traj.u, pad]))):
-        for j, c in enumerate(joint_cols(name, unit, n)):
-            df[c] = arr[:, j]
-    return df
+        cols |= {c: np.asarray(arr[:, j], float) for j, c in enumerate(joint_cols(name, unit, n))}
+    return cols
 
 
-def trajectory_from_frame(df: pd.DataFrame, N: int) -> MidpointTrajectory:
-    n = sum(1 for c in df.columns if c.startswith("q") and c.endswith("_rad") and not c.startswith("qd"))
-    P = (len(df) - 1) // N
-    h = np.array([df["h_s"].iloc[p * N] for p in range(P)])
-    get = lambda name, unit: df[joint_cols(name, unit, n)].to_numpy(float)  # noqa: E731
+def trajectory_from_columns(columns, N: int) -> MidpointTrajectory:
+    """The trajectory of a table from :func:`trajectory_columns` (columns or a DataFrame)."""
+    n = _joint_count(columns)
+    P = (len(columns["t_s"]) - 1) // N
+    h_s = np.asarray(columns["h_s"], float)
+    h = np.array([h_s[p * N] for p in range(P)])
+    get = lambda name, unit: np.column_stack([np.asarray(columns[c], float)  # noqa: E731
+                                              for c in joint_cols(name, unit, n)])
     return MidpointTrajectory(h, N, get("q", "rad"), get("qd", "rad_s"), get("qdd", "rad_s2")[:-1],
                               get("u", "nm")[:-1])
+
+
+def write_trajectory(traj: MidpointTrajectory | None, path: str | Path, status: str, N: int) -> None:
+    """A trajectory file: its nodes, with its status and N as metadata (empty for a failed one)."""
+    write_columns(trajectory_columns(traj), path, meta={"status": status, "N": N})
 
 
 def read_trajectory(path: str | Path) -> tuple[MidpointTrajectory | None, dict]:
     """A trajectory file and its metadata; None for a failed one (an empty table, status not ok)."""
     meta = read_meta(path)
-    df = read_table(path)
-    if df.empty or "N" not in meta:
+    cols = read_columns(path)
+    if not cols or "N" not in meta or len(cols.get("t_s", ())) == 0:
         return None, meta
-    return trajectory_from_frame(df, int(meta["N"])), meta
+    return trajectory_from_columns(cols, int(meta["N"])), meta
 
 
 def write_text(text: str, path: str | Path) -> None:
-    """Write a text file (HTML, plain text) atomically, like :func:`write_table`."""
+    """Write a text file (HTML, plain text, JSON) atomically, like the tables."""
     with atomic_output(path) as tmp, open(tmp, "w") as f:
         f.write(text)

@@ -14,12 +14,10 @@ reason, in one line.
 from __future__ import annotations
 
 import difflib
-import hashlib
 import json
 import math
 from pathlib import Path
 
-import jsonschema
 import yaml
 
 from .bodies import UNIT_FACTOR, Body, build_environment, check_sizes, make_body, se3_from  # noqa: F401
@@ -40,6 +38,8 @@ MAX_WELDS = 200
 
 def _fill_defaults(validator_class):
     """A jsonschema validator that also writes the schema's defaults into the instance."""
+    import jsonschema  # only where a station file is read: the jobs build stations from prepared records
+
     validate_properties = validator_class.VALIDATORS["properties"]
 
     def set_defaults(validator, properties, instance, schema):
@@ -99,6 +99,8 @@ def read_station_file(path: str | Path) -> dict:
     if not isinstance(raw, dict):
         raise StationError(path, "(top level)", f"expected a mapping of keys, got {type(raw).__name__}")
     _check_counts(path, raw)
+    import jsonschema
+
     schema = station_schema()
     validator = _fill_defaults(jsonschema.Draft202012Validator)(schema)
     errors = sorted(validator.iter_errors(raw), key=lambda e: (len(e.path), list(map(str, e.path))))
@@ -151,9 +153,3 @@ def _check_finite(path: Path, raw) -> None:
             stack.extend(reversed([(where + (i,), x) for i, x in enumerate(v)]))
         elif isinstance(v, float) and not math.isfinite(v):
             raise StationError(path, field_name(where), f"is {v}, not a finite number")
-
-
-def digest(*parts) -> str:
-    """A stable short sha256 of JSON-serialisable parts (used as Snakemake params)."""
-    s = json.dumps(parts, sort_keys=True, default=str, separators=(",", ":"))
-    return hashlib.sha256(s.encode()).hexdigest()[:16]

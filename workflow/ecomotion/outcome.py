@@ -78,8 +78,9 @@ def summarize(outcomes: list[StationOutcome | None]) -> list[str]:
 
 def run_summary(stations) -> list[str]:
     """:func:`summarize` over the (station, scenario) pairs of a run, from their report files."""
-    from .jobs import PATHS
+    from .jobs.layout import PATHS
 
-    return summarize([read_outcome(f"{st}/{sc}", PATHS["report_station"]["segments"].format(station=st, scenario=sc),
-                                   PATHS["collect_plans"]["table"].format(station=st, scenario=sc))
-                      for st, sc in stations])
+    return summarize([read_outcome(f"{station}/{scenario}",
+                                   PATHS["report_station"]["segments"].format(station=station, scenario=scenario),
+                                   PATHS["collect_plans"]["table"].format(station=station, scenario=scenario))
+                      for station, scenario in stations])

@@ -4,7 +4,9 @@
 checks), solves every TCP-pose weld by inverse kinematics and checks every
 configuration for limits, clearance and static torque. Any problem raises one
 :class:`StationError` naming the file, the field and the reason, before any
-job runs. :func:`segments` splits the sequence into rest-to-rest moves.
+job runs. :func:`segments` splits the sequence into rest-to-rest moves. The workflow checks a
+station once and keeps the result (:mod:`ecomotion.prepared`); its jobs build the station from that
+without solving anything.
 """
 
 from __future__ import annotations
@@ -17,10 +19,10 @@ import numpy as np
 import pinocchio as pin
 
 from .collision import CollisionModel
+from .cycle import Segment, cycle_segments
 from .errors import StationError
 from .kinematics import solve_ik, tcp_target
-from .model import (UNIT_FACTOR, Body, Robot, build_environment, build_robot, check_sizes, digest,
-                    read_station_file, se3_from)
+from .model import UNIT_FACTOR, Body, Robot, build_environment, build_robot, check_sizes, read_station_file, se3_from
 
 N_RANGE = (2, 500)
 CLEARANCE_RANGE = (0.0, 0.5)
@@ -53,34 +55,6 @@ class Station:
     def collision_model(self, clearance: float | None = None) -> CollisionModel:
         return CollisionModel(self.robot, list(self.environment),
                               self.settings.clearance_m if clearance is None else clearance)
-
-    @property
-    def geometry_digest(self) -> str:
-        """Digest of everything a segment's motion depends on besides its end points."""
-        r = self.raw
-        return digest(r["robot"], r["tool"], r["environment"], _file_digest(self.robot.urdf),
-                      [_file_digest(Path(self.file).parent / e["file"]) for e in r["environment"] if e["type"] == "mesh"])
-
-
-def _file_digest(path) -> str:
-    import hashlib
-
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
-
-
-@dataclass(frozen=True)
-class Segment:
-    """One rest-to-rest move between two consecutive points of the cycle."""
-
-    index: int
-    start_name: str
-    end_name: str
-    q_start: np.ndarray
-    q_end: np.ndarray
-
-    @property
-    def id(self) -> str:
-        return f"seg{self.index:02d}"
 
 
 def _settings(raw: dict) -> Settings:
@@ -207,5 +181,4 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
 
 def segments(station: Station) -> list[Segment]:
     """home -> weld 1 -> ... -> weld n -> home, as n + 1 independent rest-to-rest moves."""
-    pts = [("home", station.home)] + list(zip(station.weld_names, station.welds)) + [("home", station.home)]
-    return [Segment(i, a[0], b[0], a[1], b[1]) for i, (a, b) in enumerate(zip(pts[:-1], pts[1:]))]
+    return cycle_segments(station.home, station.weld_names, station.welds)

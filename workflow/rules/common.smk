@@ -1,4 +1,5 @@
-# Shared parse-time work: validate the config, load and check every station, list segments.
+# Shared parse-time work: validate the config, get every station's prepared record (checked once,
+# then read from a content-addressed cache), list the segments, give each job its params.
 # No algorithms here: everything is in the ecomotion package.
 import os
 import sys
@@ -7,8 +8,9 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from ecomotion.errors import EcomotionError
-from ecomotion import jobs
-from ecomotion.station import load_station, segments
+from ecomotion.jobs import layout
+from ecomotion.jobs import params as job_params
+from ecomotion.prepared import CheckFailed, prepared_stations
 
 validate(config, "../schemas/config.schema.yaml", set_default=True)
 
@@ -19,51 +21,71 @@ wildcard_constraints:
     segment=r"seg\d\d",
     ce=r"[0-9.e+-]+",
 
-RES = jobs.RES
-PATHS = jobs.PATHS
+
+PATHS = layout.PATHS
 
 
-def _load(name, scenario):
-    if scenario not in config["scenarios"]:
-        sys.exit(f"ecomotion: config: run_scenarios: unknown scenario '{scenario}'")
-    path = jobs.station_path(config["stations_dir"], name)
+def _prepared():
+    """Every (station, scenario) of the run, checked (or found in the cache); a bad one ends the run
+    here, before any job, with one line."""
+    unknown = [sc for sc in config["run_scenarios"] if sc not in config["scenarios"]]
+    if unknown:
+        sys.exit(f"ecomotion: config: run_scenarios: unknown scenario '{unknown[0]}'")
+    pairs = [((name, sc), (layout.station_path(config["stations_dir"], name), config["scenarios"][sc]))
+             for name in config["stations"] for sc in config["run_scenarios"]]
     try:
-        return load_station(path, config["scenarios"][scenario])
+        return prepared_stations(pairs, layout.CACHE_DIR)
     except EcomotionError as e:
         sys.exit(f"ecomotion: bad station: {' '.join(str(e).split())}")
-    except Exception as e:  # a bug rather than a bad file: still one line that names the file
+    except CheckFailed as e:  # a bug rather than a bad file: still one line that names the file
         if os.environ.get("ECOMOTION_TRACEBACK"):
-            raise
-        sys.exit(f"ecomotion: internal error while loading {path}: {type(e).__name__}: {' '.join(str(e).split())[:300]} "
+            raise e.error
+        sys.exit(f"ecomotion: internal error while loading {e.path}: {type(e.error).__name__}: "
+                 f"{' '.join(str(e.error).split())[:300]} "
                  "(please report it with the station file; ECOMOTION_TRACEBACK=1 shows the traceback)")
 
 
-STATIONS = {(s, sc): _load(s, sc) for s in config["stations"] for sc in config["run_scenarios"]}
-SEGMENTS = {key: segments(st) for key, st in STATIONS.items()}
+PREPARED = _prepared()
+STATIONS = list(PREPARED)  # (station, scenario) pairs in the config's order
+SEGMENTS = {key: p.segments() for key, p in PREPARED.items()}
 
 
-def station_of(wc):
-    return STATIONS[(wc.station, wc.scenario)]
+def prepared_of(wc):
+    return PREPARED[(wc.station, wc.scenario)]
 
 
 def segment_of(wc):
     return SEGMENTS[(wc.station, wc.scenario)][int(wc.segment[3:])]
 
 
+def segment_inputs(rule):
+    """A per-segment rule's inputs (ecomotion.jobs.layout); the prepared station is ancient: it orders
+    the job after prepare_station, while the job's params decide when it reruns."""
+    return {k: ancient(t) if k == layout.PREPARED else t for k, t in layout.inputs(rule).items()}
+
+
+def prepare_params(wc):
+    return job_params.prepare_params(prepared_of(wc))
+
+
 def plan_params(wc):
-    return jobs.plan_params(station_of(wc), segment_of(wc))
+    return job_params.plan_params(prepared_of(wc), segment_of(wc))
 
 
 def timing_params(wc):
-    return jobs.timing_params(station_of(wc), segment_of(wc), float(wc.ce))
+    return job_params.timing_params(prepared_of(wc), segment_of(wc), float(wc.ce))
 
 
 def ocp_params(wc):
-    return jobs.ocp_params(station_of(wc), segment_of(wc), float(wc.ce))
+    return job_params.ocp_params(prepared_of(wc), segment_of(wc), float(wc.ce))
 
 
 def segment_ids(station, scenario):
     return [sg.id for sg in SEGMENTS[(station, scenario)]]
+
+
+def ce_labels(station, scenario):
+    return [layout.ce_label(c) for c in PREPARED[(station, scenario)].energy_weights]
 
 
 def per_segment(template, station, scenario):
@@ -71,15 +93,14 @@ def per_segment(template, station, scenario):
 
 
 def per_segment_ce(template, station, scenario):
-    st = STATIONS[(station, scenario)]
     return expand(template, station=station, scenario=scenario, segment=segment_ids(station, scenario),
-                  ce=[jobs.ce_label(c) for c in st.settings.energy_weights])
+                  ce=ce_labels(station, scenario))
 
 
 def print_comparisons():
     """The Table II comparison of every station and scenario, printed at the end of a run."""
-    for st, sc in STATIONS:
-        f = Path(PATHS["report_station"]["comparison"].format(station=st, scenario=sc))
+    for station, scenario in STATIONS:
+        f = Path(PATHS["report_station"]["comparison"].format(station=station, scenario=scenario))
         if f.exists():
             print()
             print(f.read_text())

@@ -1,13 +1,10 @@
 # Inputs and params of the report rules (report.smk): the trajectories of a station in a fixed
-# order, the station spec the figure jobs load, and the final targets. No algorithms here.
+# order, what the figure jobs take from the prepared station, and the final targets. No algorithms here.
 from ecomotion.export import SAMPLE_RATE_HZ
 
 METHOD_RULES = {"velocity_tuned": "tune_velocity", "optimized": "solve_ocp"}
 REPORT_CATEGORY = "{station} ({scenario})"
-
-
-def ce_labels(station, scenario):
-    return [jobs.ce_label(c) for c in STATIONS[(station, scenario)].settings.energy_weights]
+PREPARED_STATION = ancient(PATHS["prepare_station"]["station"])  # built without solving; params decide reruns
 
 
 def ce_subcategory(wc):
@@ -24,7 +21,7 @@ def trajectory_keys(wc):
 
 def trajectory_files(wc):
     return [PATHS[METHOD_RULES[m]]["trajectory"].format(station=wc.station, scenario=wc.scenario,
-                                                        segment=f"seg{k:02d}", ce=jobs.ce_label(c))
+                                                        segment=f"seg{k:02d}", ce=layout.ce_label(c))
             for m, k, c in trajectory_keys(wc)]
 
 
@@ -34,29 +31,24 @@ def cycle_files(method):
                              segment=segment_ids(wc.station, wc.scenario), ce=wc.ce)
 
 
-def station_spec(wc):
-    st = station_of(wc)
-    return {"file": st.file, "overrides": config["scenarios"][wc.scenario], "geometry": st.geometry_digest}
+def geometry_of(wc):
+    """The figure and export jobs rerun when the robot, tool or cell change (their other inputs are trajectories)."""
+    return prepared_of(wc).geometry_digest
 
 
 def segment_names(wc):
     return [(sg.start_name, sg.end_name) for sg in SEGMENTS[(wc.station, wc.scenario)]]
 
 
-def motors_of(wc):
-    m = station_of(wc).robot.motors
-    return m.as_dict() if m is not None else None
-
-
 def report_targets():
     """Every station's tables, figures and exports, and the summary over all stations."""
     out = [PATHS["summarize_stations"]["table"]]
-    for st, sc in STATIONS:
-        wc = {"station": st, "scenario": sc}
+    for station, scenario in STATIONS:
+        wc = {"station": station, "scenario": scenario}
         out += [PATHS["report_station"]["comparison"].format(**wc), PATHS["plot_pareto"]["png"].format(**wc)]
-        for ce in ce_labels(st, sc):
+        for ce in ce_labels(station, scenario):
             out += [PATHS[r][k].format(ce=ce, **wc) for r, k in
                     (("plot_segments", "figures"), ("plot_tcp", "png"), ("export_trajectory", "mcap"))]
-        if STATIONS[(st, sc)].robot.nq == 2:
+        if PREPARED[(station, scenario)].nq == 2:
             out.append(PATHS["plot_cspace"]["png"].format(**wc))
     return out

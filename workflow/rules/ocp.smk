@@ -5,7 +5,7 @@ rule solve_ocp:
     message:
         "Optimising {wildcards.station}/{wildcards.scenario} {wildcards.segment} c_e={wildcards.ce}"
     input:
-        trajectory=PATHS["tune_velocity"]["trajectory"],
+        **segment_inputs("solve_ocp"),
     output:
         trajectory=PATHS["solve_ocp"]["trajectory"],
         iterations=PATHS["solve_ocp"]["iterations"],
@@ -14,8 +14,6 @@ rule solve_ocp:
         ocp=ocp_params,
     log:
         PATHS["solve_ocp"]["log"],
-    benchmark:
-        PATHS["solve_ocp"]["benchmark"]
     threads: 1
     resources:
         mem_mb=1000,

@@ -4,6 +4,8 @@
 rule plan_path:
     message:
         "Planning {wildcards.station}/{wildcards.scenario} {wildcards.segment}"
+    input:
+        **segment_inputs("plan_path"),
     output:
         path=PATHS["plan_path"]["path"],
         stats=PATHS["plan_path"]["stats"],
@@ -11,8 +13,6 @@ rule plan_path:
         segment=plan_params,
     log:
         PATHS["plan_path"]["log"],
-    benchmark:
-        PATHS["plan_path"]["benchmark"]
     threads: 1
     resources:
         mem_mb=500,

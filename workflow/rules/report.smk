@@ -23,8 +23,8 @@ rule report_station:
     params:
         names=segment_names,
         station=lambda wc: f"{wc.station}/{wc.scenario}",
-        description=lambda wc: station_of(wc).description,
-        motors=motors_of,
+        description=lambda wc: prepared_of(wc).description,
+        motors=lambda wc: prepared_of(wc).motors,
         trajectory_keys=trajectory_keys,
     log:
         PATHS["report_station"]["log"],
@@ -65,6 +65,7 @@ rule plot_segments:
     message:
         "Joint plots of every segment of {wildcards.station}/{wildcards.scenario} at c_e={wildcards.ce}"
     input:
+        station=PREPARED_STATION,
         tuned=cycle_files("velocity_tuned"),
         optimized=cycle_files("optimized"),
     output:
@@ -72,7 +73,7 @@ rule plot_segments:
                        caption="../report/segment.rst", category=REPORT_CATEGORY, subcategory=ce_subcategory,
                        labels={"figure": "joints {segment}"}),
     params:
-        station=station_spec,
+        geometry=geometry_of,
         names=segment_names,
         title=lambda wc: f"{wc.station}/{wc.scenario}",
         c_e=lambda wc: float(wc.ce),
@@ -92,6 +93,7 @@ rule plot_tcp:
     message:
         "TCP trace of {wildcards.station}/{wildcards.scenario} at c_e={wildcards.ce}"
     input:
+        station=PREPARED_STATION,
         tuned=cycle_files("velocity_tuned"),
         optimized=cycle_files("optimized"),
     output:
@@ -99,7 +101,7 @@ rule plot_tcp:
                    subcategory=ce_subcategory, labels={"figure": "TCP trace"}),
         svg=PATHS["plot_tcp"]["svg"],
     params:
-        station=station_spec,
+        geometry=geometry_of,
         title=lambda wc: f"{wc.station}/{wc.scenario}: tool-centre-point trace of the cycle, c_e = {wc.ce}",
     log:
         PATHS["plot_tcp"]["log"],
@@ -117,13 +119,14 @@ rule plot_cspace:
     message:
         "Configuration-space plot of {wildcards.station}/{wildcards.scenario}"
     input:
+        station=PREPARED_STATION,
         trajectories=trajectory_files,
     output:
         png=report(PATHS["plot_cspace"]["png"], caption="../report/cspace.rst", category=REPORT_CATEGORY,
                    subcategory="all weights", labels={"figure": "configuration space"}),
         svg=PATHS["plot_cspace"]["svg"],
     params:
-        station=station_spec,
+        geometry=geometry_of,
         trajectory_keys=trajectory_keys,
         title=lambda wc: f"{wc.station}/{wc.scenario}: configuration space (paper Fig. 3b)",
     log:
@@ -142,13 +145,14 @@ rule export_trajectory:
     message:
         "Exporting the cycle of {wildcards.station}/{wildcards.scenario} at c_e={wildcards.ce} (MCAP, Parquet)"
     input:
+        station=PREPARED_STATION,
         tuned=cycle_files("velocity_tuned"),
         optimized=cycle_files("optimized"),
     output:
         mcap=PATHS["export_trajectory"]["mcap"],
         samples=PATHS["export_trajectory"]["samples"],
     params:
-        station=station_spec,
+        geometry=geometry_of,
         title=lambda wc: f"{wc.station}/{wc.scenario}",
         c_e=lambda wc: float(wc.ce),
         rate_hz=SAMPLE_RATE_HZ,
@@ -168,13 +172,13 @@ rule summarize_stations:
     message:
         "Summary over all stations and scenarios"
     input:
-        stations=[PATHS["report_station"]["station"].format(station=st, scenario=sc) for st, sc in STATIONS],
+        stations=[PATHS["report_station"]["station"].format(station=s, scenario=sc) for s, sc in STATIONS],
     output:
         table=PATHS["summarize_stations"]["table"],
         html=report(PATHS["summarize_stations"]["html"], caption="../report/summary.rst", category="Summary",
                     labels={"figure": "all stations"}),
     params:
-        station_keys=[[st, sc] for st, sc in STATIONS],
+        station_keys=[[s, sc] for s, sc in STATIONS],
     log:
         PATHS["summarize_stations"]["log"],
     threads: 1

@@ -5,7 +5,7 @@ rule tune_velocity:
     message:
         "Velocity tuning {wildcards.station}/{wildcards.scenario} {wildcards.segment} c_e={wildcards.ce}"
     input:
-        path=PATHS["plan_path"]["path"],
+        **segment_inputs("tune_velocity"),
     output:
         trajectory=PATHS["tune_velocity"]["trajectory"],
         summary=PATHS["tune_velocity"]["summary"],
@@ -13,8 +13,6 @@ rule tune_velocity:
         timing=timing_params,
     log:
         PATHS["tune_velocity"]["log"],
-    benchmark:
-        PATHS["tune_velocity"]["benchmark"]
     threads: 1
     resources:
         mem_mb=500,

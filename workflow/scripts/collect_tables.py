@@ -1,16 +1,12 @@
 """Concatenate one-row tables of all segments (and weights) into one table, in order."""
 
-import pandas as pd
-
-from ecomotion import jobs
-from ecomotion.io import read_table, write_table
+from ecomotion.io import concat_tables
+from ecomotion.jobs.log import start_log
 
 
 def main(input, output, params, log):
-    jobs.start_log(log)
-    df = pd.concat([read_table(f) for f in input.stats], ignore_index=True)
-    keys = [c for c in ("c_e", "segment") if c in df.columns]
-    write_table(df.sort_values(keys, kind="stable").reset_index(drop=True), output.table)
+    start_log(log)
+    concat_tables(list(input.stats), output.table, order=("c_e", "segment"))
 
 
 if "snakemake" in globals():

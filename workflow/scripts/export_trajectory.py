@@ -4,16 +4,15 @@ Segments back to back in cycle order; where the optimisation fell back or
 failed, the velocity-tuned motion is used (the method column says which).
 """
 
-from ecomotion import jobs
 from ecomotion.export import cycle_parts, cycle_samples, write_mcap
 from ecomotion.io import read_trajectory, write_table
-from ecomotion.station import load_station
+from ecomotion.jobs.log import start_log
+from ecomotion.prepared import load_prepared
 
 
 def main(input, output, params, log):
-    jobs.start_log(log)
-    p = params.station
-    robot = load_station(p["file"], p["overrides"]).robot
+    start_log(log)
+    robot = load_prepared(input.station, params.geometry).robot
     parts = cycle_parts([read_trajectory(f) for f in input.optimized], [read_trajectory(f) for f in input.tuned])
     samples, meta = cycle_samples(robot, parts, params.rate_hz)
     meta |= {"station": params.title, "c_e": params.c_e}

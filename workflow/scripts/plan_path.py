@@ -6,25 +6,28 @@ results are kept and the report can flag this one.
 """
 
 import numpy as np
-import pandas as pd
 
-from ecomotion import jobs
-from ecomotion.io import path_frame, write_table
-from ecomotion.pipeline import plan_step
-from ecomotion.station import load_station
+from ecomotion.columns import PLAN_STATS
+from ecomotion.io import path_columns, write_columns, write_rows
+from ecomotion.jobs.log import start_log
+from ecomotion.prepared import load_prepared
+from ecomotion.steps.plan import plan_step
 
 
 def main(input, output, params, log):
-    jobs.start_log(log)
+    start_log(log)
     p = params.segment
-    st = load_station(p["station_file"], {"clearance_m": p["clearance_m"], "planner": p["planner"]})
-    r, row = plan_step(st, p["index"], p["q_start"], p["q_end"], p["planner"])
-    verts, clear = (r.vertices, r.clearance_m) if r is not None else (np.zeros((0, st.robot.nq)), np.zeros(0))
-    write_table(path_frame(verts, clear), output.path, meta={"params": p, "status": row["status"]})
-    write_table(pd.DataFrame([row]), output.stats)
+    station = load_prepared(input.station, p["geometry"])
+    path, row = plan_step(station, p["index"], p["q_start"], p["q_end"], p["planner"])
+    vertices, clearance = (path.vertices, path.clearance_m) if path is not None else \
+        (np.zeros((0, station.robot.nq)), np.zeros(0))
+    write_columns(path_columns(vertices, clearance), output.path, meta={"params": p, "status": row["status"]})
+    write_rows(PLAN_STATS, [row], output.stats)
 
 
 if "snakemake" in globals():
     main(snakemake.input, snakemake.output, snakemake.params, snakemake.log[0])  # noqa: F821
 else:
-    main(*jobs.standalone("plan_path"))
+    from ecomotion.jobs.standalone import standalone
+
+    main(*standalone("plan_path"))

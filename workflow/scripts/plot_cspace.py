@@ -2,20 +2,19 @@
 
 from pathlib import Path
 
-from ecomotion import jobs
 from ecomotion.io import read_trajectory
+from ecomotion.jobs.log import start_log
+from ecomotion.prepared import load_prepared
 from ecomotion.report.figures import cspace_figure
-from ecomotion.station import load_station
 
 
 def main(input, output, params, log):
-    jobs.start_log(log)
-    p = params.station
-    st = load_station(p["file"], p["overrides"])
+    start_log(log)
+    station = load_prepared(input.station, params.geometry)
     trajs = {}
     for (method, _segment, c_e), f in zip(params.trajectory_keys, input.trajectories):
         trajs.setdefault(float(c_e), {}).setdefault(method, []).append(read_trajectory(f)[0])
-    cspace_figure(st, trajs, params.title, Path(output.png).with_suffix(""))
+    cspace_figure(station, trajs, params.title, Path(output.png).with_suffix(""))
 
 
 if "snakemake" in globals():

@@ -2,13 +2,13 @@
 
 from pathlib import Path
 
-from ecomotion import jobs
 from ecomotion.io import read_table
+from ecomotion.jobs.log import start_log
 from ecomotion.report.figures import pareto_figure
 
 
 def main(input, output, params, log):
-    jobs.start_log(log)
+    start_log(log)
     pareto_figure(read_table(input.pareto), params.title, Path(output.png).with_suffix(""))
 
 

@@ -1,15 +1,14 @@
 """Joint positions, velocities and torques of every segment at one c_e, both methods, with the limits."""
 
-from ecomotion import jobs
 from ecomotion.io import read_trajectory
+from ecomotion.jobs.log import start_log
+from ecomotion.prepared import load_prepared
 from ecomotion.report.figures import segment_figures
-from ecomotion.station import load_station
 
 
 def main(input, output, params, log):
-    jobs.start_log(log)
-    p = params.station
-    robot = load_station(p["file"], p["overrides"]).robot
+    start_log(log)
+    robot = load_prepared(input.station, params.geometry).robot
     tuned = [read_trajectory(f) for f in input.tuned]
     optimized = [read_trajectory(f) for f in input.optimized]
     segment_figures(robot, params.names, tuned, optimized, params.title, params.c_e, output.figures)

@@ -2,19 +2,18 @@
 
 from pathlib import Path
 
-from ecomotion import jobs
 from ecomotion.io import read_trajectory
+from ecomotion.jobs.log import start_log
+from ecomotion.prepared import load_prepared
 from ecomotion.report.figures import tcp_figure
-from ecomotion.station import load_station
 
 
 def main(input, output, params, log):
-    jobs.start_log(log)
-    p = params.station
-    st = load_station(p["file"], p["overrides"])
+    start_log(log)
+    station = load_prepared(input.station, params.geometry)
     parts = {"velocity_tuned": [read_trajectory(f)[0] for f in input.tuned],
              "optimized": [read_trajectory(f)[0] for f in input.optimized]}
-    tcp_figure(st, parts, params.title, Path(output.png).with_suffix(""))
+    tcp_figure(station, parts, params.title, Path(output.png).with_suffix(""))
 
 
 if "snakemake" in globals():

@@ -6,30 +6,29 @@ certificate) before it is written as valid; otherwise the verified
 velocity-tuned trajectory is written as a fallback, with the reason.
 """
 
-import pandas as pd
-
-from ecomotion import jobs
-from ecomotion.io import read_meta, read_table, trajectory_frame, trajectory_from_frame, write_table
+from ecomotion.columns import OCP_SUMMARY
+from ecomotion.io import read_trajectory, write_records, write_rows, write_trajectory
+from ecomotion.jobs.log import start_log
 from ecomotion.ocp import OcpSettings
-from ecomotion.pipeline import ocp_step
-from ecomotion.station import load_station
+from ecomotion.prepared import load_prepared
+from ecomotion.steps.optimize import ocp_step
 
 
 def main(input, output, params, log):
-    jobs.start_log(log)
+    start_log(log)
     p = params.ocp
-    st = load_station(p["station_file"], {"clearance_m": p["clearance_m"], "N": p["N"]})
-    ok = read_meta(input.trajectory).get("status") == "ok"
-    start = trajectory_from_frame(read_table(input.trajectory), p["N"]) if ok else None
-    traj, iters, row = ocp_step(st, p["segment"], start, p["c_e"], p["N"], p["cache_dir"],
-                                OcpSettings(**p["settings"]))
-    write_table(trajectory_frame(traj) if traj is not None else pd.DataFrame(), output.trajectory,
-                meta={"status": row["status"], "N": p["N"]})
-    write_table(pd.DataFrame(iters), output.iterations)
-    write_table(pd.DataFrame([row]), output.summary)
+    station = load_prepared(input.station, p["geometry"])
+    start, meta = read_trajectory(input.trajectory)
+    trajectory, iterations, row = ocp_step(station, p["segment"], start if meta.get("status") == "ok" else None,
+                                           p["c_e"], p["N"], p["cache_dir"], OcpSettings(**p["settings"]))
+    write_trajectory(trajectory, output.trajectory, row["status"], p["N"])
+    write_records(iterations, output.iterations)
+    write_rows(OCP_SUMMARY, [row], output.summary)
 
 
 if "snakemake" in globals():
     main(snakemake.input, snakemake.output, snakemake.params, snakemake.log[0])  # noqa: F821
 else:
-    main(*jobs.standalone("solve_ocp"))
+    from ecomotion.jobs.standalone import standalone
+
+    main(*standalone("solve_ocp"))

@@ -5,26 +5,25 @@ certificate) before it is written with status ok; a failed plan or solve
 still writes its outputs with the status and the reason.
 """
 
-import pandas as pd
-
-from ecomotion import jobs
-from ecomotion.io import path_vertices, read_meta, read_table, trajectory_frame, write_table
-from ecomotion.pipeline import tune_step
-from ecomotion.station import load_station
+from ecomotion.columns import TUNING_SUMMARY
+from ecomotion.io import read_path, write_rows, write_trajectory
+from ecomotion.jobs.log import start_log
+from ecomotion.prepared import load_prepared
+from ecomotion.steps.tune import tune_step
 
 
 def main(input, output, params, log):
-    jobs.start_log(log)
+    start_log(log)
     p = params.timing
-    st = load_station(p["station_file"], {"clearance_m": p["clearance_m"], "N": p["N"]})
-    path = path_vertices(read_table(input.path)) if read_meta(input.path).get("status") == "ok" else None
-    traj, row = tune_step(st, p["segment"], path, p["c_e"], p["N"])
-    write_table(trajectory_frame(traj) if traj is not None else pd.DataFrame(), output.trajectory,
-                meta={"status": row["status"], "N": p["N"]})
-    write_table(pd.DataFrame([row]), output.summary)
+    station = load_prepared(input.station, p["geometry"])
+    trajectory, row = tune_step(station, p["segment"], read_path(input.path), p["c_e"], p["N"])
+    write_trajectory(trajectory, output.trajectory, row["status"], p["N"])
+    write_rows(TUNING_SUMMARY, [row], output.summary)
 
 
 if "snakemake" in globals():
     main(snakemake.input, snakemake.output, snakemake.params, snakemake.log[0])  # noqa: F821
 else:
-    main(*jobs.standalone("tune_velocity"))
+    from ecomotion.jobs.standalone import standalone
+
+    main(*standalone("tune_velocity"))

@@ -1,14 +1,14 @@
 """Station figures (matplotlib, Agg): Pareto front, joint motions, TCP trace in the cell, configuration space.
 
-One function per figure; each saves ``<stem>.png`` and ``<stem>.svg``
-(written to a temporary name and renamed into place) and returns the paths.
+Drawing only: what is drawn comes from :mod:`.geometry` (bodies, robot, clipping) and
+:mod:`.cspace` (the clearance grid). One function per figure; each saves ``<stem>.png`` and
+``<stem>.svg`` (through :func:`ecomotion.io.atomic_output`) and returns the paths.
 Velocity tuned is drawn dashed in blue, optimised solid in orange, limits
 dotted in red, throughout.
 """
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
@@ -18,10 +18,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-import pinocchio as pin  # noqa: E402
 
 from ..export import sample_motion  # noqa: E402
+from ..io import atomic_output  # noqa: E402
 from ..trajectory import MidpointTrajectory  # noqa: E402
+from .cspace import clearance_grid, motion_bounds  # noqa: E402
+from .geometry import body_faces, body_lines, clip_polygon, densify, robot_points, tcp_positions  # noqa: E402
 from .tables import front, tradeoff, tradeoff_text  # noqa: E402
 
 STYLE = {"velocity_tuned": {"color": "tab:blue", "ls": "--", "label": "velocity tuned"},
@@ -31,15 +33,13 @@ EXTS = ("png", "svg")
 
 
 def save(fig, stem: str | Path, dpi: int = 110) -> list[Path]:
-    """Save ``fig`` as PNG and SVG next to each other (atomically) and close it."""
+    """Save ``fig`` as PNG and SVG next to each other (atomically, :func:`ecomotion.io.atomic_output`) and close it."""
     stem = Path(stem)
-    stem.parent.mkdir(parents=True, exist_ok=True)
     out = []
     for ext in EXTS:
         path = stem.with_name(f"{stem.name}.{ext}")
-        tmp = path.with_name(f".{path.name}.tmp")
-        fig.savefig(tmp, format=ext, dpi=dpi)
-        os.replace(tmp, path)
+        with atomic_output(path) as tmp:
+            fig.savefig(tmp, format=ext, dpi=dpi)
         out.append(path)
     plt.close(fig)
     return out
@@ -57,19 +57,19 @@ def pareto_figure(pareto: pd.DataFrame, title: str, stem: str | Path, longer: fl
                                    (axes[1], "electrical_energy_j", 1e-3, "electrical energy estimate [kJ]")):
         for m in ("velocity_tuned", "optimized"):
             g = pareto[pareto["method"] == m].sort_values("cycle_travel_time_s")
-            st = STYLE[m]
+            style = STYLE[m]
             fr = front(pareto, m, col)
-            ax.plot(fr["cycle_travel_time_s"], fr[col] * scale, color=st["color"], ls=st["ls"], lw=1.2,
-                    label=f"{st['label']} (front)" if m == "optimized" else st["label"])
+            ax.plot(fr["cycle_travel_time_s"], fr[col] * scale, color=style["color"], ls=style["ls"], lw=1.2,
+                    label=f"{style['label']} (front)" if m == "optimized" else style["label"])
             full = g[g["complete"]]
-            ax.plot(full["cycle_travel_time_s"], full[col] * scale, "o", color=st["color"], ms=6)
+            ax.plot(full["cycle_travel_time_s"], full[col] * scale, "o", color=style["color"], ms=6)
             inc = g[~g["complete"]]
             if len(inc):
-                ax.plot(inc["cycle_travel_time_s"], inc[col] * scale, "o", mfc="none", color=st["color"], ms=8,
-                        label=f"{st['label']}: incomplete cycle")
+                ax.plot(inc["cycle_travel_time_s"], inc[col] * scale, "o", mfc="none", color=style["color"], ms=8,
+                        label=f"{style['label']}: incomplete cycle")
             for _, r in g.iterrows():
                 ax.annotate(f"c_e={_ce_text(r['c_e'])}", (r["cycle_travel_time_s"], r[col] * scale),
-                            textcoords="offset points", xytext=(5, 4), fontsize=7, color=st["color"])
+                            textcoords="offset points", xytext=(5, 4), fontsize=7, color=style["color"])
         for ce, g in pareto.groupby("c_e"):
             a = g[g["method"] == "velocity_tuned"]
             b = g[g["method"] == "optimized"]
@@ -166,127 +166,6 @@ def joint_figure(robot, trajectories: dict[str, MidpointTrajectory | None], titl
 
 
 # -- the cell and the TCP trace ------------------------------------------------------------
-def _circle(radius: float, z: float, k: int = 32) -> np.ndarray:
-    a = np.linspace(0.0, 2 * np.pi, k + 1)
-    return np.column_stack([radius * np.cos(a), radius * np.sin(a), np.full_like(a, z)])
-
-
-def body_lines(body) -> list[np.ndarray]:
-    """Wireframe polylines (each (m, 3), station frame) of a collision body."""
-    s = body.spec
-    kind = s["type"]
-    lines = []
-    if kind == "box":
-        hx, hy, hz = np.asarray(s["size"], float) / 2
-        c = np.array([[x, y, z] for x in (-hx, hx) for y in (-hy, hy) for z in (-hz, hz)])
-        for a in range(8):
-            for b in range(a + 1, 8):
-                if np.sum(np.abs(c[a] - c[b]) > 1e-12) == 1:
-                    lines.append(c[[a, b]])
-    elif kind in ("cylinder", "capsule"):
-        r, h = float(s["radius"]), float(s["length"]) / 2
-        lines += [_circle(r, -h), _circle(r, h)]
-        for a in np.linspace(0, 2 * np.pi, 8, endpoint=False):
-            lines.append(np.array([[r * np.cos(a), r * np.sin(a), -h], [r * np.cos(a), r * np.sin(a), h]]))
-        if kind == "capsule":
-            t = np.linspace(0, np.pi / 2, 9)
-            for a in (0.0, np.pi / 2):
-                for sgn in (-1, 1):
-                    arc = np.column_stack([r * np.cos(t), np.zeros_like(t), sgn * (h + r * np.sin(t))])
-                    for flip in (1, -1):
-                        p = arc * [flip, 1, 1]
-                        lines.append(p @ np.array([[np.cos(a), np.sin(a), 0], [-np.sin(a), np.cos(a), 0], [0, 0, 1]]))
-    elif kind == "sphere":
-        r = float(s["radius"])
-        c = _circle(r, 0.0)
-        lines += [c, c[:, [0, 2, 1]], c[:, [2, 0, 1]]]
-    else:  # mesh: its bounding box
-        bb = body.geometry.aabb_local
-        lo, hi = np.asarray(bb.min_), np.asarray(bb.max_)
-        c = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-        for a in range(8):
-            for b in range(a + 1, 8):
-                if np.sum(np.abs(c[a] - c[b]) > 1e-12) == 1:
-                    lines.append(c[[a, b]])
-    M = body.placement
-    return [pts @ M.rotation.T + M.translation for pts in lines]
-
-
-def _box_faces(lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
-    c = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    idx = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
-    return [c[list(f)] for f in idx]
-
-
-def body_faces(body, k: int = 24) -> list[np.ndarray]:
-    """Surface polygons (each (m, 3), station frame) of a collision body, for translucent drawing."""
-    s = body.spec
-    kind = s["type"]
-    if kind == "box":
-        h = np.asarray(s["size"], float) / 2
-        faces = _box_faces(-h, h)
-    elif kind in ("cylinder", "capsule"):
-        r, h = float(s["radius"]), float(s["length"]) / 2
-        if kind == "capsule":
-            h += r / 2  # drawn as a cylinder that covers most of the caps
-        a = np.linspace(0, 2 * np.pi, k + 1)
-        ring = np.column_stack([r * np.cos(a), r * np.sin(a)])
-        faces = [np.array([[*ring[i], -h], [*ring[i + 1], -h], [*ring[i + 1], h], [*ring[i], h]]) for i in range(k)]
-        faces += [np.column_stack([ring[:-1], np.full(k, z)]) for z in (-h, h)]
-    elif kind == "sphere":
-        r = float(s["radius"])
-        th, ph = np.linspace(0, np.pi, 9), np.linspace(0, 2 * np.pi, 17)
-        P = lambda t, p: r * np.array([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)])  # noqa: E731
-        faces = [np.array([P(th[i], ph[j]), P(th[i + 1], ph[j]), P(th[i + 1], ph[j + 1]), P(th[i], ph[j + 1])])
-                 for i in range(8) for j in range(16)]
-    else:
-        bb = body.geometry.aabb_local
-        faces = _box_faces(np.asarray(bb.min_), np.asarray(bb.max_))
-    M = body.placement
-    return [f @ M.rotation.T + M.translation for f in faces]
-
-
-def clip_polygon(poly: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Sutherland-Hodgman clipping of a planar polygon (m, 3) to the box [lo, hi]; may return no points."""
-    pts = list(poly)
-    for axis in range(3):
-        for bound, sign in ((lo[axis], 1.0), (hi[axis], -1.0)):
-            out = []
-            for i, cur in enumerate(pts):
-                prev = pts[i - 1]
-                din, dprev = sign * (cur[axis] - bound), sign * (prev[axis] - bound)
-                if din >= 0:
-                    if dprev < 0:
-                        out.append(prev + (cur - prev) * (dprev / (dprev - din)))
-                    out.append(cur)
-                elif dprev >= 0:
-                    out.append(prev + (cur - prev) * (dprev / (dprev - din)))
-            pts = out
-            if not pts:
-                return np.empty((0, 3))
-    return np.array(pts)
-
-
-def densify(line: np.ndarray, step: float = 0.01) -> np.ndarray:
-    """A polyline with extra points every ``step`` [m], so that clipping at the axes hides only what is outside."""
-    out = [line[:1]]
-    for a, b in zip(line[:-1], line[1:]):
-        k = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
-        out.append(a + (b - a) * (np.arange(1, k + 1)[:, None] / k))
-    return np.vstack(out)
-
-
-def _robot_points(robot, q: np.ndarray) -> np.ndarray:
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, q)
-    pts = [data.oMi[i].translation.copy() for i in range(1, robot.model.njoints)]
-    pts.append(data.oMf[robot.model.getFrameId("tool0")].translation.copy())
-    pts.append(data.oMf[robot.tcp_frame].translation.copy())
-    base = robot.model.jointPlacements[1].translation.copy()
-    base[2] = 0.0 if base[2] > 0 else base[2]
-    return np.vstack([base, pts])
-
-
 def _set_limits(ax, lo: np.ndarray, hi: np.ndarray) -> None:
     c, half = (lo + hi) / 2, (hi - lo) / 2
     ax.set_xlim(c[0] - half[0], c[0] + half[0])
@@ -306,13 +185,8 @@ def tcp_figure(station, parts: dict[str, list[MidpointTrajectory | None]], title
     for m, trajs in parts.items():
         traces[m] = [sample_motion(robot, tr, _times(tr, 300))["tcp_position"] for tr in trajs if tr is not None]
     stops = [("home", station.home)] + list(zip(station.weld_names, station.welds))
-    data = robot.model.createData()
-    stop_xyz = []
-    for _, q in stops:
-        pin.framesForwardKinematics(robot.model, data, q)
-        stop_xyz.append(data.oMf[robot.tcp_frame].translation.copy())
-    stop_xyz = np.array(stop_xyz)
-    arm = _robot_points(robot, station.home)
+    stop_xyz = tcp_positions(robot, [q for _, q in stops])
+    arm = robot_points(robot, station.home)
     env = [(b.name, body_lines(b)) for b in station.environment]
     faces = [f for b in station.environment for f in body_faces(b)]
     fig = plt.figure(figsize=(15, 7), constrained_layout=True)
@@ -356,42 +230,13 @@ def tcp_figure(station, parts: dict[str, list[MidpointTrajectory | None]], title
 
 
 # -- configuration space (two joints) ------------------------------------------------------
-def clearance_grid(station, n: int = 161, bounds=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """phi(q) [m] on an n x n grid: (joint-1 values, joint-2 values [rad], phi (n, n), rows along joint 2).
-
-    ``bounds`` ((lo1, hi1), (lo2, hi2)) [rad] defaults to the two joints' whole ranges.
-    """
-    robot = station.robot
-    if robot.nq != 2:
-        raise ValueError(f"a configuration-space plot needs a robot with 2 joints, {station.name} has {robot.nq}")
-    if bounds is None:
-        bounds = ((robot.q_lower[0], robot.q_upper[0]), (robot.q_lower[1], robot.q_upper[1]))
-    cm = station.collision_model()
-    a = np.linspace(*bounds[0], n)
-    b = np.linspace(*bounds[1], n)
-    phi = np.array([[cm.clearance(np.array([x, y])).phi for x in a] for y in b])
-    return a, b, phi
-
-
-def motion_bounds(station, trajectories, margin: float = 0.5, least: float = np.radians(20.0)):
-    """The joints' window around the home, the welds and all motions, widened by ``margin`` of its span
-    (at least ``least`` [rad]) and clipped to the joint ranges."""
-    robot = station.robot
-    pts = [np.array([station.home, *station.welds])]
-    pts += [tr.q for methods in trajectories.values() for trs in methods.values() for tr in trs if tr is not None]
-    q = np.vstack(pts)
-    lo, hi = q.min(0), q.max(0)
-    pad = np.maximum(margin * (hi - lo), least)
-    lo, hi = np.maximum(lo - pad, robot.q_lower), np.minimum(hi + pad, robot.q_upper)
-    return (lo[0], hi[0]), (lo[1], hi[1])
-
-
 def cspace_figure(station, trajectories: dict[float, dict[str, list[MidpointTrajectory | None]]], title: str,
                   stem: str | Path, grid=None) -> list[Path]:
     """The paper's Fig. 3b: the two joints' plane with the region closer than d_c shaded, and the motions.
 
     One panel per c_e; ``trajectories[c_e][method]`` lists every segment's trajectory in cycle order.
-    The window is :func:`motion_bounds` unless a ``grid`` (:func:`clearance_grid`) is given.
+    The window is :func:`~ecomotion.report.cspace.motion_bounds` unless a ``grid``
+    (:func:`~ecomotion.report.cspace.clearance_grid`) is given.
     """
     robot = station.robot
     a, b, phi = grid if grid is not None else clearance_grid(station, bounds=motion_bounds(station, trajectories))

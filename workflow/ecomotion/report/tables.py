@@ -3,8 +3,8 @@
 segments (one row per segment, weight and method), station (one row per
 weight and method), pareto (the points of the c_e sweep and the front), the
 cross-station summary, the Table II comparison as text, and the same tables
-rendered as HTML for the Snakemake report. Every column is listed below with
-its meaning and documented in the README; names carry their units.
+rendered as HTML for the Snakemake report. Every column, its type and meaning is in
+:mod:`ecomotion.columns` (and the README); names carry their units.
 """
 
 from __future__ import annotations
@@ -14,79 +14,12 @@ import html
 import numpy as np
 import pandas as pd
 
+from ..columns import PARETO, SEGMENTS, STATION, SUMMARY
 from ..energy import Motors, electrical_energy
 from ..statuses import OPTIMIZED_VALID, TUNED_VALID
 
 METHODS = ("velocity_tuned", "optimized")
 VALID = {"velocity_tuned": TUNED_VALID, "optimized": OPTIMIZED_VALID}
-
-SEGMENT_COLUMNS = {
-    "segment": "segment index in the cycle (0: home to the first weld)",
-    "start": "name of the start point (home or a weld)",
-    "end": "name of the end point",
-    "c_e": "energy weight in J = integral of (1 + c_e u^T u) dt [1/(N^2 m^2)]",
-    "method": "velocity_tuned (step ii) or optimized (step iii)",
-    "status": "ok (velocity tuned); optimal, max_iterations, stalled or fallback (optimised); failed",
-    "valid": "the trajectory exists and passed every check with its method's own result",
-    "fallback": "optimised row whose motion is the velocity-tuned one (the optimisation failed a check)",
-    "reason": "why a segment failed or fell back (empty otherwise)",
-    "travel_time_s": "duration of the motion [s]",
-    "energy_nm2s": "the paper's energy measure, integral of u^T u dt (midpoint rule) [N^2 m^2 s]",
-    "electrical_energy_j": "electrical energy estimate of the motor model (ecomotion/energy.py) [J]",
-    "copper_loss_j": "of which copper losses in the motor windings [J]",
-    "objective": "J = travel time + sum h c_e u^T u [s]",
-    "min_clearance_m": "smallest clearance phi along the continuous motion (certified checks) [m]",
-    "peak_velocity_ratio": "largest |qd| / qd_max over the motion and the joints (1 ms samples) [-]",
-    "peak_torque_ratio": "largest |u| / u_max over the motion and the joints (1 ms samples, RNEA) [-]",
-    "phases": "number of phases (linear pieces of the planned path) [-]",
-    "path_vertices": "vertices of the planned path [-]",
-    "iterations": "solver iterations (IPOPT for velocity tuning, trust-region steps for the optimisation) [-]",
-    "solve_time_s": "wall time of the solve [s]",
-}
-STATION_COLUMNS = {
-    "c_e": "energy weight [1/(N^2 m^2)]",
-    "method": "velocity_tuned or optimized",
-    "segments": "segments in the cycle [-]",
-    "complete": "every segment has a trajectory (the sums cover the whole cycle)",
-    "failed": "segments without a trajectory [-]",
-    "fallbacks": "optimised segments that fell back to the velocity-tuned motion [-]",
-    "cycle_travel_time_s": "travel time of the cycle, summed over the segments (welding time excluded) [s]",
-    "energy_nm2s": "integral of u^T u dt, summed over the segments [N^2 m^2 s]",
-    "electrical_energy_j": "electrical energy estimate, summed over the segments [J]",
-    "copper_loss_j": "of which copper losses [J]",
-    "travel_time_change_pct": "optimised against velocity tuned at the same c_e, over the segments both have [%] "
-                              "(empty on velocity-tuned rows)",
-    "energy_change_pct": "the same for energy_nm2s [%]",
-    "electrical_energy_change_pct": "the same for electrical_energy_j [%]",
-}
-PARETO_COLUMNS = {
-    "method": "velocity_tuned or optimized",
-    "c_e": "energy weight [1/(N^2 m^2)]",
-    "cycle_travel_time_s": "travel time of the cycle [s]",
-    "energy_nm2s": "integral of u^T u dt over the cycle [N^2 m^2 s]",
-    "electrical_energy_j": "electrical energy estimate of the cycle [J]",
-    "complete": "every segment has a trajectory",
-    "pareto_optimal": "no other complete point of the same method is at least as fast and as low in energy_nm2s",
-}
-SUMMARY_COLUMNS = {
-    "station": "station name",
-    "scenario": "scenario name (config scenarios)",
-    "c_e": "energy weight [1/(N^2 m^2)]",
-    "segments": "segments in the cycle [-]",
-    "complete": "both methods have a trajectory for every segment",
-    "failed": "segments without a trajectory, both methods together [-]",
-    "fallbacks": "optimised segments that fell back to the velocity-tuned motion [-]",
-    "velocity_tuned_cycle_travel_time_s": "cycle travel time, velocity tuned [s]",
-    "optimized_cycle_travel_time_s": "cycle travel time, optimised [s]",
-    "travel_time_change_pct": "optimised against velocity tuned, over the segments both have [%]",
-    "velocity_tuned_energy_nm2s": "integral of u^T u dt over the cycle, velocity tuned [N^2 m^2 s]",
-    "optimized_energy_nm2s": "the same, optimised [N^2 m^2 s]",
-    "energy_change_pct": "optimised against velocity tuned [%]",
-    "velocity_tuned_electrical_energy_j": "electrical energy estimate of the cycle, velocity tuned [J]",
-    "optimized_electrical_energy_j": "the same, optimised [J]",
-    "electrical_energy_change_pct": "optimised against velocity tuned [%]",
-}
-
 
 def _change(new, base) -> float:
     return float(100.0 * (new / base - 1.0)) if base and np.isfinite(base) and base > 0 else np.nan
@@ -108,21 +41,21 @@ def electrical_table(trajectories: dict, motors: Motors | None) -> pd.DataFrame:
 
 def segments_table(plans: pd.DataFrame, tuned: pd.DataFrame, optimized: pd.DataFrame,
                    names: list[tuple[str, str]], electrical: pd.DataFrame | None = None) -> pd.DataFrame:
-    """One row per segment, energy weight and method, with the columns of :data:`SEGMENT_COLUMNS`."""
+    """One row per segment, energy weight and method, with the columns of :data:`~ecomotion.columns.SEGMENTS`."""
     df = pd.concat([tuned, optimized], ignore_index=True)
     df["start"] = [names[int(s)][0] for s in df["segment"]]
     df["end"] = [names[int(s)][1] for s in df["segment"]]
     p = plans.set_index("segment")
     df["path_vertices"] = [int(p.loc[s, "vertices"]) for s in df["segment"]]
-    df["valid"] = [st in VALID[m] for st, m in zip(df["status"], df["method"])]
+    df["valid"] = [status in VALID[m] for status, m in zip(df["status"], df["method"])]
     df["fallback"] = (df["method"] == "optimized") & (df["status"] == "fallback")
     df["reason"] = df["reason"].fillna("") if "reason" in df else ""
     if electrical is not None and len(electrical):
         df = df.merge(electrical, on=["segment", "c_e", "method"], how="left")
-    for c in SEGMENT_COLUMNS:
+    for c in SEGMENTS.names:
         if c not in df:
             df[c] = np.nan
-    return df[list(SEGMENT_COLUMNS)].sort_values(["c_e", "method", "segment"], kind="stable").reset_index(drop=True)
+    return df[SEGMENTS.names].sort_values(["c_e", "method", "segment"], kind="stable").reset_index(drop=True)
 
 
 # -- station -------------------------------------------------------------------------------
@@ -156,14 +89,14 @@ def station_table(seg: pd.DataFrame) -> pd.DataFrame:
                                ("electrical_energy_change_pct", "electrical_energy_j")):
                     r[key] = _change(a[c].sum(min_count=1), b[c].sum(min_count=1))
             rows.append(r)
-    return pd.DataFrame(rows, columns=list(STATION_COLUMNS))
+    return pd.DataFrame(rows, columns=STATION.names)
 
 
 def _pct(v: float, fmt: str) -> str:
     return format(v, fmt) + "%" if np.isfinite(v) else "-"
 
 
-def format_comparison(station: str, st: pd.DataFrame) -> str:
+def format_comparison(station: str, totals: pd.DataFrame) -> str:
     """The paper's Table II for every weight: cycle travel time and energy (velocity tuned = 100%).
 
     Sums over a cycle with failed segments are marked "incomplete" (they leave those segments out).
@@ -171,7 +104,7 @@ def format_comparison(station: str, st: pd.DataFrame) -> str:
     out = [f"{station}: velocity tuned vs optimised, summed over the segments (paper Table II)"]
     out.append(f"{'c_e':>8}  {'method':<15} {'cycle travel time':>18} {'energy':>9} {'electrical':>18} "
                f"{'failed':>7} {'fallbacks':>9}")
-    for ce, g in st.groupby("c_e", sort=True):
+    for ce, g in totals.groupby("c_e", sort=True):
         base = g[g["method"] == "velocity_tuned"].iloc[0]
         for _, r in g.iterrows():
             rel = 100 * r["energy_nm2s"] / base["energy_nm2s"] if base["energy_nm2s"] > 0 else np.nan
@@ -211,7 +144,7 @@ def pareto_table(station: pd.DataFrame) -> pd.DataFrame:
         df.loc[front(df, m).index, "pareto_optimal"] = True
     order = {m: i for i, m in enumerate(METHODS)}
     return (df.assign(_o=df["method"].map(order)).sort_values(["_o", "c_e"], kind="stable")
-            .drop(columns="_o").reset_index(drop=True)[list(PARETO_COLUMNS)])
+            .drop(columns="_o").reset_index(drop=True)[PARETO.names])
 
 
 def tradeoff(pareto: pd.DataFrame, longer: float = 0.10, energy: str = "energy_nm2s") -> dict | None:
@@ -250,10 +183,10 @@ def tradeoff_text(tr: dict | None, longer: float = 0.10) -> str:
 
 # -- across stations -----------------------------------------------------------------------
 def summary_table(stations: dict[tuple[str, str], pd.DataFrame]) -> pd.DataFrame:
-    """One row per station, scenario and c_e, both methods side by side (:data:`SUMMARY_COLUMNS`)."""
+    """One row per station, scenario and c_e, both methods side by side (:data:`~ecomotion.columns.SUMMARY`)."""
     rows = []
-    for (name, scenario), st in stations.items():
-        for ce, g in st.groupby("c_e", sort=True):
+    for (name, scenario), totals in stations.items():
+        for ce, g in totals.groupby("c_e", sort=True):
             vt = g[g["method"] == "velocity_tuned"].iloc[0]
             op = g[g["method"] == "optimized"].iloc[0]
             r = {"station": name, "scenario": scenario, "c_e": float(ce), "segments": int(vt["segments"]),
@@ -266,7 +199,7 @@ def summary_table(stations: dict[tuple[str, str], pd.DataFrame]) -> pd.DataFrame
             for k in ("travel_time_change_pct", "energy_change_pct", "electrical_energy_change_pct"):
                 r[k] = float(op[k])
             rows.append(r)
-    return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
+    return pd.DataFrame(rows, columns=SUMMARY.names)
 
 
 # -- HTML for the report -------------------------------------------------------------------
@@ -314,14 +247,14 @@ def html_table(df: pd.DataFrame, caption: str, columns: dict[str, str] | None = 
 def station_html(title: str, description: str, station: pd.DataFrame, segments: pd.DataFrame,
                  notes: list[str] = ()) -> str:
     """The station's tables as one self-contained HTML page (rows in red: failed or incomplete)."""
-    seg_cols = [c for c in SEGMENT_COLUMNS if c not in ("reason",)] + ["reason"]
+    seg_cols = [c for c in SEGMENTS.names if c not in ("reason",)] + ["reason"]
     parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>{_CSS}</head><body>",
              f"<h2>{html.escape(title)}</h2><p>{html.escape(description)}</p>"]
     parts += [f"<p>{html.escape(n)}</p>" for n in notes]
-    parts.append(html_table(station, "Cycle totals per energy weight and method", STATION_COLUMNS))
+    parts.append(html_table(station, "Cycle totals per energy weight and method", STATION.meanings))
     order = segments.assign(_m=segments["method"].map({m: i for i, m in enumerate(METHODS)}))
     order = order.sort_values(["c_e", "segment", "_m"], kind="stable")
-    parts.append(html_table(order[seg_cols], "Segments (velocity tuned, then optimised)", SEGMENT_COLUMNS))
+    parts.append(html_table(order[seg_cols], "Segments (velocity tuned, then optimised)", SEGMENTS.meanings))
     parts.append("</body></html>")
     return "\n".join(parts)
 
@@ -329,5 +262,5 @@ def station_html(title: str, description: str, station: pd.DataFrame, segments: 
 def summary_html(summary: pd.DataFrame) -> str:
     return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Station summary</title>{_CSS}</head><body>"
             "<h2>Stations compared (line-balancing review)</h2>"
-            + html_table(summary, "One row per station, scenario and energy weight", SUMMARY_COLUMNS)
+            + html_table(summary, "One row per station, scenario and energy weight", SUMMARY.meanings)
             + "</body></html>")

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..retime import limit_scale, objective_scale, time_scale
+from ..acceptance.retime import limit_scale, objective_scale, time_scale
 from ..trajectory import MidpointTrajectory, Objective
 from .constraints import PieceGrid, interval_durations
 

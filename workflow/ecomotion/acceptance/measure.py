@@ -1,4 +1,4 @@
-"""Independent re-evaluation of a midpoint trajectory against the robot's limits.
+"""Measuring a trajectory against the limits: independent dense re-evaluation with pinocchio's RNEA.
 
 :func:`dense_limit_ratios` samples the motion densely in time (constant
 acceleration per interval, as :meth:`MidpointTrajectory.sample` reads it),
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .trajectory import MidpointTrajectory
+from ..trajectory import MidpointTrajectory
 
 
 def dense_limit_ratios(

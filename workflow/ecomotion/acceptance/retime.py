@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .trajectory import MidpointTrajectory, Objective
+from ..trajectory import MidpointTrajectory, Objective
 
 
 def time_scale(model: pin.Model, traj: MidpointTrajectory, lam: float) -> MidpointTrajectory:

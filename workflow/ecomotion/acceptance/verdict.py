@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .collision import CollisionModel, certify_trajectory
-from .model import Robot
-from .trajectory import MidpointTrajectory
-from .verify import dense_limit_ratios
+from ..collision import CollisionModel, certify_trajectory
+from ..robot import Robot
+from ..trajectory import MidpointTrajectory
+from .measure import dense_limit_ratios
 
 LIMIT_TOL = 0.005  # dense (1 ms) velocity and torque within 0.5% of the limits (velocity-tuned motions)
 OPTIMIZED_LIMIT_TOL = 0.001  # the same for optimised motions, whose torques are limited at every interval end

@@ -1,0 +1,101 @@
+"""Benchmark: what a job pays before its own work, per rule: interpreter start-up, imports, station loading.
+
+For every script of a project tree (``workflow/scripts/<rule>.py``) a fresh process runs what the
+job runs before its work: the interpreter, the preamble Snakemake puts in front of a script
+(unpickling its ``snakemake`` object needs ``snakemake.iocontainers``), the script's own imports,
+and the station it loads (``load_station``: the whole check with inverse kinematics; or
+``load_prepared``: the prepared record, no solving). Prints the medians of ``--repeat`` runs.
+
+    python benchmarks/bench_job_overhead.py                      # this tree, stud_welding
+    python benchmarks/bench_job_overhead.py --tree /tmp/base15   # another checkout
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PROBE = """import time
+t0 = time.perf_counter()
+import pickle
+from snakemake.logging import logger
+from snakemake.iocontainers import Snakemake
+t1 = time.perf_counter()
+{imports}
+t2 = time.perf_counter()
+{load}
+t3 = time.perf_counter()
+import json, sys
+print(json.dumps({{"preamble_s": t1 - t0, "imports_s": t2 - t1, "load_s": t3 - t2}}))
+"""
+
+
+def script_imports(path: Path) -> str:
+    """The module-level import statements of a script, as source."""
+    tree = ast.parse(path.read_text())
+    return "\n".join(ast.unparse(n) for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom)))
+
+
+def loading(source: str, station: str, prepared: Path) -> str:
+    if "load_prepared(" in source:
+        return f"from ecomotion.prepared import load_prepared\nload_prepared({str(prepared)!r})"
+    if "load_station(" in source:
+        return f"from ecomotion.station import load_station\nload_station('stations/{station}')"
+    return ""
+
+
+def measure(tree: Path, rule: str, station: str, prepared: Path, repeat: int) -> dict:
+    script = tree / "workflow" / "scripts" / f"{rule}.py"
+    source = script.read_text()
+    probe = PROBE.format(imports=script_imports(script), load=loading(source, station, prepared))
+    env = {**os.environ, "PYTHONPATH": str(tree / "workflow"), "OMP_NUM_THREADS": "1"}
+    runs = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        r = subprocess.run([sys.executable, "-c", probe], cwd=tree, env=env, capture_output=True, text=True)
+        wall = time.perf_counter() - t
+        if r.returncode != 0:
+            raise RuntimeError(f"{rule}: {r.stderr[-2000:]}")
+        runs.append(json.loads(r.stdout.strip().splitlines()[-1]) | {"total_s": wall})
+    return {k: statistics.median(x[k] for x in runs) for k in runs[0]} | {"loads": loading(source, "", prepared)
+                                                                          .split("import ")[-1].split("\n")[0]}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--tree", type=Path, default=ROOT)
+    ap.add_argument("--station", default="stud_welding")
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json", type=Path, default=None)
+    a = ap.parse_args()
+    tree = a.tree.resolve()
+    with tempfile.TemporaryDirectory() as d:
+        prepared = Path(d) / "station.json"
+        if (tree / "workflow" / "ecomotion" / "prepared.py").exists():  # a tree with prepared stations
+            code = (f"from ecomotion.prepared import prepare, write_prepared\n"
+                    f"write_prepared(prepare('stations/{a.station}'), {str(prepared)!r})")
+            subprocess.run([sys.executable, "-c", code], cwd=tree, env={**os.environ, "PYTHONPATH": str(tree / "workflow")},
+                           check=True)
+        rules = sorted(p.stem for p in (tree / "workflow" / "scripts").glob("*.py") if not p.stem.startswith("_"))
+        out = {r: measure(tree, r, a.station, prepared, a.repeat) for r in rules}
+    print(f"tree {tree}, station {a.station}, medians of {a.repeat} fresh processes [s]")
+    print(f"{'script':20s} {'total':>6s} {'preamble':>9s} {'imports':>8s} {'loading':>8s}  loads")
+    for r, m in out.items():
+        print(f"{r:20s} {m['total_s']:6.2f} {m['preamble_s']:9.2f} {m['imports_s']:8.2f} {m['load_s']:8.2f}  "
+              f"{m['loads'] or '-'}")
+    if a.json:
+        a.json.write_text(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()

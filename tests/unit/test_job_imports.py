@@ -1,0 +1,79 @@
+"""Every job imports only what it uses: a fresh process runs a script's imports and we look at sys.modules.
+
+The libraries a job does not need cost it start-up time (casadi, OMPL, pandas, matplotlib each
+0.1 to 0.8 s on this machine): a planning job loads no casadi, a tuning job no OMPL or casadi, a
+segment job no pandas, a report job no solver. The Snakemake master, reading prepared stations
+from the cache, loads no robot library at all.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+SCRIPTS = ROOT / "workflow" / "scripts"
+SOLVERS = {"casadi", "ompl", "clarabel"}
+# rule -> libraries its job must not load
+FORBIDDEN = {
+    "prepare_station": SOLVERS | {"pandas", "matplotlib"},
+    "plan_path": {"casadi", "clarabel", "pandas", "matplotlib", "jsonschema"},
+    "tune_velocity": {"casadi", "ompl", "pandas", "matplotlib", "jsonschema"},
+    "solve_ocp": {"ompl", "clarabel", "pandas", "matplotlib", "jsonschema"},
+    "collect_tables": SOLVERS | {"pandas", "pinocchio", "coal", "matplotlib"},
+    "report_station": SOLVERS | {"matplotlib", "coal"},
+    "summarize_stations": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "plot_pareto": SOLVERS,
+    "plot_segments": SOLVERS,
+    "plot_tcp": SOLVERS,
+    "plot_cspace": SOLVERS,
+    "export_trajectory": SOLVERS | {"matplotlib"},
+}
+
+
+def loaded_by(code: str) -> set[str]:
+    probe = code + "\nimport sys, json\nprint(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))"
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr[-2000:]
+    return set(json.loads(r.stdout.splitlines()[-1]))
+
+
+def script_imports(rule: str) -> str:
+    tree = ast.parse((SCRIPTS / f"{rule}.py").read_text())
+    return "\n".join(ast.unparse(n) for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom)))
+
+
+def test_every_script_is_covered():
+    assert {p.stem for p in SCRIPTS.glob("*.py")} == set(FORBIDDEN)
+
+
+@pytest.mark.parametrize("rule", sorted(FORBIDDEN))
+def test_a_job_loads_only_what_it_uses(rule):
+    assert not loaded_by(script_imports(rule)) & FORBIDDEN[rule]
+
+
+def test_loading_a_prepared_station_solves_nothing_and_needs_no_schema(tmp_path):
+    """load_prepared builds the robot and the cell: pinocchio and coal, but not the station checker's
+    schema validation (jsonschema) nor any solver."""
+    from ecomotion.prepared import prepare, write_prepared
+
+    f = tmp_path / "station.json"
+    write_prepared(prepare(ROOT / "stations" / "tiny"), f)
+    mods = loaded_by(f"from ecomotion.prepared import load_prepared\nload_prepared({str(f)!r})")
+    assert {"pinocchio", "coal"} <= mods and not mods & (SOLVERS | {"jsonschema", "pandas"})
+
+
+def test_the_master_reads_cached_stations_without_robot_libraries(tmp_path):
+    from ecomotion.prepared import prepared_station
+
+    cache = tmp_path / "cache"
+    prepared_station(ROOT / "stations" / "tiny", {}, cache)
+    mods = loaded_by("from ecomotion.prepared import prepared_station\n"
+                     f"p = prepared_station({str(ROOT / 'stations' / 'tiny')!r}, {{}}, {str(cache)!r})\n"
+                     "from ecomotion.jobs.params import plan_params\nplan_params(p, p.segments()[0])")
+    assert not mods & (SOLVERS | {"pinocchio", "coal", "jsonschema", "pandas", "matplotlib"})

@@ -1,0 +1,231 @@
+"""The columns of every table the workflow writes: name, type and meaning, each table in one place.
+
+A :class:`Table` makes every row of its table, the ok and the failed ones alike
+(:meth:`Table.row`): the columns in their order, a value missing from a failed row filled in by
+its type (NaN for a measurement, 0 for a count, "" for text, False for a flag), an unknown
+name refused. The README lists the same columns (a test compares them). Joint columns are
+patterns: ``q*_rad`` is ``q1_rad``, ``q2_rad``, ... in the robot's joint order.
+
+Nothing here imports pandas or pyarrow: the segment jobs write their rows with pyarrow
+(:mod:`ecomotion.io`), the report jobs with pandas.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+KINDS = {"int": 0, "float": math.nan, "bool": False, "str": ""}  # the value of a column a row leaves out
+
+
+@dataclass(frozen=True)
+class Column:
+    name: str
+    kind: str  # int, float, bool, str
+    meaning: str
+
+
+@dataclass(frozen=True)
+class Table:
+    """The columns of one table, in order."""
+
+    name: str
+    columns: tuple[Column, ...]
+
+    @property
+    def names(self) -> list[str]:
+        return [c.name for c in self.columns]
+
+    @property
+    def meanings(self) -> dict[str, str]:
+        return {c.name: c.meaning for c in self.columns}
+
+    def row(self, **values) -> dict:
+        """One row with every column, in order; what ``values`` leave out is filled in by its type."""
+        unknown = set(values) - set(self.names)
+        if unknown:
+            raise KeyError(f"{self.name}: no column {', '.join(sorted(unknown))}")
+        return {c.name: _cast(c.kind, values[c.name]) if c.name in values else KINDS[c.kind] for c in self.columns}
+
+
+def _cast(kind: str, v):
+    if kind == "float":
+        return float(v)
+    if kind == "int":
+        return int(v)
+    if kind == "bool":
+        return bool(v)
+    return str(v)
+
+
+def _table(name: str, *cols: tuple[str, str, str]) -> Table:
+    return Table(name, tuple(Column(*c) for c in cols))
+
+
+# -- per segment (the jobs plan_path, tune_velocity, solve_ocp) ------------------------------------
+PLAN_STATS = _table(
+    "plan_path/segNN_stats.parquet, plan_summary.parquet",
+    ("segment", "int", "segment index in the cycle (0: home to the first weld)"),
+    ("clearance_required_m", "float", "the clearance d_c the path keeps [m]"),
+    ("status", "str", "ok or failed"),
+    ("reason", "str", "why planning failed (empty otherwise)"),
+    ("vertices", "int", "vertices of the path [-]"),
+    ("straight", "bool", "the straight line between the end points is the path"),
+    ("planner", "str", "the OMPL planner run (or straight)"),
+    ("min_clearance_m", "float", "smallest clearance at the certified checks of the path [m]"),
+    ("length_rad", "float", "length of the path in joint space [rad]"),
+    ("checks", "int", "clearance checks of the edge certificates [-]"),
+    ("planning_time_s", "float", "wall time of the planner [s]"),
+    ("simplify_time_s", "float", "wall time of simplification and pull-tight [s]"),
+)
+TUNING_SUMMARY = _table(
+    "tune_velocity/segNN/ce<c_e>_summary.parquet, tuning_summary.parquet",
+    ("segment", "int", "segment index in the cycle"),
+    ("c_e", "float", "energy weight [1/(N^2 m^2)]"),
+    ("method", "str", "velocity_tuned"),
+    ("status", "str", "ok (verified) or failed"),
+    ("reason", "str", "why it failed (empty otherwise)"),
+    ("travel_time_s", "float", "duration of the motion [s]"),
+    ("energy_nm2s", "float", "integral of u^T u dt, midpoint rule [N^2 m^2 s]"),
+    ("objective", "float", "J = travel time + sum h c_e u^T u [s]"),
+    ("peak_velocity_ratio", "float", "largest |qd| / qd_max, 1 ms samples [-]"),
+    ("peak_torque_ratio", "float", "largest |u| / u_max, 1 ms samples with RNEA torques [-]"),
+    ("min_clearance_m", "float", "smallest clearance of the continuous motion's certificate [m]"),
+    ("phases", "int", "phases of the trajectory (pieces of the path) [-]"),
+    ("grid_points", "int", "grid points of all cone programs [-]"),
+    ("iterations", "int", "interior-point iterations of all cone programs [-]"),
+    ("solve_time_s", "float", "wall time of the solve [s]"),
+    ("solver_status", "str", "optimal, acceptable, or the cone program's failure (not_solved: no solve ran)"),
+)
+OCP_SUMMARY = _table(
+    "solve_ocp/segNN/ce<c_e>_summary.parquet, ocp_summary.parquet",
+    ("segment", "int", "segment index in the cycle"),
+    ("c_e", "float", "energy weight [1/(N^2 m^2)]"),
+    ("method", "str", "optimized"),
+    ("status", "str", "converged, max_iterations, stalled, fallback or failed"),
+    ("reason", "str", "why it fell back or failed (empty otherwise)"),
+    ("travel_time_s", "float", "duration of the motion [s]"),
+    ("energy_nm2s", "float", "integral of u^T u dt, midpoint rule [N^2 m^2 s]"),
+    ("objective", "float", "J of the result [s]"),
+    ("start_objective", "float", "J of the velocity-tuned start [s]"),
+    ("peak_velocity_ratio", "float", "largest |qd| / qd_max, 1 ms samples [-]"),
+    ("peak_torque_ratio", "float", "largest |u| / u_max, 1 ms samples with RNEA torques [-]"),
+    ("min_clearance_m", "float", "smallest clearance of the continuous motion's certificate [m]"),
+    ("phases", "int", "phases of the trajectory [-]"),
+    ("iterations", "int", "trust-region iterations (accepted steps) [-]"),
+    ("rejected", "int", "rejected trust-region steps [-]"),
+    ("solver_iterations", "int", "IPOPT iterations of all subproblems [-]"),
+    ("regularization_share", "float", "share of the torque regularisation in the solved objective [-]"),
+    ("solve_time_s", "float", "wall time of the iteration [s]"),
+    ("stretch", "float", "uniform time stretch applied so that the limits hold densely [-]"),
+)
+PATH = _table(
+    "plan_path/segNN.parquet",
+    ("vertex", "int", "vertex index along the path"),
+    ("q*_rad", "float", "joint positions of the vertex [rad] (m for a prismatic joint)"),
+    ("clearance_m", "float", "clearance phi at the vertex [m]"),
+)
+TRAJECTORY = _table(
+    "tune_velocity/segNN/ce<c_e>.parquet, solve_ocp/segNN/ce<c_e>.parquet",
+    ("node", "int", "node index"),
+    ("t_s", "float", "time of the node [s]"),
+    ("phase", "int", "phase the node belongs to (the last node: the last phase)"),
+    ("h_s", "float", "interval duration of the node's phase [s]"),
+    ("q*_rad", "float", "joint positions [rad]"),
+    ("qd*_rad_s", "float", "joint velocities [rad/s]"),
+    ("qdd*_rad_s2", "float", "joint accelerations of the interval starting at the node (empty on the last) [rad/s^2]"),
+    ("u*_nm", "float", "joint torques of that interval, at its midpoint [Nm]"),
+)
+
+# -- per station (report_station) and over all stations (summarize_stations) ------------------------
+SEGMENTS = _table(
+    "report/segments.parquet",
+    ("segment", "int", "segment index in the cycle (0: home to the first weld)"),
+    ("start", "str", "name of the start point (home or a weld)"),
+    ("end", "str", "name of the end point"),
+    ("c_e", "float", "energy weight in J = integral of (1 + c_e u^T u) dt [1/(N^2 m^2)]"),
+    ("method", "str", "velocity_tuned (step ii) or optimized (step iii)"),
+    ("status", "str", "ok (velocity tuned); converged, max_iterations, stalled or fallback (optimised); failed"),
+    ("valid", "bool", "the trajectory exists and passed every check with its method's own result"),
+    ("fallback", "bool", "optimised row whose motion is the velocity-tuned one (the optimisation failed a check)"),
+    ("reason", "str", "why a segment failed or fell back (empty otherwise)"),
+    ("travel_time_s", "float", "duration of the motion [s]"),
+    ("energy_nm2s", "float", "the paper's energy measure, integral of u^T u dt (midpoint rule) [N^2 m^2 s]"),
+    ("electrical_energy_j", "float", "electrical energy estimate of the motor model (ecomotion/energy.py) [J]"),
+    ("copper_loss_j", "float", "of which copper losses in the motor windings [J]"),
+    ("objective", "float", "J = travel time + sum h c_e u^T u [s]"),
+    ("min_clearance_m", "float", "smallest clearance phi along the continuous motion (certified checks) [m]"),
+    ("peak_velocity_ratio", "float", "largest |qd| / qd_max over the motion and the joints (1 ms samples) [-]"),
+    ("peak_torque_ratio", "float", "largest |u| / u_max over the motion and the joints (1 ms samples, RNEA) [-]"),
+    ("phases", "int", "number of phases (linear pieces of the planned path) [-]"),
+    ("path_vertices", "int", "vertices of the planned path [-]"),
+    ("iterations", "int", "solver iterations (interior-point for velocity tuning, trust-region steps for the "
+                          "optimisation) [-]"),
+    ("solve_time_s", "float", "wall time of the solve [s]"),
+)
+STATION = _table(
+    "report/station.parquet",
+    ("c_e", "float", "energy weight [1/(N^2 m^2)]"),
+    ("method", "str", "velocity_tuned or optimized"),
+    ("segments", "int", "segments in the cycle [-]"),
+    ("complete", "bool", "every segment has a trajectory (the sums cover the whole cycle)"),
+    ("failed", "int", "segments without a trajectory [-]"),
+    ("fallbacks", "int", "optimised segments that fell back to the velocity-tuned motion [-]"),
+    ("cycle_travel_time_s", "float", "travel time of the cycle, summed over the segments (welding time excluded) [s]"),
+    ("energy_nm2s", "float", "integral of u^T u dt, summed over the segments [N^2 m^2 s]"),
+    ("electrical_energy_j", "float", "electrical energy estimate, summed over the segments [J]"),
+    ("copper_loss_j", "float", "of which copper losses [J]"),
+    ("travel_time_change_pct", "float", "optimised against velocity tuned at the same c_e, over the segments both "
+                                        "have [%] (empty on velocity-tuned rows)"),
+    ("energy_change_pct", "float", "the same for energy_nm2s [%]"),
+    ("electrical_energy_change_pct", "float", "the same for electrical_energy_j [%]"),
+)
+PARETO = _table(
+    "report/pareto.parquet",
+    ("method", "str", "velocity_tuned or optimized"),
+    ("c_e", "float", "energy weight [1/(N^2 m^2)]"),
+    ("cycle_travel_time_s", "float", "travel time of the cycle [s]"),
+    ("energy_nm2s", "float", "integral of u^T u dt over the cycle [N^2 m^2 s]"),
+    ("electrical_energy_j", "float", "electrical energy estimate of the cycle [J]"),
+    ("complete", "bool", "every segment has a trajectory"),
+    ("pareto_optimal", "bool", "no other complete point of the same method is at least as fast and as low in "
+                               "energy_nm2s"),
+)
+SUMMARY = _table(
+    "results/summary.parquet",
+    ("station", "str", "station name"),
+    ("scenario", "str", "scenario name (config scenarios)"),
+    ("c_e", "float", "energy weight [1/(N^2 m^2)]"),
+    ("segments", "int", "segments in the cycle [-]"),
+    ("complete", "bool", "both methods have a trajectory for every segment"),
+    ("failed", "int", "segments without a trajectory, both methods together [-]"),
+    ("fallbacks", "int", "optimised segments that fell back to the velocity-tuned motion [-]"),
+    ("velocity_tuned_cycle_travel_time_s", "float", "cycle travel time, velocity tuned [s]"),
+    ("optimized_cycle_travel_time_s", "float", "cycle travel time, optimised [s]"),
+    ("travel_time_change_pct", "float", "optimised against velocity tuned, over the segments both have [%]"),
+    ("velocity_tuned_energy_nm2s", "float", "integral of u^T u dt over the cycle, velocity tuned [N^2 m^2 s]"),
+    ("optimized_energy_nm2s", "float", "the same, optimised [N^2 m^2 s]"),
+    ("energy_change_pct", "float", "optimised against velocity tuned [%]"),
+    ("velocity_tuned_electrical_energy_j", "float", "electrical energy estimate of the cycle, velocity tuned [J]"),
+    ("optimized_electrical_energy_j", "float", "the same, optimised [J]"),
+    ("electrical_energy_change_pct", "float", "optimised against velocity tuned [%]"),
+)
+SAMPLES = _table(
+    "export/ce<c_e>_samples.parquet",
+    ("t_s", "float", "time from the start of the cycle [s], every 4 ms"),
+    ("segment", "int", "segment the sample belongs to"),
+    ("method", "str", "optimized or velocity_tuned (fallback)"),
+    ("q*_rad", "float", "joint positions [rad]"),
+    ("qd*_rad_s", "float", "joint velocities [rad/s]"),
+    ("qdd*_rad_s2", "float", "joint accelerations [rad/s^2]"),
+    ("u*_nm", "float", "joint torques [Nm] (RNEA, tool included)"),
+    ("tcp_x_m", "float", "TCP position in the station frame, x [m]"),
+    ("tcp_y_m", "float", "y [m]"),
+    ("tcp_z_m", "float", "z [m]"),
+    ("tcp_qx", "float", "TCP orientation quaternion, x"),
+    ("tcp_qy", "float", "y"),
+    ("tcp_qz", "float", "z"),
+    ("tcp_qw", "float", "w"),
+)
+
+TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, SAMPLES)

@@ -1,0 +1,75 @@
+"""Where every output of the workflow lives: the path templates of each rule's outputs, logs and inputs.
+
+One table for the rules (``workflow/rules/*.smk``), the scripts run by hand
+(:mod:`ecomotion.jobs.standalone`), the end-of-run summary and the tests, which find the job
+that wrote a file from these templates. Wildcards: ``station``, ``scenario``, ``segment``
+(seg00, seg01, ...), ``ce`` (an energy weight as :func:`ce_label` writes it).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+RES = "results/{station}/{scenario}"
+CACHE_DIR = "results/.cache"  # prepared stations, casadi functions and solvers, all keyed by content
+
+PATHS = {
+    "prepare_station": {"station": RES + "/prepare_station/station.json", "log": RES + "/logs/prepare_station.log"},
+    "plan_path": {"path": RES + "/plan_path/{segment}.parquet", "stats": RES + "/plan_path/{segment}_stats.parquet",
+                  "log": RES + "/logs/plan_path/{segment}.log"},
+    "collect_plans": {"table": RES + "/plan_summary.parquet", "log": RES + "/logs/collect_plans.log"},
+    "tune_velocity": {"trajectory": RES + "/tune_velocity/{segment}/ce{ce}.parquet",
+                      "summary": RES + "/tune_velocity/{segment}/ce{ce}_summary.parquet",
+                      "log": RES + "/logs/tune_velocity/{segment}_ce{ce}.log"},
+    "collect_tuning": {"table": RES + "/tuning_summary.parquet", "log": RES + "/logs/collect_tuning.log"},
+    "solve_ocp": {"trajectory": RES + "/solve_ocp/{segment}/ce{ce}.parquet",
+                  "iterations": RES + "/solve_ocp/{segment}/ce{ce}_iterations.parquet",
+                  "summary": RES + "/solve_ocp/{segment}/ce{ce}_summary.parquet",
+                  "log": RES + "/logs/solve_ocp/{segment}_ce{ce}.log"},
+    "collect_ocp": {"table": RES + "/ocp_summary.parquet", "log": RES + "/logs/collect_ocp.log"},
+    "report_station": {"segments": RES + "/report/segments.parquet", "station": RES + "/report/station.parquet",
+                       "pareto": RES + "/report/pareto.parquet", "html": RES + "/report/station.html",
+                       "comparison": RES + "/report/comparison.txt", "log": RES + "/logs/report_station.log"},
+    "plot_pareto": {"png": RES + "/report/figures/pareto.png", "svg": RES + "/report/figures/pareto.svg",
+                    "log": RES + "/logs/plot_pareto.log"},
+    "plot_segments": {"figures": RES + "/report/figures/ce{ce}/segments", "log": RES + "/logs/plot_segments_ce{ce}.log"},
+    "plot_tcp": {"png": RES + "/report/figures/ce{ce}/tcp.png", "svg": RES + "/report/figures/ce{ce}/tcp.svg",
+                 "log": RES + "/logs/plot_tcp_ce{ce}.log"},
+    "plot_cspace": {"png": RES + "/report/figures/cspace.png", "svg": RES + "/report/figures/cspace.svg",
+                    "log": RES + "/logs/plot_cspace.log"},
+    "export_trajectory": {"mcap": RES + "/export/ce{ce}.mcap", "samples": RES + "/export/ce{ce}_samples.parquet",
+                          "log": RES + "/logs/export_trajectory_ce{ce}.log"},
+    "summarize_stations": {"table": "results/summary.parquet", "html": "results/summary.html",
+                           "log": "results/logs/summarize_stations.log"},
+}
+
+# The inputs of the per-segment jobs: input name -> (rule, output key). ``station`` is the prepared
+# station, which the rules mark ancient: it orders the jobs after prepare_station, but a new
+# prepared file alone reruns nothing (each job's params hold its own definition).
+PREPARED = "station"
+SEGMENT_INPUTS = {
+    "plan_path": {PREPARED: ("prepare_station", "station")},
+    "tune_velocity": {PREPARED: ("prepare_station", "station"), "path": ("plan_path", "path")},
+    "solve_ocp": {PREPARED: ("prepare_station", "station"), "trajectory": ("tune_velocity", "trajectory")},
+}
+
+
+def outputs(rule: str) -> dict[str, str]:
+    """The output templates of a rule (its log and nothing else left out)."""
+    return {k: v for k, v in PATHS[rule].items() if k != "log"}
+
+
+def inputs(rule: str) -> dict[str, str]:
+    """The input templates of a per-segment rule, by input name."""
+    return {name: PATHS[r][key] for name, (r, key) in SEGMENT_INPUTS[rule].items()}
+
+
+def ce_label(c: float) -> str:
+    """An energy weight as it appears in file names: 0, 1e-09, 1e-08, ..."""
+    return f"{c:g}"
+
+
+def station_path(stations_dir: str | Path, name: str) -> Path:
+    """A station's folder (``<name>/station.yaml``) or file (``<name>.yaml``) in the stations folder."""
+    d = Path(stations_dir)
+    return d / name if (d / name).is_dir() else d / f"{name}.yaml"

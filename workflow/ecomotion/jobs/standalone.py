@@ -1,0 +1,68 @@
+"""A per-segment job run by hand, exactly as its rule runs it: inputs, outputs, params and log from the
+command line (``python workflow/scripts/plan_path.py --station stud_welding --segment seg03``).
+
+The config is read and validated against ``workflow/schemas/config.schema.yaml`` with its
+defaults, as ``common.smk`` has it; the prepared station comes from the same cache as the
+workflow's (checked now if it is not there) and is written to the prepare_station output if that
+is missing; inputs, outputs and params come from :mod:`.layout` and :mod:`.params`, the tables the
+rules use. The inputs must exist (run the upstream jobs first).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from types import SimpleNamespace
+
+import yaml
+
+from ..cycle import segment_id
+from .layout import CACHE_DIR, PATHS, ce_label, inputs, outputs, station_path
+from .params import segment_params
+
+CONFIG_SCHEMA = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.yaml"
+
+
+def read_config(path: str | Path) -> dict:
+    """The workflow config file, validated against the config schema with its defaults filled in."""
+    import jsonschema
+
+    with open(path) as f:
+        cfg = yaml.safe_load(f) or {}
+    with open(CONFIG_SCHEMA) as f:
+        schema = yaml.safe_load(f)
+    jsonschema.validate(cfg, schema)
+    for key, sub in schema["properties"].items():
+        if key not in cfg and "default" in sub:
+            cfg[key] = json.loads(json.dumps(sub["default"]))
+    return cfg
+
+
+def standalone(rule: str, argv: list[str] | None = None) -> tuple:
+    """(input, output, params, log) of one per-segment job, as its rule would give them."""
+    from ..prepared import prepared_station, write_prepared
+
+    ap = argparse.ArgumentParser(description=f"Run the {rule} job standalone.")
+    ap.add_argument("--config", default="config/config.yaml")
+    ap.add_argument("--station", required=True)
+    ap.add_argument("--scenario", default="base")
+    ap.add_argument("--segment", required=True, help="e.g. seg03")
+    ap.add_argument("--ce", type=float, default=None, help="energy weight (tune and optimise jobs)")
+    a = ap.parse_args(argv)
+    cfg = read_config(a.config)
+    if a.scenario not in cfg["scenarios"]:
+        ap.error(f"unknown scenario '{a.scenario}' (the config has {', '.join(cfg['scenarios'])})")
+    prepared = prepared_station(station_path(cfg["stations_dir"], a.station), cfg["scenarios"][a.scenario], CACHE_DIR)
+    segs = {sg.id: sg for sg in prepared.segments()}
+    if a.segment not in segs:
+        ap.error(f"unknown segment '{a.segment}' ({a.station} has {segment_id(0)} ... {segment_id(len(segs) - 1)})")
+    ce = a.ce if a.ce is not None else prepared.energy_weights[0]
+    wc = {"station": a.station, "scenario": a.scenario, "segment": a.segment, "ce": ce_label(ce)}
+    prepared_file = Path(PATHS["prepare_station"]["station"].format(**wc))
+    if not prepared_file.exists():
+        write_prepared(prepared, prepared_file)
+    ins = {k: v.format(**wc) for k, v in inputs(rule).items()}
+    outs = {k: v.format(**wc) for k, v in outputs(rule).items()}
+    params = segment_params(rule, prepared, segs[a.segment], ce)
+    return SimpleNamespace(**ins), SimpleNamespace(**outs), SimpleNamespace(**params), PATHS[rule]["log"].format(**wc)

@@ -1,0 +1,313 @@
+"""The prepared station: a station checked once, as plain data that every other job loads without solving.
+
+Checking a station (:func:`ecomotion.station.load_station`: the file, the robot, the cell, the
+inverse kinematics of every TCP weld, the clearance and static torque of every configuration)
+happens once per station content: :func:`prepared_station` looks the result up in a
+content-addressed cache, ``results/.cache/stations/<key>.json``, whose key hashes the station
+file's bytes, the scenario's overrides and the code that checks a station (:data:`CHECK_CODE`,
+with the versions of the libraries it calls), and whose entry records the digests of the other
+files the station reads (URDF, meshes); only on a miss (or a changed file) is the station
+checked. The Snakemake master calls it at parse time (a bad station is refused before any job
+runs, and the segment definitions become the jobs' params), the job ``prepare_station`` writes
+the same record to ``results/<station>/<scenario>/prepare_station/station.json``, and every job
+that needs the robot or the cell loads that file with :func:`load_prepared`: it builds the robot
+and the cell from the checked definition and takes the configurations as they were solved.
+
+Nothing in this module imports pinocchio or coal until a station is checked or built, so the
+master reads a cached record with json and hashlib only.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+from importlib import metadata
+from pathlib import Path
+
+from .cycle import Segment, cycle_segments
+from .errors import EcomotionError, StationError
+
+FORMAT = 1  # of the JSON record; part of the cache key
+PACKAGE_DIR = Path(__file__).resolve().parent
+# Every module and data file whose change can change a station's verdict or its configurations.
+# tests/unit/test_prepared.py checks that it covers every ecomotion module load_station imports.
+CHECK_CODE = ("bodies.py", "collision.py", "cycle.py", "energy.py", "errors.py", "kinematics.py", "messages.py",
+              "model.py", "prepared.py", "robot.py", "station.py", "trajectory.py", "yamlfile.py", "__init__.py",
+              "robots", "../schemas/station.schema.yaml")
+CHECK_LIBRARIES = ("pin", "coal", "numpy", "PyYAML", "jsonschema", "trimesh")
+
+
+def file_digest(path: str | Path) -> str:
+    """sha256 of a file's bytes (16 hex digits)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def digest(*parts) -> str:
+    """A stable short sha256 of JSON-serialisable parts."""
+    s = json.dumps(parts, sort_keys=True, default=str, separators=(",", ":"))
+    return hashlib.sha256(s.encode()).hexdigest()[:16]
+
+
+_CODE_DIGEST: str | None = None
+
+
+def code_digest() -> str:
+    """Digest of :data:`CHECK_CODE` (file contents, recursively for folders) and the library versions."""
+    global _CODE_DIGEST
+    if _CODE_DIGEST is None:
+        h = hashlib.sha256()
+        for name in CHECK_CODE:
+            p = (PACKAGE_DIR / name).resolve()
+            files = sorted(f for f in p.rglob("*") if f.is_file() and "__pycache__" not in f.parts) \
+                if p.is_dir() else [p]
+            for f in files:
+                h.update(str(f.relative_to(PACKAGE_DIR.parent)).encode())
+                h.update(f.read_bytes())
+        for lib in CHECK_LIBRARIES:
+            try:
+                h.update(f"{lib}=={metadata.version(lib)}".encode())
+            except metadata.PackageNotFoundError:
+                h.update(f"{lib} missing".encode())
+        _CODE_DIGEST = h.hexdigest()[:16]
+    return _CODE_DIGEST
+
+
+def station_file(path: str | Path) -> Path:
+    """The station's YAML file: ``<path>/station.yaml`` for a folder."""
+    path = Path(path)
+    return path / "station.yaml" if path.is_dir() else path
+
+
+def cache_key(path: str | Path, overrides: dict | None = None) -> str:
+    """The content address of a station and scenario: the file's bytes, the overrides, the checking code."""
+    f = station_file(path)
+    if not f.is_file():
+        raise StationError(f, "(file)", "station file not found")
+    return digest(FORMAT, file_digest(f), overrides or {}, code_digest())
+
+
+@dataclass(frozen=True)
+class PreparedStation:
+    """A checked station and scenario as plain data (JSON): what the jobs need, solved once.
+
+    ``definition`` is the station file as checked (schema defaults filled in, the scenario's
+    overrides applied); the robot and the cell are built from it. ``home`` and ``welds`` are the
+    configurations [rad, m] that the checks accepted (TCP welds solved by inverse kinematics).
+    ``digests``: ``robot`` (robot section and URDF), ``tool`` (tool section and its meshes),
+    ``environment`` (cell bodies and meshes) and ``geometry`` (the three: everything a segment's
+    motion depends on besides its end points). ``files``: sha256 of every other file read.
+    """
+
+    key: str
+    name: str
+    file: str
+    description: str
+    overrides: dict
+    definition: dict
+    settings: dict  # N, clearance_m, energy_weights, planner
+    joint_names: tuple[str, ...]
+    home: tuple[float, ...]
+    weld_names: tuple[str, ...]
+    welds: tuple[tuple[float, ...], ...]
+    digests: dict
+    files: dict
+    motors: dict | None
+
+    @property
+    def nq(self) -> int:
+        return len(self.joint_names)
+
+    @property
+    def energy_weights(self) -> tuple[float, ...]:
+        return tuple(float(c) for c in self.settings["energy_weights"])
+
+    @property
+    def geometry_digest(self) -> str:
+        return self.digests["geometry"]
+
+    def segments(self) -> list[Segment]:
+        return cycle_segments(self.home, self.weld_names, self.welds)
+
+    def to_json(self) -> str:
+        return json.dumps({"format": FORMAT, **asdict(self)}, indent=1, sort_keys=True) + "\n"
+
+    @classmethod
+    def from_json(cls, text: str) -> "PreparedStation":
+        d = json.loads(text)
+        if d.pop("format", None) != FORMAT:
+            raise ValueError("not a prepared station of this version")
+        return cls(key=d["key"], name=d["name"], file=d["file"], description=d["description"],
+                   overrides=d["overrides"], definition=d["definition"], settings=d["settings"],
+                   joint_names=tuple(d["joint_names"]), home=tuple(d["home"]), weld_names=tuple(d["weld_names"]),
+                   welds=tuple(tuple(w) for w in d["welds"]), digests=d["digests"], files=d["files"],
+                   motors=d["motors"])
+
+
+def _where(path: str | Path) -> str:
+    """A file as the record names it: relative to the working directory when inside it (so that a copy of
+    the project with its results keeps valid records), else absolute."""
+    p = Path(path).resolve()
+    try:
+        return str(p.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(p)
+
+
+def _files_unchanged(files: dict) -> bool:
+    return all(Path(p).is_file() and file_digest(p) == d for p, d in files.items())
+
+
+def prepare(path: str | Path, overrides: dict | None = None) -> PreparedStation:
+    """Check a station (every check, the IK of every TCP weld) and return its prepared form."""
+    from .station import load_station
+
+    st = load_station(path, overrides)
+    return from_station(st, cache_key(path, overrides), overrides)
+
+
+def from_station(st, key: str, overrides: dict | None = None) -> PreparedStation:
+    """The prepared form of a checked :class:`~ecomotion.station.Station`."""
+    raw = st.raw
+    here = Path(st.file).parent
+    urdf = _where(st.robot.urdf)
+    tool_meshes = [_where(here / b["file"]) for b in raw["tool"]["collision"] if b["type"] == "mesh"]
+    env_meshes = [_where(here / b["file"]) for b in raw["environment"] if b["type"] == "mesh"]
+    files = {p: file_digest(p) for p in [urdf, *tool_meshes, *env_meshes]}
+    digests = {"robot": digest(raw["robot"], files[urdf]),
+               "tool": digest(raw["tool"], [files[p] for p in tool_meshes]),
+               "environment": digest(raw["environment"], [files[p] for p in env_meshes])}
+    digests["geometry"] = digest(digests["robot"], digests["tool"], digests["environment"])
+    s = st.settings
+    motors = st.robot.motors.as_dict() if st.robot.motors is not None else None
+    return PreparedStation(
+        key=key, name=st.name, file=st.file, description=st.description, overrides=dict(overrides or {}),
+        definition=json.loads(json.dumps(raw)),
+        settings={"N": s.N, "clearance_m": s.clearance_m, "energy_weights": list(s.energy_weights),
+                  "planner": dict(s.planner)},
+        joint_names=tuple(st.robot.joint_names), home=tuple(float(x) for x in st.home),
+        weld_names=tuple(st.weld_names), welds=tuple(tuple(float(x) for x in q) for q in st.welds),
+        digests=digests, files=files, motors=json.loads(json.dumps(motors)) if motors is not None else None)
+
+
+def cache_entry(cache_dir: str | Path, key: str) -> Path:
+    return Path(cache_dir) / "stations" / f"{key}.json"
+
+
+def cached(path: str | Path, overrides: dict | None, cache_dir: str | Path) -> PreparedStation | None:
+    """The cached prepared station, if its entry exists and the files it read are unchanged."""
+    entry = cache_entry(cache_dir, cache_key(path, overrides))
+    if not entry.is_file():
+        return None
+    try:
+        p = PreparedStation.from_json(entry.read_text())
+    except (ValueError, KeyError, TypeError):  # a damaged or foreign entry is a miss
+        return None
+    return p if _files_unchanged(p.files) else None
+
+
+def store(p: PreparedStation, cache_dir: str | Path) -> Path:
+    """Write a prepared station into the cache (atomically); returns the entry's path."""
+    from .io import write_text
+
+    entry = cache_entry(cache_dir, p.key)
+    write_text(p.to_json(), entry)
+    return entry
+
+
+def prepared_station(path: str | Path, overrides: dict | None, cache_dir: str | Path,
+                     write: bool = True) -> PreparedStation:
+    """The prepared station from the cache, else checked now (and cached, unless ``write`` is False)."""
+    p = cached(path, overrides, cache_dir)
+    if p is None:
+        p = prepare(path, overrides)
+        if write:
+            store(p, cache_dir)
+    return p
+
+
+class CheckFailed(Exception):
+    """Checking a station raised an unexpected error (a bug, not a bad file): names the file."""
+
+    def __init__(self, path, error: Exception):
+        super().__init__(f"{path}: {type(error).__name__}: {error}")
+        self.path, self.error = str(path), error
+
+
+def prepared_stations(pairs, cache_dir: str | Path) -> dict:
+    """``{(station, scenario): PreparedStation}`` for ``pairs`` of ((station, scenario), (path, overrides)).
+
+    Stations missing from the cache are checked; nothing is written until every station has
+    passed, so a run refused for a bad station leaves no file behind. A bad station raises its
+    :class:`StationError`; an unexpected error is raised as :class:`CheckFailed`.
+    """
+    out, fresh = {}, []
+    for key, (path, overrides) in pairs:
+        try:
+            p = cached(path, overrides, cache_dir)
+            if p is None:
+                p = prepare(path, overrides)
+                fresh.append(p)
+        except EcomotionError:
+            raise
+        except Exception as e:
+            raise CheckFailed(path, e) from e
+        out[key] = p
+    for p in fresh:
+        store(p, cache_dir)
+    return out
+
+
+def write_prepared(p: PreparedStation, path: str | Path) -> None:
+    from .io import write_text
+
+    write_text(p.to_json(), path)
+
+
+def read_prepared(path: str | Path) -> PreparedStation:
+    return PreparedStation.from_json(Path(path).read_text())
+
+
+def build_station(p: PreparedStation):
+    """The :class:`~ecomotion.station.Station` of a prepared station: robot and cell built from its
+    checked definition, configurations as solved. No inverse kinematics and no configuration checks;
+    a file read by the station (URDF, mesh) that changed since it was prepared is refused."""
+    import numpy as np
+
+    from .bodies import build_environment
+    from .robot import build_robot
+    from .station import Settings, Station
+
+    for f, d in p.files.items():
+        if not Path(f).is_file() or file_digest(f) != d:
+            raise StationError(p.file, "(prepared)", f"{f} changed since the station was prepared",
+                               "run the workflow again: it prepares the station anew")
+    raw = json.loads(json.dumps(p.definition))
+    meshes: dict = {}
+    robot = build_robot(raw, meshes)
+    env = build_environment(raw, meshes)
+    s = p.settings
+    settings = Settings(int(s["N"]), float(s["clearance_m"]), tuple(float(c) for c in s["energy_weights"]),
+                        dict(s["planner"]))
+    return Station(p.name, p.file, p.description, robot, tuple(env), np.array(p.home), p.weld_names,
+                   tuple(np.array(q) for q in p.welds), settings, raw)
+
+
+def load_prepared(path: str | Path, geometry: str | None = None):
+    """The station of a ``prepare_station`` output file (:func:`build_station` of :func:`read_prepared`).
+
+    ``geometry``: the digest the job's params name; a record of another geometry is refused (the
+    station changed after the job was made: run the workflow again).
+    """
+    import logging
+    import time
+
+    t = time.perf_counter()
+    p = read_prepared(path)
+    if geometry is not None and p.geometry_digest != geometry:
+        raise StationError(p.file, "(prepared)", f"{path} has geometry {p.geometry_digest}, the job was made for "
+                                                 f"{geometry}", "run the workflow again: it prepares the station anew")
+    station = build_station(p)
+    logging.getLogger("ecomotion").info("station %s built from %s in %.3f s (no inverse kinematics)", p.name, path,
+                                        time.perf_counter() - t)
+    return station
