@@ -26,3 +26,15 @@ default-resources:
 # delete these two lines: the plugin then uses sacct.
 slurm-status-command: squeue
 slurm-no-account: true
+
+# Small jobs travel together (README, "Profiles"): a segment's plan and its velocity tunings are one
+# SLURM job, a station's collections, tables and Pareto plot another. A SLURM job costs a submission
+# and a Snakemake start (import, parse) on the node, far more than these jobs compute.
+groups:
+  - plan_path=segment
+  - tune_velocity=segment
+  - collect_plans=station_tables
+  - collect_tuning=station_tables
+  - collect_ocp=station_tables
+  - report_station=station_tables
+  - plot_pareto=station_tables

@@ -8,19 +8,20 @@ from __future__ import annotations
 
 import re
 import shutil
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-import pandas as pd
 import yaml
 
 from ecomotion.jobs.layout import PATHS
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from compare_results import differences  # noqa: E402  (the README's comparison of two results trees)
+
 TEST_CONFIG = "config/test/config.yaml"
 PER_SEGMENT = ("plan_path", "tune_velocity", "solve_ocp")
-# Columns that hold timings (wall clock, solver time): the only ones allowed to differ between runs.
-TIMING_COLUMNS = re.compile(r"(^|_)(solve|planning|simplify|wall)_time_s$|wall")
 
 
 def copy_project(dst: Path, stations=("tiny",)) -> Path:
@@ -128,30 +129,10 @@ def aggregates(jobs: set[Job]) -> set[Job]:
     return {j for j in jobs if j.rule not in PER_SEGMENT}
 
 
-def tables(results: Path) -> dict[str, pd.DataFrame]:
-    """Every Parquet table below results/ (relative path -> frame), timing columns dropped."""
-    out = {}
-    for f in sorted(results.rglob("*.parquet")):
-        if ".cache" in f.parts:
-            continue
-        df = pd.read_parquet(f)
-        out[str(f.relative_to(results))] = df.drop(columns=[c for c in df.columns if TIMING_COLUMNS.search(c)])
-    return out
-
-
 def assert_same_tables(a: Path, b: Path, subset: bool = False) -> int:
-    """The Parquet tables below a and b are the same files with equal contents, timings apart.
-
-    With subset=True, b may lack some of a's tables (a run of fewer targets); those it has must match.
-    """
-    ta, tb = tables(a), tables(b)
-    if subset:
-        assert set(tb) <= set(ta), set(tb) - set(ta)
-    else:
-        assert sorted(ta) == sorted(tb), set(ta) ^ set(tb)
-    for k in tb:
-        try:
-            pd.testing.assert_frame_equal(ta[k], tb[k], check_exact=True)
-        except AssertionError as e:
-            raise AssertionError(f"{k} differs: {e}") from None
-    return len(tb)
+    """The Parquet tables below a and b are the same files with equal contents, timings apart
+    (benchmarks/compare_results.py). With subset=True, b may lack some of a's tables (a run of fewer
+    targets); those it has must match. Returns the number of tables compared."""
+    diffs, n = differences(a, b, subset)
+    assert not diffs, "\n".join(diffs)
+    return n

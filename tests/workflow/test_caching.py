@@ -131,3 +131,17 @@ def test_solver_jobs_run_single_threaded(done):
     assert len(logs) == 3 + 2 * 6
     for f in logs:
         assert "threads: OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1" in f.read_text(), f
+
+
+def test_no_job_solves_a_station(done):
+    """The Snakemake process checked the station at parse time and cached it; prepare_station took the
+    record from the cache, and every job that needs the robot built it from the prepared file."""
+    logs = done / "results" / "tiny" / "base" / "logs"
+    assert "prepared record" in (logs / "prepare_station.log").read_text()
+    assert "from the cache" in (logs / "prepare_station.log").read_text()
+    users = sorted(f for rule in PER_SEGMENT for f in (logs / rule).glob("*.log"))
+    users += sorted(logs.glob("plot_segments_*.log")) + sorted(logs.glob("plot_tcp_*.log"))
+    users += sorted(logs.glob("export_trajectory_*.log"))
+    assert len(users) == 3 + 6 + 6 + 2 * 3
+    for f in users:
+        assert "(no inverse kinematics)" in f.read_text(), f

@@ -71,8 +71,10 @@ def test_slurm_run_gives_the_local_tables(slurm, tmp_path):
     remote = copy_project(tmp_path / "slurm")
     out, seconds = run(remote, SLURM, timeout=900)
     ids = re.findall(r"submitted with SLURM jobid (\d+)", out)
-    # 3 plans, 6 tunings, 6 optimisations, 3 collections and the station report, at least
-    assert len(ids) >= 19, out[-3000:]
+    # the profile's groups: prepare_station; per segment its plan and 2 tunings (3); 6 optimisations;
+    # the station's 3 collections, report and Pareto plot (1); per weight plot_segments, plot_tcp and
+    # export_trajectory (6); summarize_stations. 18 SLURM jobs for 29 Snakemake jobs.
+    assert len(ids) == 18, out[-3000:]
     r = subprocess.run(["squeue", "-h", "-t", "all", "-o", "%i %T", "-j", ",".join(ids)],
                        capture_output=True, text=True, timeout=30)
     states = dict(line.split() for line in r.stdout.splitlines())
@@ -84,8 +86,8 @@ def test_slurm_run_gives_the_local_tables(slurm, tmp_path):
     for name in ("plan_summary", "tuning_summary", "ocp_summary"):
         assert (remote / res / f"{name}.parquet").exists()
     # the jobs ran single-threaded there too
-    logs = sorted((remote / res / "logs" / "solve_ocp").glob("*.log"))
-    assert len(logs) == 6
+    logs = sorted(f for rule in ("plan_path", "tune_velocity", "solve_ocp") for f in (remote / res / "logs" / rule).glob("*.log"))
+    assert len(logs) == 3 + 6 + 6
     for f in logs:
         assert "threads: OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1" in f.read_text(), f
     print(f"SLURM run: {len(ids)} jobs in {seconds:.0f} s")

@@ -37,7 +37,6 @@ class Body:
     name: str
     geometry: coal.CollisionGeometry
     placement: pin.SE3
-    spec: dict  # the (defaulted) station-file entry, for plotting and digests
     # a mesh's vertices [m] (scaled) and triangles, in the body's frame; None for primitives
     mesh: tuple[np.ndarray, np.ndarray] | None = field(default=None, compare=False, repr=False)
 
@@ -128,7 +127,7 @@ def make_body(spec: dict, index: int, file: str, field: str, meshes: dict | None
         geom, *mesh = _load_mesh(file, f"{field}.file", Path(file).parent / spec["file"], scale,
                                  {} if meshes is None else meshes)
     name = spec.get("name", f"{kind}_{index}")
-    return Body(name, geom, se3_from(spec["xyz"], spec["rpy_deg"]), spec, tuple(mesh) if mesh else None)
+    return Body(name, geom, se3_from(spec["xyz"], spec["rpy_deg"]), tuple(mesh) if mesh else None)
 
 
 def build_environment(raw: dict, meshes: dict | None = None) -> list[Body]:

@@ -124,10 +124,17 @@ def path_columns(vertices: np.ndarray, clearance: np.ndarray) -> dict[str, np.nd
     return cols
 
 
+def _stack(columns, names: list[str]) -> np.ndarray:
+    """Columns side by side as one (rows, len(names)) array in column-major order, the layout pandas'
+    ``DataFrame.to_numpy`` gives: the solvers' reductions round by memory order, and results must not
+    depend on which reader made the arrays."""
+    return np.array([np.asarray(columns[c], float) for c in names]).T
+
+
 def path_vertices(columns) -> np.ndarray:
     """The vertices of a path table (columns or a DataFrame)."""
     names = [c for c in columns if c.startswith("q") and c.endswith("_rad")]
-    return np.column_stack([np.asarray(columns[c], float) for c in names]) if names else np.zeros((0, 0))
+    return _stack(columns, names) if names else np.zeros((0, 0))
 
 
 def read_path(path: str | Path) -> np.ndarray | None:
@@ -158,8 +165,7 @@ def trajectory_from_columns(columns, N: int) -> MidpointTrajectory:
     P = (len(columns["t_s"]) - 1) // N
     h_s = np.asarray(columns["h_s"], float)
     h = np.array([h_s[p * N] for p in range(P)])
-    get = lambda name, unit: np.column_stack([np.asarray(columns[c], float)  # noqa: E731
-                                              for c in joint_cols(name, unit, n)])
+    get = lambda name, unit: _stack(columns, joint_cols(name, unit, n))  # noqa: E731
     return MidpointTrajectory(h, N, get("q", "rad"), get("qd", "rad_s"), get("qdd", "rad_s2")[:-1],
                               get("u", "nm")[:-1])
 

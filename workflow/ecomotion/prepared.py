@@ -32,9 +32,9 @@ FORMAT = 1  # of the JSON record; part of the cache key
 PACKAGE_DIR = Path(__file__).resolve().parent
 # Every module and data file whose change can change a station's verdict or its configurations.
 # tests/unit/test_prepared.py checks that it covers every ecomotion module load_station imports.
-CHECK_CODE = ("bodies.py", "collision.py", "cycle.py", "energy.py", "errors.py", "kinematics.py", "messages.py",
-              "model.py", "prepared.py", "robot.py", "station.py", "trajectory.py", "yamlfile.py", "__init__.py",
-              "robots", "../schemas/station.schema.yaml")
+CHECK_CODE = ("bodies.py", "collision.py", "cycle.py", "energy.py", "errors.py", "kinematics.py", "limits.py",
+              "messages.py", "model.py", "prepared.py", "robot.py", "station.py", "tool.py", "trajectory.py",
+              "yamlfile.py", "__init__.py", "robots", "../schemas/station.schema.yaml")
 CHECK_LIBRARIES = ("pin", "coal", "numpy", "PyYAML", "jsonschema", "trimesh")
 
 
@@ -218,11 +218,16 @@ def store(p: PreparedStation, cache_dir: str | Path) -> Path:
 def prepared_station(path: str | Path, overrides: dict | None, cache_dir: str | Path,
                      write: bool = True) -> PreparedStation:
     """The prepared station from the cache, else checked now (and cached, unless ``write`` is False)."""
+    import logging
+
     p = cached(path, overrides, cache_dir)
-    if p is None:
-        p = prepare(path, overrides)
-        if write:
-            store(p, cache_dir)
+    if p is not None:
+        logging.getLogger("ecomotion").info("station %s: prepared record %s from the cache", p.name, p.key)
+        return p
+    p = prepare(path, overrides)
+    logging.getLogger("ecomotion").info("station %s: checked now (inverse kinematics of its TCP welds)", p.name)
+    if write:
+        store(p, cache_dir)
     return p
 
 

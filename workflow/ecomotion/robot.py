@@ -21,10 +21,12 @@ import numpy as np
 import pinocchio as pin
 import yaml
 
-from .bodies import Body, make_body, se3_from
+from .bodies import Body, se3_from
 from .energy import Motors
 from .errors import StationError
+from .limits import LOCK_KEYS, kind_name, set_limits
 from .messages import captured_stderr, first_error
+from . import tool
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 ROBOTS_DIR = PACKAGE_DIR / "robots"
@@ -47,10 +49,6 @@ TOOL_LINK = "tool"
 
 REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
 PRISMATIC = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
-# Station-file keys of a joint's limits and locked value, by kind: (position, velocity, effort), lock.
-LIMIT_KEYS = {"revolute": ("position_deg", "velocity_deg_s", "torque_nm"),
-              "prismatic": ("position_m", "velocity_m_s", "force_n")}
-LOCK_KEYS = {"revolute": "locked_joints_deg", "prismatic": "locked_joints_m"}
 
 
 @dataclass(frozen=True)
@@ -152,15 +150,15 @@ def build_robot(raw: dict, meshes: dict | None = None) -> Robot:
     prismatic = _joint_kinds(file, src, model)
     joint_names = tuple(model.names[1:])
     motors = _motors(file, r, src.motors, model.nq)
-    _set_limits(file, r, model, joint_names, prismatic)
-    tool_bodies = _tool_bodies(file, raw["tool"], {} if meshes is None else meshes)
+    set_limits(file, r, model, joint_names, prismatic)
+    tool_bodies = tool.tool_bodies(file, raw["tool"], {} if meshes is None else meshes)
     flange_id = _flange(file, src, model)
-    reach = _check_tool_reach(file, raw["tool"], model, geom, flange_id, tool_bodies)
+    reach = tool.check_tool_reach(file, raw["tool"], model, geom, flange_id, tool_bodies)
     _place_base(model, geom, se3_from(r["base"]["xyz"], r["base"]["rpy_deg"]))
     model, geom, motors = _lock_joints(file, r, model, geom, joint_names, prismatic, motors)
     _check_serial(file, src, model, bool(r["locked_joints_deg"] or r.get("locked_joints_m")))
     _check_inertias(file, src, model)
-    tcp_frame = _attach_tool(file, raw["tool"], model, geom, tool_bodies)
+    tcp_frame = tool.attach_tool(file, raw["tool"], model, geom, tool_bodies)
     link_of, pairs = _self_pairs(file, r, model, geom, src.default_pairs)
     prismatic = tuple(joint_kind(model, j) == "prismatic" for j in range(1, model.njoints))
     return Robot(src.name, model, geom, link_of, tuple(model.names[1:]), model.lowerPositionLimit.copy(),
@@ -233,61 +231,6 @@ def _joint_kinds(file, src: _Source, model: pin.Model) -> tuple[bool, ...]:
     return tuple(out)
 
 
-def _set_limits(file, r: dict, model: pin.Model, joint_names, prismatic) -> None:
-    """The robot's own limits, overridden per joint in the units of the joint's kind."""
-    q_lo = model.lowerPositionLimit.copy()
-    q_hi = model.upperPositionLimit.copy()
-    qd = model.velocityLimit.copy()
-    u = model.effortLimit.copy()
-    for jname, lim in r["limits"].items():
-        lf = f"robot.limits.{jname}"
-        if jname not in joint_names:
-            close = difflib.get_close_matches(jname, joint_names, n=1)
-            hint = f"did you mean '{close[0]}'?" if close else f"the robot's joints: {', '.join(joint_names)}"
-            raise StationError(file, lf, f"the robot has no joint '{jname}'", hint)
-        k = joint_names.index(jname)
-        kind, other = ("prismatic", "revolute") if prismatic[k] else ("revolute", "prismatic")
-        keys = LIMIT_KEYS[kind]
-        for key in lim:
-            if key in LIMIT_KEYS[other]:
-                raise StationError(file, f"{lf}.{key}", f"{jname} is a {_kind_name(kind)}: its limits are in "
-                                                        f"{'metres' if prismatic[k] else 'degrees'}",
-                                   f"use {keys[LIMIT_KEYS[other].index(key)]}")
-        to_q = float if prismatic[k] else math.radians
-        if keys[0] in lim:
-            lo, hi = lim[keys[0]]
-            if not lo < hi:
-                raise StationError(file, f"{lf}.{keys[0]}", f"lower limit {lo} must be below upper {hi}")
-            q_lo[k], q_hi[k] = to_q(lo), to_q(hi)
-        if keys[1] in lim:
-            v = lim[keys[1]]
-            if not v > 0:
-                raise StationError(file, f"{lf}.{keys[1]}", f"must be positive, got {v}")
-            qd[k] = to_q(v)
-        if keys[2] in lim:
-            t = lim[keys[2]]
-            if not t > 0:
-                raise StationError(file, f"{lf}.{keys[2]}", f"must be positive, got {t}")
-            u[k] = t
-    for k, jn in enumerate(joint_names):
-        keys = LIMIT_KEYS["prismatic" if prismatic[k] else "revolute"]
-        if not (math.isfinite(q_lo[k]) and math.isfinite(q_hi[k]) and q_lo[k] < q_hi[k]):
-            raise StationError(file, f"robot.limits.{jn}.{keys[0]}", "the robot gives no position range; set one")
-        if not (math.isfinite(qd[k]) and qd[k] > 0):
-            raise StationError(file, f"robot.limits.{jn}.{keys[1]}", "the robot gives no velocity limit; set one")
-        if not (math.isfinite(u[k]) and u[k] > 0):
-            what = "force" if prismatic[k] else "torque"
-            raise StationError(file, f"robot.limits.{jn}.{keys[2]}", f"the robot gives no {what} limit; set one")
-    model.lowerPositionLimit = q_lo
-    model.upperPositionLimit = q_hi
-    model.velocityLimit = qd
-    model.effortLimit = u
-
-
-def _kind_name(kind: str) -> str:
-    return "prismatic joint (a linear axis)" if kind == "prismatic" else "revolute joint"
-
-
 def _place_base(model: pin.Model, geom: pin.GeometryModel, base: pin.SE3) -> None:
     """The world of the model becomes the station frame."""
     for jid in range(1, model.njoints):
@@ -316,7 +259,7 @@ def _lock_joints(file, r: dict, model, geom, joint_names, prismatic, motors):
         k = joint_names.index(jname)
         kind = "prismatic" if prismatic[k] else "revolute"
         if key != LOCK_KEYS[kind]:
-            raise StationError(file, lf, f"{jname} is a {_kind_name(kind)}",
+            raise StationError(file, lf, f"{jname} is a {kind_name(kind)}",
                                f"lock it in robot.{LOCK_KEYS[kind]}, in {'metres' if prismatic[k] else 'degrees'}")
         jid = model.getJointId(jname)
         if jid in ids:
@@ -391,58 +334,6 @@ def _flange(file, src: _Source, model: pin.Model) -> int:
     if "tool0" not in [f.name for f in model.frames]:
         raise StationError(file, src.field, f"URDF {src.urdf.name} has no flange frame 'tool0'")
     return model.getFrameId("tool0")
-
-
-def _tool_bodies(file, t: dict, meshes: dict) -> tuple[Body, ...]:
-    return tuple(make_body(s, i, file, f"tool.collision[{i}]", meshes) for i, s in enumerate(t["collision"]))
-
-
-def _check_tool_reach(file, t: dict, model, geom, flange_id: int, tool_bodies) -> float:
-    """The robot's reach (links and tool) from its base [m]; a tool part larger than the arm's reach is
-    refused as a unit mistake. Uses the model before the base pose is applied."""
-    arm = 0.0
-    for g in geom.geometryObjects:
-        body = Body(g.name, g.geometry, g.placement, {})
-        centre, diag = body.extent()
-        arm = max(arm, chain_bound(model, 0, g.parentJoint) + float(np.linalg.norm(centre)) + 0.5 * diag)
-    flange = model.frames[flange_id]
-    to_flange = chain_bound(model, 0, flange.parentJoint) + float(np.linalg.norm(flange.placement.translation))
-    arm = max(arm, to_flange)
-    tool = float(np.linalg.norm(t["tcp"]["xyz"]))
-    parts = [("tool.tcp.xyz", tool), ("tool.com", float(np.linalg.norm(t["com"])))]
-    for i, b in enumerate(tool_bodies):
-        centre, diag = b.extent()
-        parts.append((f"tool.collision[{i}]", float(np.linalg.norm(centre)) + 0.5 * diag))
-        tool = max(tool, parts[-1][1])
-    for name, size in parts:
-        if size > arm:
-            raise StationError(file, name, f"reaches {size:.3g} m from the flange, more than the arm's own reach "
-                                           f"of {arm:.2f} m", "lengths are in metres: is it in millimetres?")
-    return arm + tool
-
-
-def _attach_tool(file, t: dict, model: pin.Model, geom: pin.GeometryModel, tool_bodies) -> int:
-    """Tool inertia on the last joint at the flange, the TCP frame and the tool's collision bodies."""
-    flange_id = model.getFrameId("tool0")
-    flange = model.frames[flange_id]
-    last = flange.parentJoint
-    mass = t["mass_kg"]
-    if not (math.isfinite(mass) and mass >= 0):
-        raise StationError(file, "tool.mass_kg", f"must be zero or positive, got {mass}")
-    ixx, iyy, izz, ixy, ixz, iyz = t["inertia_kgm2"]
-    I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], float)
-    ev = np.linalg.eigvalsh(I)
-    if ev.min() < -1e-12 or (mass > 0 and (ev[0] + ev[1] < ev[2] - 1e-9)):
-        raise StationError(file, "tool.inertia_kgm2",
-                           "is not a physical inertia (positive semidefinite, triangle inequality)")
-    if mass > 0:
-        model.appendBodyToJoint(last, pin.Inertia(mass, np.asarray(t["com"], float), I), flange.placement)
-    tcp_local = se3_from(t["tcp"]["xyz"], t["tcp"]["rpy_deg"])
-    tcp_frame = model.addFrame(pin.Frame("tcp", last, flange_id, flange.placement * tcp_local, pin.FrameType.OP_FRAME))
-    for b in tool_bodies:
-        go = pin.GeometryObject(f"tool/{b.name}", last, flange_id, flange.placement * b.placement, b.geometry)
-        geom.addGeometryObject(go)
-    return tcp_frame
 
 
 def _self_pairs(file, r: dict, model, geom, default_pairs) -> tuple[tuple[str, ...], tuple[tuple[str, str], ...]]:
