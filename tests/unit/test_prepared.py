@@ -139,3 +139,19 @@ def test_check_code_covers_every_module_the_check_imports():
     used = {Path(f).resolve().relative_to(PACKAGE_DIR) for f in r.stdout.split()}
     covered = {Path(c) for c in CHECK_CODE}
     assert used and all(u in covered or any(c in u.parents for c in covered) for u in used), used - covered
+
+
+def test_a_fresh_check_and_the_cache_give_the_same_params(tmp_path):
+    """Snakemake compares params as written (key order included): the run that checked the station and
+    every later run, which reads the cache, must give every job the same params."""
+    from ecomotion.jobs.params import ocp_params, plan_params, prepare_params, timing_params
+
+    p = tiny_copy(tmp_path)
+    cache = tmp_path / "cache"
+    fresh = prepared_station(p, {"planner": {"seed": 3}}, cache)
+    again = prepared_station(p, {"planner": {"seed": 3}}, cache)
+    assert json.dumps(prepare_params(fresh)) == json.dumps(prepare_params(again))
+    for a, b in zip(fresh.segments(), again.segments()):
+        assert json.dumps(plan_params(fresh, a)) == json.dumps(plan_params(again, b))
+        assert json.dumps(timing_params(fresh, a, 1e-8)) == json.dumps(timing_params(again, b, 1e-8))
+        assert json.dumps(ocp_params(fresh, a, 1e-8)) == json.dumps(ocp_params(again, b, 1e-8))

@@ -180,14 +180,17 @@ def from_station(st, key: str, overrides: dict | None = None) -> PreparedStation
     digests["geometry"] = digest(digests["robot"], digests["tool"], digests["environment"])
     s = st.settings
     motors = st.robot.motors.as_dict() if st.robot.motors is not None else None
-    return PreparedStation(
+    p = PreparedStation(
         key=key, name=st.name, file=st.file, description=st.description, overrides=dict(overrides or {}),
-        definition=json.loads(json.dumps(raw)),
+        definition=raw,
         settings={"N": s.N, "clearance_m": s.clearance_m, "energy_weights": list(s.energy_weights),
                   "planner": dict(s.planner)},
         joint_names=tuple(st.robot.joint_names), home=tuple(float(x) for x in st.home),
         weld_names=tuple(st.weld_names), welds=tuple(tuple(float(x) for x in q) for q in st.welds),
-        digests=digests, files=files, motors=json.loads(json.dumps(motors)) if motors is not None else None)
+        digests=digests, files=files, motors=motors)
+    # The record as every later reader sees it (sorted keys, lists): params made from a fresh check and
+    # from the cache must be equal, for Snakemake compares them as written.
+    return PreparedStation.from_json(p.to_json())
 
 
 def cache_entry(cache_dir: str | Path, key: str) -> Path:
