@@ -68,6 +68,14 @@ def test_loading_a_prepared_station_solves_nothing_and_needs_no_schema(tmp_path)
     assert {"pinocchio", "coal"} <= mods and not mods & (SOLVERS | {"jsonschema", "pandas"})
 
 
+def test_loading_a_cell_record_solves_nothing(tmp_path):
+    from ecomotion.prepared import prepared_station
+
+    p = prepared_station(ROOT / "stations" / "tiny", {}, tmp_path)
+    mods = loaded_by(f"from ecomotion.prepared import load_cell\nload_cell({p.geometry_digest!r}, 0.01, {str(tmp_path)!r})")
+    assert {"pinocchio", "coal"} <= mods and not mods & (SOLVERS | {"jsonschema", "pandas"})
+
+
 def test_the_master_reads_cached_stations_without_robot_libraries(tmp_path):
     from ecomotion.prepared import prepared_station
 

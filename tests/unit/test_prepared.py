@@ -13,8 +13,9 @@ import yaml
 
 import ecomotion.prepared as prepared
 from ecomotion.errors import StationError
-from ecomotion.prepared import (CHECK_CODE, PACKAGE_DIR, build_station, cache_key, cached, load_prepared, prepare,
-                                prepared_station, prepared_stations, read_prepared, write_prepared)
+from ecomotion.prepared import (CHECK_CODE, PACKAGE_DIR, build_station, cache_key, cached, cell_entry, load_cell,
+                                load_prepared, prepare, prepared_station, prepared_stations, read_prepared,
+                                write_prepared)
 from ecomotion.station import load_station
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -61,11 +62,32 @@ def test_the_job_side_builds_the_checked_station_without_solving(tmp_path, monke
         assert built.collision_model().clearance(q).phi == checked.collision_model().clearance(q).phi
 
 
+def test_a_segment_job_builds_its_cell_from_the_geometry_digest_alone(tmp_path, monkeypatch):
+    """Editing a weld changes the station's key but not its geometry: the segment jobs' cell record (the
+    only station file they read) stays the same file, and they build robot and cell without solving."""
+    cache = tmp_path / "cache"
+    a = prepared_station(tiny_copy(tmp_path), {}, cache)
+    b = prepared_station(tiny_copy(tmp_path, lambda d: d["welds"][1]["tcp"]["xyz"].__setitem__(0, 1.3), "b"), {}, cache)
+    assert a.key != b.key and a.geometry_digest == b.geometry_digest and a.welds != b.welds
+    assert len(list((cache / "cells").iterdir())) == 1
+    checked = load_station(TINY)
+    no_ik(monkeypatch)
+    cell = load_cell(a.geometry_digest, 0.02, cache)
+    assert cell.collision_model().d_c == 0.02 and cell.robot.joint_names == checked.robot.joint_names
+    assert cell.collision_model().clearance(checked.home).phi == checked.collision_model().clearance(checked.home).phi
+    cell_entry(cache, a.geometry_digest).unlink()
+    with pytest.raises(StationError, match="no cell record of this geometry"):
+        load_cell(a.geometry_digest, 0.02, cache)
+    assert cached(tiny_copy(tmp_path), {}, cache) == a  # a hit writes a missing cell record again
+    assert load_cell(a.geometry_digest, 0.02, cache).name == "tiny"
+
+
 def test_the_cache_checks_a_station_once(tmp_path, monkeypatch):
     p = tiny_copy(tmp_path)
     cache = tmp_path / "cache"
     first = prepared_station(p, {}, cache)
     assert list((cache / "stations").glob("*.json")) == [cache / "stations" / f"{first.key}.json"]
+    assert cell_entry(cache, first.geometry_digest).is_file()
     no_ik(monkeypatch)
     assert prepared_station(p, {}, cache) == first  # from the cache, no check
     with pytest.raises(AssertionError, match="prepared"):  # another scenario is another key: checked again
@@ -119,6 +141,7 @@ def test_a_bad_station_leaves_no_cache_entry_behind(tmp_path):
     assert not cache.exists()
     out = prepared_stations([(("good", "base"), (good, {}))], cache)
     assert out[("good", "base")].name == "tiny" and len(list((cache / "stations").iterdir())) == 1
+    assert len(list((cache / "cells").iterdir())) == 1
 
 
 def test_the_record_round_trips_exactly(tmp_path):

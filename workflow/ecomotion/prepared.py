@@ -8,10 +8,15 @@ file's bytes, the scenario's overrides and the code that checks a station (:data
 with the versions of the libraries it calls), and whose entry records the digests of the other
 files the station reads (URDF, meshes); only on a miss (or a changed file) is the station
 checked. The Snakemake master calls it at parse time (a bad station is refused before any job
-runs, and the segment definitions become the jobs' params), the job ``prepare_station`` writes
-the same record to ``results/<station>/<scenario>/prepare_station/station.json``, and every job
-that needs the robot or the cell loads that file with :func:`load_prepared`: it builds the robot
-and the cell from the checked definition and takes the configurations as they were solved.
+runs, and the segment definitions become the jobs' params) and writes, besides the station's
+record, a cell record ``results/.cache/cells/<geometry>.json`` keyed by the geometry digest alone
+(robot, tool, environment: what a segment's motion depends on besides its end points). The
+segment jobs build their robot and cell from the cell record of the digest in their params
+(:func:`load_cell`), so editing a weld changes no file they read; the job ``prepare_station``
+writes the station's record to ``results/<station>/<scenario>/prepare_station/station.json``, from
+which the figure and export jobs build the whole station (:func:`load_prepared`). Either way the
+robot and the cell are built from the checked definition and the configurations are taken as
+they were solved.
 
 Nothing in this module imports pinocchio or coal until a station is checked or built, so the
 master reads a cached record with json and hashlib only.
@@ -197,8 +202,22 @@ def cache_entry(cache_dir: str | Path, key: str) -> Path:
     return Path(cache_dir) / "stations" / f"{key}.json"
 
 
+def cell_entry(cache_dir: str | Path, geometry: str) -> Path:
+    return Path(cache_dir) / "cells" / f"{geometry}.json"
+
+
+def cell_record(p: PreparedStation) -> str:
+    """What the segment jobs build the robot and the cell from, keyed by the geometry digest alone:
+    the robot, tool and environment sections as checked, and the digests of the files they read."""
+    d = p.definition
+    keep = {k: d[k] for k in ("robot", "tool", "environment", "_file", "name")}
+    return json.dumps({"format": FORMAT, "geometry": p.geometry_digest, "definition": keep, "files": p.files},
+                      indent=1, sort_keys=True) + "\n"
+
+
 def cached(path: str | Path, overrides: dict | None, cache_dir: str | Path) -> PreparedStation | None:
-    """The cached prepared station, if its entry exists and the files it read are unchanged."""
+    """The cached prepared station, if its entry exists and the files it read are unchanged (its cell
+    record is written again if it went missing)."""
     entry = cache_entry(cache_dir, cache_key(path, overrides))
     if not entry.is_file():
         return None
@@ -206,15 +225,20 @@ def cached(path: str | Path, overrides: dict | None, cache_dir: str | Path) -> P
         p = PreparedStation.from_json(entry.read_text())
     except (ValueError, KeyError, TypeError):  # a damaged or foreign entry is a miss
         return None
-    return p if _files_unchanged(p.files) else None
+    if not _files_unchanged(p.files):
+        return None
+    if not cell_entry(cache_dir, p.geometry_digest).is_file():
+        store(p, cache_dir)
+    return p
 
 
 def store(p: PreparedStation, cache_dir: str | Path) -> Path:
-    """Write a prepared station into the cache (atomically); returns the entry's path."""
+    """Write a prepared station and its cell record into the cache (atomically); returns the entry's path."""
     from .io import write_text
 
     entry = cache_entry(cache_dir, p.key)
     write_text(p.to_json(), entry)
+    write_text(cell_record(p), cell_entry(cache_dir, p.geometry_digest))
     return entry
 
 
@@ -276,24 +300,65 @@ def read_prepared(path: str | Path) -> PreparedStation:
     return PreparedStation.from_json(Path(path).read_text())
 
 
+@dataclass(frozen=True)
+class Cell:
+    """The robot and the cell of a segment job, built from a cell record: what the steps use of a station."""
+
+    name: str
+    robot: object  # ecomotion.robot.Robot
+    environment: tuple
+    clearance_m: float
+
+    def collision_model(self, clearance: float | None = None):
+        from .collision import CollisionModel
+
+        return CollisionModel(self.robot, list(self.environment), self.clearance_m if clearance is None else clearance)
+
+
+def _build(definition: dict, files: dict, where: str):
+    from .bodies import build_environment
+    from .robot import build_robot
+
+    for f, d in files.items():
+        if not Path(f).is_file() or file_digest(f) != d:
+            raise StationError(where, "(prepared)", f"{f} changed since the station was prepared",
+                               "run the workflow again: it prepares the station anew")
+    raw = json.loads(json.dumps(definition))
+    meshes: dict = {}
+    return raw, build_robot(raw, meshes), tuple(build_environment(raw, meshes))
+
+
+def load_cell(geometry: str, clearance_m: float, cache_dir: str | Path) -> Cell:
+    """The robot and the cell of a segment job from the cell record of its geometry digest (which the
+    Snakemake process wrote when it read the workflow): no inverse kinematics, no configuration checks."""
+    import logging
+    import time
+
+    t = time.perf_counter()
+    entry = cell_entry(cache_dir, geometry)
+    if not entry.is_file():
+        raise StationError(str(entry), "(prepared)", "no cell record of this geometry",
+                           "run the workflow again: the Snakemake process prepares the stations")
+    d = json.loads(entry.read_text())
+    raw, robot, env = _build(d["definition"], d["files"], raw_file(d["definition"]))
+    logging.getLogger("ecomotion").info("cell %s built from %s in %.3f s (no inverse kinematics)", geometry, entry,
+                                        time.perf_counter() - t)
+    return Cell(raw["name"], robot, env, float(clearance_m))
+
+
+def raw_file(definition: dict) -> str:
+    return str(definition.get("_file", "(station)"))
+
+
 def build_station(p: PreparedStation):
     """The :class:`~ecomotion.station.Station` of a prepared station: robot and cell built from its
     checked definition, configurations as solved. No inverse kinematics and no configuration checks;
     a file read by the station (URDF, mesh) that changed since it was prepared is refused."""
     import numpy as np
 
-    from .bodies import build_environment
-    from .robot import build_robot
     from .station import Settings, Station
 
-    for f, d in p.files.items():
-        if not Path(f).is_file() or file_digest(f) != d:
-            raise StationError(p.file, "(prepared)", f"{f} changed since the station was prepared",
-                               "run the workflow again: it prepares the station anew")
-    raw = json.loads(json.dumps(p.definition))
-    meshes: dict = {}
-    robot = build_robot(raw, meshes)
-    env = build_environment(raw, meshes)
+    raw, robot, env = _build(p.definition, p.files, p.file)
     s = p.settings
     settings = Settings(int(s["N"]), float(s["clearance_m"]), tuple(float(c) for c in s["energy_weights"]),
                         dict(s["planner"]))

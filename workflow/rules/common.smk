@@ -59,9 +59,9 @@ def segment_of(wc):
 
 
 def segment_inputs(rule):
-    """A per-segment rule's inputs (ecomotion.jobs.layout); the prepared station is ancient: it orders
-    the job after prepare_station, while the job's params decide when it reruns."""
-    return {k: ancient(t) if k == layout.PREPARED else t for k, t in layout.inputs(rule).items()}
+    """A per-segment rule's inputs (ecomotion.jobs.layout): the upstream step's output, nothing of the
+    station (its robot and cell come from the cell record its params name)."""
+    return layout.inputs(rule)
 
 
 def prepare_params(wc):

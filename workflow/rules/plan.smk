@@ -4,8 +4,6 @@
 rule plan_path:
     message:
         "Planning {wildcards.station}/{wildcards.scenario} {wildcards.segment}"
-    input:
-        **segment_inputs("plan_path"),
     output:
         path=PATHS["plan_path"]["path"],
         stats=PATHS["plan_path"]["stats"],

@@ -9,15 +9,16 @@ import numpy as np
 
 from ecomotion.columns import PLAN_STATS
 from ecomotion.io import path_columns, write_columns, write_rows
+from ecomotion.jobs.layout import CACHE_DIR
 from ecomotion.jobs.log import start_log
-from ecomotion.prepared import load_prepared
+from ecomotion.prepared import load_cell
 from ecomotion.steps.plan import plan_step
 
 
 def main(input, output, params, log):
     start_log(log)
     p = params.segment
-    station = load_prepared(input.station, p["geometry"])
+    station = load_cell(p["geometry"], p["clearance_m"], CACHE_DIR)
     path, row = plan_step(station, p["index"], p["q_start"], p["q_end"], p["planner"])
     vertices, clearance = (path.vertices, path.clearance_m) if path is not None else \
         (np.zeros((0, station.robot.nq)), np.zeros(0))

@@ -8,16 +8,17 @@ velocity-tuned trajectory is written as a fallback, with the reason.
 
 from ecomotion.columns import OCP_SUMMARY
 from ecomotion.io import read_trajectory, write_records, write_rows, write_trajectory
+from ecomotion.jobs.layout import CACHE_DIR
 from ecomotion.jobs.log import start_log
 from ecomotion.ocp import OcpSettings
-from ecomotion.prepared import load_prepared
+from ecomotion.prepared import load_cell
 from ecomotion.steps.optimize import ocp_step
 
 
 def main(input, output, params, log):
     start_log(log)
     p = params.ocp
-    station = load_prepared(input.station, p["geometry"])
+    station = load_cell(p["geometry"], p["clearance_m"], CACHE_DIR)
     start, meta = read_trajectory(input.trajectory)
     trajectory, iterations, row = ocp_step(station, p["segment"], start if meta.get("status") == "ok" else None,
                                            p["c_e"], p["N"], p["cache_dir"], OcpSettings(**p["settings"]))

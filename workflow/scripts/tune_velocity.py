@@ -7,15 +7,16 @@ still writes its outputs with the status and the reason.
 
 from ecomotion.columns import TUNING_SUMMARY
 from ecomotion.io import read_path, write_rows, write_trajectory
+from ecomotion.jobs.layout import CACHE_DIR
 from ecomotion.jobs.log import start_log
-from ecomotion.prepared import load_prepared
+from ecomotion.prepared import load_cell
 from ecomotion.steps.tune import tune_step
 
 
 def main(input, output, params, log):
     start_log(log)
     p = params.timing
-    station = load_prepared(input.station, p["geometry"])
+    station = load_cell(p["geometry"], p["clearance_m"], CACHE_DIR)
     trajectory, row = tune_step(station, p["segment"], read_path(input.path), p["c_e"], p["N"])
     write_trajectory(trajectory, output.trajectory, row["status"], p["N"])
     write_rows(TUNING_SUMMARY, [row], output.summary)

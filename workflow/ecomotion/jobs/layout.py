@@ -43,14 +43,13 @@ PATHS = {
                            "log": "results/logs/summarize_stations.log"},
 }
 
-# The inputs of the per-segment jobs: input name -> (rule, output key). ``station`` is the prepared
-# station, which the rules mark ancient: it orders the jobs after prepare_station, but a new
-# prepared file alone reruns nothing (each job's params hold its own definition).
-PREPARED = "station"
+# The inputs of the per-segment jobs: input name -> (rule, output key). The robot and the cell come
+# from the cell record of the geometry digest in their params (ecomotion.prepared.load_cell), which
+# the Snakemake process writes when it reads the workflow: no file of a station edit is their input.
 SEGMENT_INPUTS = {
-    "plan_path": {PREPARED: ("prepare_station", "station")},
-    "tune_velocity": {PREPARED: ("prepare_station", "station"), "path": ("plan_path", "path")},
-    "solve_ocp": {PREPARED: ("prepare_station", "station"), "trajectory": ("tune_velocity", "trajectory")},
+    "plan_path": {},
+    "tune_velocity": {"path": ("plan_path", "path")},
+    "solve_ocp": {"trajectory": ("tune_velocity", "trajectory")},
 }
 
 

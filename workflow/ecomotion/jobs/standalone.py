@@ -2,10 +2,10 @@
 command line (``python workflow/scripts/plan_path.py --station stud_welding --segment seg03``).
 
 The config is read and validated against ``workflow/schemas/config.schema.yaml`` with its
-defaults, as ``common.smk`` has it; the prepared station comes from the same cache as the
-workflow's (checked now if it is not there) and is written to the prepare_station output if that
-is missing; inputs, outputs and params come from :mod:`.layout` and :mod:`.params`, the tables the
-rules use. The inputs must exist (run the upstream jobs first).
+defaults, as ``common.smk`` has it; the prepared station and its cell record come from the same
+cache as the workflow's (checked now if they are not there); inputs, outputs and params come from
+:mod:`.layout` and :mod:`.params`, the tables the rules use. The inputs must exist (run the
+upstream jobs first).
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ def read_config(path: str | Path) -> dict:
 
 def standalone(rule: str, argv: list[str] | None = None) -> tuple:
     """(input, output, params, log) of one per-segment job, as its rule would give them."""
-    from ..prepared import prepared_station, write_prepared
+    from ..prepared import prepared_station
 
     ap = argparse.ArgumentParser(description=f"Run the {rule} job standalone.")
     ap.add_argument("--config", default="config/config.yaml")
@@ -59,9 +59,6 @@ def standalone(rule: str, argv: list[str] | None = None) -> tuple:
         ap.error(f"unknown segment '{a.segment}' ({a.station} has {segment_id(0)} ... {segment_id(len(segs) - 1)})")
     ce = a.ce if a.ce is not None else prepared.energy_weights[0]
     wc = {"station": a.station, "scenario": a.scenario, "segment": a.segment, "ce": ce_label(ce)}
-    prepared_file = Path(PATHS["prepare_station"]["station"].format(**wc))
-    if not prepared_file.exists():
-        write_prepared(prepared, prepared_file)
     ins = {k: v.format(**wc) for k, v in inputs(rule).items()}
     outs = {k: v.format(**wc) for k, v in outputs(rule).items()}
     params = segment_params(rule, prepared, segs[a.segment], ce)
