@@ -56,9 +56,9 @@ def job_walls(project: Path) -> pd.DataFrame:
     for f in (project / ".snakemake" / "metadata").iterdir():
         d = json.loads(f.read_text())
         out = base64.b64decode(f.name.replace("@", "/") + "===").decode()
-        key = (d["rule"], d["starttime"])
+        key = (d["rule"], tuple(d.get("log") or [out]))  # a job's outputs share its log
         r = rows.setdefault(key, {"rule": d["rule"], "start": d["starttime"], "end": d["endtime"], "outputs": []})
-        r["end"] = max(r["end"], d["endtime"])
+        r["start"], r["end"] = min(r["start"], d["starttime"]), max(r["end"], d["endtime"])
         r["outputs"].append(out)
     df = pd.DataFrame(rows.values())
     df["wall_s"] = df["end"] - df["start"]
@@ -74,6 +74,16 @@ def solve_time(project: Path, rule: str, outputs: list[str]) -> float:
         return float("nan")
     row = pd.read_parquet(project / f[0]).iloc[0]
     return float(sum(0.0 if pd.isna(row.get(c)) else row[c] for c in cols))
+
+
+def per_rule(project: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(one row per job: rule, wall, solve, overhead; the means per rule) of a project that has run."""
+    jobs = job_walls(project)
+    jobs["solve_s"] = [solve_time(project, r, o) for r, o in zip(jobs["rule"], jobs["outputs"])]
+    jobs["overhead_s"] = jobs["wall_s"] - jobs["solve_s"]
+    per = jobs.groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "mean"), solve_s=("solve_s", "mean"),
+                                   overhead_s=("overhead_s", "mean"))
+    return jobs, per.reset_index()
 
 
 def run(tree: Path, config: dict | None, cores: int, report: bool) -> dict:
@@ -106,12 +116,8 @@ def run(tree: Path, config: dict | None, cores: int, report: bool) -> dict:
             subprocess.run([sys.executable, "-m", "snakemake", "--report", "results/report.html",
                             *args[2:]], cwd=d, env=env, capture_output=True, text=True, check=True)
             out["report_wall_s"] = time.perf_counter() - t0
-        jobs = job_walls(d)
-        jobs["solve_s"] = [solve_time(d, r, o) for r, o in zip(jobs["rule"], jobs["outputs"])]
-        jobs["overhead_s"] = jobs["wall_s"] - jobs["solve_s"]
-        per = jobs.groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "mean"), solve_s=("solve_s", "mean"),
-                                       overhead_s=("overhead_s", "mean"))
-        out["rules"] = per.reset_index().to_dict("records")
+        jobs, per = per_rule(d)
+        out["rules"] = per.to_dict("records")
         out["jobs"] = int(len(jobs))
         out["overhead_total_s"] = float(jobs["overhead_s"].sum())
         return out
@@ -125,7 +131,13 @@ def main():
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--report", action="store_true", help="also time snakemake --report, as make run does")
     ap.add_argument("--json", type=Path, default=None, help="write the numbers to this file")
+    ap.add_argument("--analyze", type=Path, default=None, help="no run: the per-rule table of a project that ran")
     a = ap.parse_args()
+    if a.analyze:
+        jobs, per = per_rule(a.analyze)
+        print(per.to_string(index=False, float_format=lambda x: f"{x:.2f}"))
+        print(f"{len(jobs)} jobs, overhead of all jobs together: {jobs['overhead_s'].sum():.1f} s")
+        return
     config = None
     if a.station or a.ce:
         config = {"stations": [a.station or "stud_welding"], "run_scenarios": ["bench"],

@@ -1,0 +1,87 @@
+"""Result files: tables written without pandas read back exactly, rows follow their schema, writes are atomic."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from ecomotion import columns
+from ecomotion.io import (atomic_output, concat_tables, path_columns, read_columns, read_meta, read_path, read_table,
+                          read_trajectory, write_columns, write_rows, write_trajectory)
+from ecomotion.trajectory import MidpointTrajectory
+
+
+def trajectory(P=2, N=3, n=4, seed=0) -> MidpointTrajectory:
+    rng = np.random.default_rng(seed)
+    m = P * N
+    return MidpointTrajectory(rng.uniform(0.01, 0.1, P), N, rng.normal(size=(m + 1, n)), rng.normal(size=(m + 1, n)),
+                              rng.normal(size=(m, n)), rng.normal(size=(m, n)))
+
+
+def test_a_trajectory_reads_back_bit_for_bit_in_the_layout_pandas_gave(tmp_path):
+    tr = trajectory()
+    f = tmp_path / "t.parquet"
+    write_trajectory(tr, f, "ok", tr.N)
+    back, meta = read_trajectory(f)
+    assert meta == {"status": "ok", "N": 3}
+    for name in ("h", "q", "qd", "qdd", "u"):
+        assert np.array_equal(getattr(back, name), getattr(tr, name)), name
+    # column-major, as DataFrame.to_numpy made them before: step (iii)'s rounding depends on it
+    assert back.q.flags["F_CONTIGUOUS"] and back.u.strides == (8, 8 * len(tr.q))
+    df = read_table(f)
+    assert list(df.columns) == ["node", "t_s", "phase", "h_s"] + [f"{p}{j}_{u}" for p, u in
+                                                                  (("q", "rad"), ("qd", "rad_s"), ("qdd", "rad_s2"),
+                                                                   ("u", "nm")) for j in range(1, 5)]
+    assert np.isnan(df["u1_nm"].iloc[-1]) and list(df["phase"]) == [0, 0, 0, 1, 1, 1, 1]
+
+
+def test_a_failed_trajectory_is_an_empty_table_with_its_status(tmp_path):
+    f = tmp_path / "t.parquet"
+    write_trajectory(None, f, "failed", 10)
+    assert read_trajectory(f) == (None, {"status": "failed", "N": 10})
+    assert read_table(f).empty
+
+
+def test_a_path_reads_back_unless_planning_failed(tmp_path):
+    v = np.arange(12.0).reshape(4, 3)
+    f = tmp_path / "p.parquet"
+    write_columns(path_columns(v, np.full(4, 0.05)), f, meta={"status": "ok"})
+    assert np.array_equal(read_path(f), v) and read_path(f).flags["F_CONTIGUOUS"]
+    write_columns(path_columns(np.zeros((0, 3)), np.zeros(0)), f, meta={"status": "failed"})
+    assert read_path(f) is None and read_meta(f)["status"] == "failed"
+
+
+def test_rows_follow_their_schema_ok_and_failed_alike(tmp_path):
+    ok = columns.PLAN_STATS.row(segment=0, clearance_required_m=0.01, status="ok", reason="", vertices=5,
+                                straight=False, planner="RRTConnect", min_clearance_m=0.02, length_rad=1.5,
+                                checks=40, planning_time_s=0.3, simplify_time_s=0.1)
+    failed = columns.PLAN_STATS.row(segment=1, clearance_required_m=0.01, status="failed", reason="no path")
+    with pytest.raises(KeyError, match="no column vertexes"):
+        columns.PLAN_STATS.row(vertexes=3)
+    files = [tmp_path / "a.parquet", tmp_path / "b.parquet"]
+    write_rows(columns.PLAN_STATS, [failed], files[0])
+    write_rows(columns.PLAN_STATS, [ok], files[1])
+    concat_tables(files, tmp_path / "all.parquet", order=("c_e", "segment"))
+    df = read_table(tmp_path / "all.parquet")
+    assert list(df.columns) == columns.PLAN_STATS.names and list(df["segment"]) == [0, 1]
+    assert df["vertices"].dtype == np.int64 and df["straight"].dtype == bool  # no NaN turned the counts to floats
+    assert (df.loc[1, "vertices"], df.loc[1, "checks"], df.loc[1, "planner"]) == (0, 0, "")
+    assert np.isnan(df.loc[1, "min_clearance_m"]) and df.loc[0, "length_rad"] == 1.5
+    written = pd.DataFrame([ok])  # the same table as pandas writes it
+    pd.testing.assert_frame_equal(read_table(files[1]), written.astype({"planner": df["planner"].dtype,
+                                                                        "status": df["status"].dtype,
+                                                                        "reason": df["reason"].dtype}))
+    assert set(read_columns(files[1])) == set(columns.PLAN_STATS.names)
+
+
+def test_a_failed_write_leaves_nothing_behind(tmp_path):
+    f = tmp_path / "sub" / "x.txt"
+    with pytest.raises(RuntimeError):
+        with atomic_output(f) as tmp:
+            open(tmp, "w").write("half")
+            raise RuntimeError("killed")
+    assert not f.exists() and list((tmp_path / "sub").iterdir()) == []
+    with atomic_output(f) as tmp:
+        open(tmp, "w").write("whole")
+    assert f.read_text() == "whole" and oct(f.stat().st_mode & 0o777) == "0o644"
