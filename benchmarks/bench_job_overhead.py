@@ -3,8 +3,10 @@
 For every script of a project tree (``workflow/scripts/<rule>.py``) a fresh process runs what the
 job runs before its work: the interpreter, the preamble Snakemake puts in front of a script
 (unpickling its ``snakemake`` object needs ``snakemake.iocontainers``), the script's own imports,
-and the station it loads (``load_station``: the whole check with inverse kinematics; or
-``load_prepared``: the prepared record, no solving). Prints the medians of ``--repeat`` runs.
+and the station it loads (``load_station``: the whole check with inverse kinematics; ``load_cell``:
+the cell record of a segment job; ``load_prepared``: the prepared record; neither solves). Prints the
+medians of ``--repeat`` runs: wall times, and the process's CPU time (user + sys), which a loaded
+machine inflates less than the wall.
 
     python benchmarks/bench_job_overhead.py                      # this tree, stud_welding
     python benchmarks/bench_job_overhead.py --tree /tmp/base15   # another checkout
@@ -16,6 +18,7 @@ import argparse
 import ast
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -47,6 +50,11 @@ def script_imports(path: Path) -> str:
 
 
 def loading(source: str, station: str, prepared: Path) -> str:
+    """What the script loads of its station, as source: the cell record (segment jobs), the prepared
+    record (figure and export jobs; both from the cache ``bench`` fills) or the whole check (older trees)."""
+    if "load_cell(" in source:
+        return (f"from ecomotion.prepared import load_cell, read_prepared\n"
+                f"load_cell(read_prepared({str(prepared)!r}).geometry_digest, 0.01, {str(prepared.parent)!r})")
     if "load_prepared(" in source:
         return f"from ecomotion.prepared import load_prepared\nload_prepared({str(prepared)!r})"
     if "load_station(" in source:
@@ -61,14 +69,15 @@ def measure(tree: Path, rule: str, station: str, prepared: Path, repeat: int) ->
     env = {**os.environ, "PYTHONPATH": str(tree / "workflow"), "OMP_NUM_THREADS": "1"}
     runs = []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
         r = subprocess.run([sys.executable, "-c", probe], cwd=tree, env=env, capture_output=True, text=True)
-        wall = time.perf_counter() - t
+        wall, c2 = time.perf_counter() - t, resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = c2.ru_utime + c2.ru_stime - c.ru_utime - c.ru_stime
         if r.returncode != 0:
             raise RuntimeError(f"{rule}: {r.stderr[-2000:]}")
-        runs.append(json.loads(r.stdout.strip().splitlines()[-1]) | {"total_s": wall})
-    return {k: statistics.median(x[k] for x in runs) for k in runs[0]} | {"loads": loading(source, "", prepared)
-                                                                          .split("import ")[-1].split("\n")[0]}
+        runs.append(json.loads(r.stdout.strip().splitlines()[-1]) | {"total_s": wall, "cpu_s": cpu})
+    loads = loading(source, "", prepared).split("import ")[-1].split("\n")[0].split(",")[0]
+    return {k: statistics.median(x[k] for x in runs) for k in runs[0]} | {"loads": loads}
 
 
 def main():
@@ -82,16 +91,18 @@ def main():
     with tempfile.TemporaryDirectory() as d:
         prepared = Path(d) / "station.json"
         if (tree / "workflow" / "ecomotion" / "prepared.py").exists():  # a tree with prepared stations
-            code = (f"from ecomotion.prepared import prepare, write_prepared\n"
-                    f"write_prepared(prepare('stations/{a.station}'), {str(prepared)!r})")
-            subprocess.run([sys.executable, "-c", code], cwd=tree, env={**os.environ, "PYTHONPATH": str(tree / "workflow")},
-                           check=True)
+            code = (f"from ecomotion.prepared import prepare, store, write_prepared\n"
+                    f"p = prepare('stations/{a.station}'); write_prepared(p, {str(prepared)!r}); store(p, {d!r})")
+            subprocess.run([sys.executable, "-c", code], cwd=tree, check=True,
+                           env={**os.environ, "PYTHONPATH": str(tree / "workflow")})
         rules = sorted(p.stem for p in (tree / "workflow" / "scripts").glob("*.py") if not p.stem.startswith("_"))
         out = {r: measure(tree, r, a.station, prepared, a.repeat) for r in rules}
-    print(f"tree {tree}, station {a.station}, medians of {a.repeat} fresh processes [s]")
-    print(f"{'script':20s} {'total':>6s} {'preamble':>9s} {'imports':>8s} {'loading':>8s}  loads")
+    print(f"tree {tree}, station {a.station}, medians of {a.repeat} fresh processes [s]; load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
+    print(f"{'script':20s} {'total':>6s} {'cpu':>6s} {'preamble':>9s} {'imports':>8s} {'loading':>8s}  loads")
     for r, m in out.items():
-        print(f"{r:20s} {m['total_s']:6.2f} {m['preamble_s']:9.2f} {m['imports_s']:8.2f} {m['load_s']:8.2f}  "
+        print(f"{r:20s} {m['total_s']:6.2f} {m['cpu_s']:6.2f} {m['preamble_s']:9.2f} {m['imports_s']:8.2f} "
+              f"{m['load_s']:8.2f}  "
               f"{m['loads'] or '-'}")
     if a.json:
         a.json.write_text(json.dumps(out, indent=1))

@@ -167,15 +167,15 @@ def prepare(path: str | Path, overrides: dict | None = None) -> PreparedStation:
     """Check a station (every check, the IK of every TCP weld) and return its prepared form."""
     from .station import load_station
 
-    st = load_station(path, overrides)
-    return from_station(st, cache_key(path, overrides), overrides)
+    station = load_station(path, overrides)
+    return from_station(station, cache_key(path, overrides), overrides)
 
 
-def from_station(st, key: str, overrides: dict | None = None) -> PreparedStation:
+def from_station(station, key: str, overrides: dict | None = None) -> PreparedStation:
     """The prepared form of a checked :class:`~ecomotion.station.Station`."""
-    raw = st.raw
-    here = Path(st.file).parent
-    urdf = _where(st.robot.urdf)
+    raw = station.raw
+    here = Path(station.file).parent
+    urdf = _where(station.robot.urdf)
     tool_meshes = [_where(here / b["file"]) for b in raw["tool"]["collision"] if b["type"] == "mesh"]
     env_meshes = [_where(here / b["file"]) for b in raw["environment"] if b["type"] == "mesh"]
     files = {p: file_digest(p) for p in [urdf, *tool_meshes, *env_meshes]}
@@ -183,15 +183,15 @@ def from_station(st, key: str, overrides: dict | None = None) -> PreparedStation
                "tool": digest(raw["tool"], [files[p] for p in tool_meshes]),
                "environment": digest(raw["environment"], [files[p] for p in env_meshes])}
     digests["geometry"] = digest(digests["robot"], digests["tool"], digests["environment"])
-    s = st.settings
-    motors = st.robot.motors.as_dict() if st.robot.motors is not None else None
+    settings = station.settings
+    motors = station.robot.motors.as_dict() if station.robot.motors is not None else None
     p = PreparedStation(
-        key=key, name=st.name, file=st.file, description=st.description, overrides=dict(overrides or {}),
-        definition=raw,
-        settings={"N": s.N, "clearance_m": s.clearance_m, "energy_weights": list(s.energy_weights),
-                  "planner": dict(s.planner)},
-        joint_names=tuple(st.robot.joint_names), home=tuple(float(x) for x in st.home),
-        weld_names=tuple(st.weld_names), welds=tuple(tuple(float(x) for x in q) for q in st.welds),
+        key=key, name=station.name, file=station.file, description=station.description,
+        overrides=dict(overrides or {}), definition=raw,
+        settings={"N": settings.N, "clearance_m": settings.clearance_m, "energy_weights": list(settings.energy_weights),
+                  "planner": dict(settings.planner)},
+        joint_names=tuple(station.robot.joint_names), home=tuple(float(x) for x in station.home),
+        weld_names=tuple(station.weld_names), welds=tuple(tuple(float(x) for x in q) for q in station.welds),
         digests=digests, files=files, motors=motors)
     # The record as every later reader sees it (sorted keys, lists): params made from a fresh check and
     # from the cache must be equal, for Snakemake compares them as written.
