@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT / "workflow"))
 
 from ecomotion.collision import certify_trajectory  # noqa: E402
 from ecomotion.io import read_trajectory  # noqa: E402
-from ecomotion.jobs import ce_label, station_path  # noqa: E402
+from ecomotion.jobs.layout import ce_label, station_path  # noqa: E402
 from ecomotion.ocp import OcpSettings, cached_solver, optimize  # noqa: E402
 from ecomotion.ocp.trust_region import problem_for, regularized, solver_options  # noqa: E402
 from ecomotion.station import load_station, segments  # noqa: E402
@@ -102,7 +102,7 @@ def main():
             t0 = time.perf_counter()
             res = optimize(solver, cm, start, obj, settings)
             wall = time.perf_counter() - t0
-            from ecomotion.retime import required_stretch
+            from ecomotion.acceptance.retime import required_stretch
 
             lam = required_stretch(r.model, res.trajectory, r.qd_max, r.u_max)
             J0, J = res.start_objective, res.objective

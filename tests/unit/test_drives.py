@@ -25,13 +25,13 @@ from ecomotion.dynamics import (COULOMB_SMOOTHING_RAD_S, Friction, exact_torques
 from ecomotion.energy import Motors, electrical_energy
 from ecomotion.errors import StationError
 from ecomotion.ocp import OcpProblem, OcpSolver
-from ecomotion.retime import limit_scale, stretch_to_limits, time_scale
+from ecomotion.acceptance.retime import limit_scale, stretch_to_limits, time_scale
 from ecomotion.station import load_station
 from ecomotion.timing import TimingSettings, tune_velocity
 from ecomotion.timing.constraints import piece_grid
 from ecomotion.timing.socp import solve_piece
 from ecomotion.trajectory import MidpointTrajectory, Objective, evaluate
-from ecomotion.verify import dense_limit_ratios
+from ecomotion.acceptance.measure import dense_limit_ratios
 from test_dynamics import random_chain, states
 
 TOL = 1e-9

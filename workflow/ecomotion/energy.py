@@ -51,7 +51,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:  # energy is imported by trajectory (the objective), not the other way round
-    from .dynamics import Friction
+    from .friction import Friction
     from .trajectory import MidpointTrajectory
 
 PHASES = 3  # copper loss = PHASES * R_phase * I_rms^2
@@ -127,7 +127,7 @@ class Motors:
 
     def friction(self) -> Friction:
         """The joint-side friction model tau_f = F_v qd + F_c sign(qd) of these drives."""
-        from .dynamics import Friction
+        from .friction import Friction
 
         return Friction(self._or_zero("viscous_friction_nms_rad"), self._or_zero("coulomb_friction_nm"))
 

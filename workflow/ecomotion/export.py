@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 
-from .dynamics import rnea, sample_directions
+from .friction import rnea, sample_directions
 from .io import atomic_output, joint_cols
 from .model import Robot
 from .statuses import OPTIMIZED_VALID

@@ -11,8 +11,6 @@ rule plan_path:
         segment=plan_params,
     log:
         PATHS["plan_path"]["log"],
-    benchmark:
-        PATHS["plan_path"]["benchmark"]
     threads: 1
     resources:
         mem_mb=500,

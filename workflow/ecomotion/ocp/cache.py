@@ -31,6 +31,7 @@ def source_digest() -> str:
     for name in _SOURCES:
         h.update((here / name).read_bytes())
     h.update((here.parent / "dynamics.py").read_bytes())
+    h.update((here.parent / "friction.py").read_bytes())
     return h.hexdigest()
 
 

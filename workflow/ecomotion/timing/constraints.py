@@ -53,7 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..dynamics import Friction, active
+from ..friction import Friction, active
 from ..trajectory import Objective
 
 MIN_PIECE_LENGTH = 1e-12

@@ -14,7 +14,7 @@ duration only up to the re-grid tolerance, and its midpoint velocity is the
 mean of sigma where the convex torque uses the mean of b. :func:`scale_phase`
 therefore gives the phase its best uniform time scale within the limits at
 both ends and the middle of every interval, with the time-scaling formulas of
-:mod:`ecomotion.retime`: slower where it overshoots, faster where it has room
+:mod:`ecomotion.acceptance.retime`: slower where it overshoots, faster where it has room
 and the objective gains.
 """
 
@@ -23,9 +23,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .. import dynamics
-from ..dynamics import Friction
-from ..retime import best_scale, limit_scale, time_scale
+from .. import friction as dynamics
+from ..friction import Friction
+from ..acceptance.retime import best_scale, limit_scale, time_scale
 from ..trajectory import MidpointTrajectory, Objective
 from .constraints import PieceGrid, interval_durations
 

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ..dynamics import Friction, active
+from ..friction import Friction, active
 from ..errors import SolverError
 from ..trajectory import Evaluation, MidpointTrajectory, Objective, evaluate
 from .constraints import MIN_PIECE_LENGTH, PieceGrid, cost_weights, piece_grid, split_pieces, static_torque_ratio

@@ -27,8 +27,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .dynamics import Friction, active, inside_velocity, rnea_rows
-from .trajectory import MidpointTrajectory, Objective, evaluate
+from ..friction import Friction, active, inside_velocity, rnea_rows
+from ..trajectory import MidpointTrajectory, Objective, evaluate
 
 
 def _split(model: pin.Model, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, friction: Friction | None,

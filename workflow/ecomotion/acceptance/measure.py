@@ -1,4 +1,4 @@
-"""Independent re-evaluation of a midpoint trajectory against the robot's limits.
+"""Measuring a trajectory against the limits: independent dense re-evaluation with pinocchio's RNEA.
 
 :func:`dense_limit_ratios` samples the motion densely in time (constant
 acceleration per interval, as :meth:`MidpointTrajectory.sample` reads it),
@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .dynamics import Friction, rnea_rows, sample_directions
-from .trajectory import MidpointTrajectory
+from ..friction import Friction, rnea_rows, sample_directions
+from ..trajectory import MidpointTrajectory
 
 
 def dense_limit_ratios(
