@@ -29,6 +29,11 @@ tool:
     radius: 0.025
     length: 0.1
     xyz: [0, 0, 0.345]
+  - name: stud_tip
+    type: capsule
+    radius: 0.008
+    length: 0.024
+    xyz: [0, 0, 0.43]
 environment:
 - name: fixture
   type: box
@@ -163,7 +168,7 @@ welds:
     spin_deg: 90
 - name: stud_09
   tcp:
-    xyz: [1.7, -0.12, 0.874]
+    xyz: [1.7, -0.12, 0.894]
     normal: [0, -1, 0]
     spin_deg: 180
 - name: stud_10
@@ -198,7 +203,7 @@ welds:
     spin_deg: 90
 - name: stud_16
   tcp:
-    xyz: [1.7, 0.12, 0.874]
+    xyz: [1.7, 0.12, 0.894]
     normal: [0, 1, 0]
     spin_deg: 180
 - name: stud_17
@@ -234,6 +239,7 @@ welds:
 settings:
   N: 50
   clearance_m: 0.01
+  approach_mm: 50
   energy_weights: [0.0, 1.0e-09, 1.0e-08, 1.0e-07]
   planner: {algorithm: RRTConnect, time_limit_s: 20.0, seed: 1, simplify: true}
 

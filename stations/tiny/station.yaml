@@ -12,6 +12,7 @@ tool:
   collision:
     - {name: gun_body, type: capsule, radius: 0.07, length: 0.2, xyz: [0, 0, 0.17]}
     - {name: nozzle, type: capsule, radius: 0.025, length: 0.1, xyz: [0, 0, 0.345]}
+    - {name: stud_tip, type: capsule, radius: 0.008, length: 0.024, xyz: [0, 0, 0.43]}
 environment:
   - {name: table, type: box, size: [0.8, 1.4, 0.6], xyz: [1.7, 0, 0.3]}
   - {name: wall, type: box, size: [0.6, 0.04, 0.35], xyz: [1.7, 0, 0.775]}

@@ -14,6 +14,7 @@ tool:
   collision:
     - {name: gun_body, type: capsule, radius: 0.07, length: 0.2, xyz: [0, 0, 0.17]}
     - {name: nozzle, type: capsule, radius: 0.025, length: 0.1, xyz: [0, 0, 0.345]}
+    - {name: stud_tip, type: capsule, radius: 0.008, length: 0.024, xyz: [0, 0, 0.43]}
 environment:
   - {name: wall, type: box, size: [0.10, 1.2, 1.20], xyz: [2.10, 0, 0.60]}
   - {name: floor, type: box, size: [5.0, 4.0, 0.02], xyz: [0.8, 0, -0.011]}
@@ -24,4 +25,6 @@ welds:
 settings:
   N: 50
   clearance_m: 0.01
+  approach_mm: 0  # two joints cannot follow a straight TCP line along the tool axis
+  allow_zero_approach: true
   energy_weights: [0.0, 1.0e-8]

@@ -54,10 +54,11 @@ def with_urdf(text: str, joints: int = 2) -> tuple[dict, dict]:
     """A station on a small URDF robot (no tool bodies, an empty cell), and its files."""
     d = copy.deepcopy(TINY)
     d["robot"] = {"urdf": "robot.urdf"}
-    d["tool"] = {"mass_kg": 1.0, "tcp": {"xyz": [0, 0, 0.05]}}
+    d["tool"] = {"mass_kg": 1.0, "tcp": {"xyz": [0, 0, 0.05]}, "tcp_outside_geometry": True}
     d["environment"] = []
     d["home"] = {"joints_deg": [0] * joints}
     d["welds"] = [{"name": "w", "joints_deg": [10] * joints}]
+    d["settings"] = {**d["settings"], "approach_mm": 0, "allow_zero_approach": True}  # two joints: no tool-axis line
     return d, {"robot.urdf": robots.two_links() if text is None else text}
 
 
@@ -89,7 +90,7 @@ def box(i):
      ["512 entries, more than the 500"]),
     (lambda: edit(lambda d: d["welds"].extend({"name": f"w{i}", "joints_deg": [0, 0, 0, 0, 30, 0]}
                                               for i in range(199))), "welds", ["201 entries, more than the 200"]),
-    (lambda: edit(lambda d: d["tool"]["collision"].extend({"type": "sphere", "radius": 0.01} for _ in range(9))),
+    (lambda: edit(lambda d: d["tool"]["collision"].extend({"type": "sphere", "radius": 0.01} for _ in range(8))),
      "tool.collision", ["11 entries, more than the 10"]),
     (lambda: edit(lambda d: d["settings"].update(energy_weights=[i * 1e-9 for i in range(60)])),
      "settings.energy_weights", ["60 weights, more than the 50"]),
@@ -127,11 +128,11 @@ def test_one_mesh_placed_many_times_counts_once(tmp_path):
 # -- duplicate keys and YAML structure -------------------------------------------------------
 @pytest.mark.parametrize("text,field,words", [
     (TINY_FILE.read_text() + "welds:\n  - {name: other, joints_deg: [0, 0, 0, 0, 30, 0]}\n", "welds",
-     ["duplicate key 'welds' at line 28, column 1 (first at line 20)"]),
+     ["duplicate key 'welds' at line 29, column 1 (first at line 21)"]),
     (TINY_FILE.read_text().replace("planner: {time_limit_s: 10.0}", "planner: {seed: 1, time_limit_s: 10.0, seed: 2}"),
-     "settings.planner.seed", ["duplicate key 'seed'", "at line 27, column 42 (first at line 27, column 13)"]),
-    (TINY_FILE.read_text().replace("  N: 10\n", "  N: 10\n  1: 2\n"), "line 25, column 3", ["'1' is read as a number"]),
-    (TINY_FILE.read_text() + "---\nname: second\n", "line 28, column 1", ["expected a single document"]),
+     "settings.planner.seed", ["duplicate key 'seed'", "at line 28, column 42 (first at line 28, column 13)"]),
+    (TINY_FILE.read_text().replace("  N: 10\n", "  N: 10\n  1: 2\n"), "line 26, column 3", ["'1' is read as a number"]),
+    (TINY_FILE.read_text() + "---\nname: second\n", "line 29, column 1", ["expected a single document"]),
     ("a: " + "[" * 40 + "]" * 40 + "\n", "line 1, column 36", ["nested more than 32 levels"]),
     ("a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
         f"{c}: &{c} [{', '.join([f'*{p}'] * 10)}]\n" for p, c in zip("abcdef", "bcdefg")), "(file)",

@@ -38,8 +38,9 @@ def _segment_distance(p, a, b):
 
 def test_signed_distance_decreases_into_penetration(ball_cell):
     """Joint 5 turns the tool up towards the ball until the tool axis points at its centre: the clearance
-    falls strictly at every step, follows the sphere-capsule signed distance computed by hand (gun body
-    and nozzle segments turning about the wrist), and ends in a penetration of 9.8 cm, reported negative."""
+    falls strictly at every step, follows the sphere-capsule signed distance computed by hand (gun body,
+    nozzle and stud tip segments turning about the wrist), and ends in a penetration of 10.8 cm, reported
+    negative."""
     rel = BALL_CENTRE - WRIST
     top = np.arctan2(rel[2], rel[0])  # the tool axis through the ball's centre
     angles = np.linspace(0.0, top, 13)
@@ -49,10 +50,12 @@ def test_signed_distance_decreases_into_penetration(ball_cell):
         u = np.array([np.cos(a), 0.0, np.sin(a)])
         gun = _segment_distance(BALL_CENTRE, WRIST + 0.27 * u, WRIST + 0.47 * u) - 0.07 - 0.1
         nozzle = _segment_distance(BALL_CENTRE, WRIST + 0.495 * u, WRIST + 0.595 * u) - 0.025 - 0.1
-        hand.append(min(gun, nozzle))
+        tip = _segment_distance(BALL_CENTRE, WRIST + 0.618 * u, WRIST + 0.642 * u) - 0.008 - 0.1
+        hand.append(min(gun, nozzle, tip))
     assert np.allclose(phis, hand, atol=1e-6)
     assert np.all(np.diff(phis) < 0)
-    assert phis[-1] == pytest.approx(np.linalg.norm(rel) - 0.595 - 0.025 - 0.1, abs=1e-6) and phis[-1] < -0.09
+    assert np.linalg.norm(rel) < 0.642  # the tip's segment passes through the ball's centre
+    assert phis[-1] == pytest.approx(-0.008 - 0.1, abs=1e-6)
 
 
 def test_weights_bound_point_velocities(ball_cell):

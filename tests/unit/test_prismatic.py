@@ -238,10 +238,11 @@ def test_telescope_lever_arms_grow_with_the_travel(tmp_path):
     and turns by 6 rad while the shoulder tips it over, so the turntable's lever arm grows fast."""
     d = copy.deepcopy(TINY)
     d["robot"] = {"urdf": "track.urdf"}
-    d["tool"] = {"mass_kg": 0.0, "tcp": {"xyz": [0, 0, 0.05]}}
+    d["tool"] = {"mass_kg": 0.0, "tcp": {"xyz": [0, 0, 0.05]}, "tcp_outside_geometry": True}
     d["environment"] = []
     d["home"] = {"joints_deg": [0, 0, 0.0, 0]}
     d["welds"] = [{"name": "w", "joints_deg": [10, 10, 0.5, 10]}]
+    d["settings"] = {**d["settings"], "approach_mm": 0, "allow_zero_approach": True}  # four joints: no tool-axis line
     st = load_station(write(tmp_path, d, robots.telescope()))
     assert st.robot.prismatic == (False, False, True, False)
     cm = st.collision_model()
@@ -259,8 +260,8 @@ def test_telescope_lever_arms_grow_with_the_travel(tmp_path):
 
 
 def over_the_pillar(track, height: float) -> np.ndarray:
-    """A configuration with the TCP above the pillar's centre at ``height``, pointing down (the nozzle
-    tip is 30 mm beyond the TCP, the pillar's top at 1.6 m)."""
+    """A configuration with the TCP above the pillar's centre at ``height``, pointing down (the stud tip
+    ends at the TCP, the pillar's top is at 1.6 m)."""
     seed = track.home.copy()
     seed[0] = 0.5
     target = tcp_target({"xyz": [1.0, -1.45, height], "normal": [0, 0, 1], "spin_deg": 90})
@@ -277,7 +278,7 @@ def test_certified_track_motions_keep_the_clearance(track):
     dense = Dense(track.robot)
     along = np.zeros(track.robot.nq)
     along[0] = 0.6
-    over, into = over_the_pillar(track, 1.595), over_the_pillar(track, 1.55)
+    over, into = over_the_pillar(track, 1.625), over_the_pillar(track, 1.58)
     motions = [(over - along, over + along), (into - along, into + along)]
     rng = np.random.default_rng(5)
     for _ in range(6):

@@ -16,9 +16,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .approach import (DEFAULT_APPROACH_M, TOUCH_TOL_M, WeldApproach, check_tip, exempt_length, exempt_models,
+                       approach_room, solve_approach, touched_bodies)
 from .collision import CollisionModel
 from .errors import StationError
-from .kinematics import solve_ik, tcp_target
+from .kinematics import solve_ik, tcp_pose, tcp_target
 from .model import (UNIT_FACTOR, Body, Robot, build_environment, build_robot, check_sizes, digest,
                     read_station_file, se3_from)
 
@@ -35,6 +37,8 @@ class Settings:
     clearance_m: float
     energy_weights: tuple[float, ...]
     planner: dict
+    approach_m: float = DEFAULT_APPROACH_M  # approach and depart distance along the tool axis [m]
+    allow_zero_approach: bool = False
 
 
 @dataclass(frozen=True)
@@ -49,6 +53,8 @@ class Station:
     welds: tuple[np.ndarray, ...]  # [rad]
     settings: Settings
     raw: dict
+    approaches: tuple[WeldApproach, ...] = ()  # per weld: its approach/depart point and the tip's contact
+    tips: tuple[str, ...] = ()  # the tool bodies that reach the TCP (exempt against touched bodies at a weld)
 
     def collision_model(self, clearance: float | None = None) -> CollisionModel:
         return CollisionModel(self.robot, list(self.environment),
@@ -113,7 +119,28 @@ def _settings(raw: dict) -> Settings:
     if not p["range_rad"] >= 0:
         raise StationError(file, "settings.planner.range_rad",
                            f"must be zero (OMPL chooses) or positive, got {p['range_rad']}")
-    return Settings(int(s["N"]), float(dc), tuple(float(c) for c in ce), dict(p))
+    zero_ok = bool(s["allow_zero_approach"])
+    approach = _approach_m(file, "settings.approach_mm", s.get("approach_mm"), float(dc), zero_ok)
+    return Settings(int(s["N"]), float(dc), tuple(float(c) for c in ce), dict(p), approach, zero_ok)
+
+
+def _approach_m(file, field, mm, d_c: float, zero_ok: bool) -> float:
+    """An approach distance [mm] in m: 0 only with allow_zero_approach, else beyond the exempt stretch."""
+    if mm is None:
+        return DEFAULT_APPROACH_M
+    if not mm >= 0:
+        raise StationError(file, field, f"must be zero or positive, got {mm}")
+    if mm == 0:
+        if not zero_ok:
+            raise StationError(file, field, "is 0: the tool would move straight into the weld pose",
+                               "set settings.allow_zero_approach: true to allow it")
+        return 0.0
+    low = exempt_length(d_c) * 1000
+    if mm <= low:
+        raise StationError(file, field, f"is {mm} mm, must be more than d_c + 5 mm = {low:.0f} mm",
+                           "the last d_c + 5 mm at the weld are the tip's contact stretch, and the approach point "
+                           "needs the full clearance")
+    return mm / 1000.0
 
 
 def _config(file, field, values, robot: Robot) -> np.ndarray:
@@ -169,7 +196,8 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
     check_configuration(file, "home.joints_deg", home, robot, cm)
     if not raw["welds"]:
         raise StationError(file, "welds", "the weld sequence is empty")
-    names, qs = [], []
+    tips = check_tip(file, robot, raw["tool"])
+    names, qs, approaches = [], [], []
     prev = home
     for i, w in enumerate(raw["welds"]):
         f = f"welds[{i}]"
@@ -177,16 +205,31 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
             raise StationError(file, f"{f}.name", f"duplicate weld name '{w['name']}'")
         if ("joints_deg" in w) == ("tcp" in w):
             raise StationError(file, f, "give exactly one of joints_deg and tcp")
+        dist = (_approach_m(file, f"{f}.approach_mm", w["approach_mm"], cm.d_c, settings.allow_zero_approach)
+                if "approach_mm" in w else settings.approach_m)
         if "joints_deg" in w:
             q = _config(file, f"{f}.joints_deg", w["joints_deg"], robot)
+            target = tcp_pose(robot, q)
         else:
             t = w["tcp"]
             if ("rpy_deg" in t) == ("normal" in t):
                 raise StationError(file, f"{f}.tcp", "give exactly one of rpy_deg and normal")
             if "normal" in t and np.linalg.norm(t["normal"]) < 1e-9:
                 raise StationError(file, f"{f}.tcp.normal", "is the zero vector")
-            res = solve_ik(robot, tcp_target(t), prev, home, accept=lambda x: cm.slack(x) >= 0,
-                           seed=i)
+            target = tcp_target(t)
+        # The tip touches the part at the weld: exempt only against the bodies it touches, only with
+        # an approach move (the last stretch of a straight line; a zero approach keeps d_c everywhere).
+        touched = touched_bodies(robot, env, tips, target, cm.d_c) if dist > 0 else {}
+        for body, d in touched.items():
+            if d < -TOUCH_TOL_M:
+                raise StationError(file, f, f"the tool's tip penetrates {body} by {-d * 1000:.1f} mm at the weld",
+                                   f"at most {TOUCH_TOL_M * 1000:.0f} mm: is the weld position on the part's surface?")
+        models = exempt_models(robot, env, cm.d_c, tips, touched)
+        if "tcp" in w:
+            def accept(x, models=models, dist=dist):  # the weld, and its approach point with room to move
+                return all(m.slack(x) >= 0 for m in models) and (dist == 0 or approach_room(robot, cm, x, dist))
+
+            res = solve_ik(robot, target, prev, home, accept=accept, seed=i)
             if res.q is None:
                 hint = (f"best attempt {res.position_error_m * 1000:.1f} mm and "
                         f"{math.degrees(res.rotation_error_rad):.2f} deg off the target")
@@ -197,15 +240,29 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
                     hint += ": is it in millimetres?" if far > UNIT_FACTOR * robot.reach_m else ""
                 raise StationError(file, f"{f}.tcp", f"inverse kinematics failed: {res.reason}", hint)
             q = res.q
-        check_configuration(file, f"{f}", q, robot, cm)
+        for m in models:
+            check_configuration(file, f"{f}", q, robot, m)
+        q_app = q
+        if dist > 0:
+            q_app = solve_approach(file, f"{f}.approach_mm", robot, cm, q, dist)
+            try:
+                check_configuration(file, f"{f}.approach_mm", q_app, robot, cm)
+            except StationError as e:
+                raise StationError(file, e.field, f"at the approach point {dist * 1000:.0f} mm out: {e.reason}",
+                                   e.hint) from None
         names.append(w["name"])
         qs.append(q)
+        approaches.append(WeldApproach(dist, q_app, target.homogeneous.copy(), tuple(sorted(touched))))
         prev = q
     return Station(raw["name"], file, raw["description"], robot, tuple(env), home, tuple(names), tuple(qs),
-                   settings, raw)
+                   settings, raw, tuple(approaches), tips)
 
 
 def segments(station: Station) -> list[Segment]:
-    """home -> weld 1 -> ... -> weld n -> home, as n + 1 independent rest-to-rest moves."""
-    pts = [("home", station.home)] + list(zip(station.weld_names, station.welds)) + [("home", station.home)]
+    """home -> weld 1 -> ... -> weld n -> home, as n + 1 independent rest-to-rest moves.
+
+    A weld's end of a segment is its approach (= depart) point; the short moves between that point
+    and the weld itself are the weld's approach and depart moves (:mod:`ecomotion.approach`)."""
+    ends = [a.q for a in station.approaches] if station.approaches else list(station.welds)
+    pts = [("home", station.home)] + list(zip(station.weld_names, ends)) + [("home", station.home)]
     return [Segment(i, a[0], b[0], a[1], b[1]) for i, (a, b) in enumerate(zip(pts[:-1], pts[1:]))]

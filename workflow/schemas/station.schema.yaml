@@ -188,9 +188,18 @@ properties:
       tcp: {$ref: "#/$defs/pose", description: "Tool centre point frame in the flange frame."}
       collision:
         type: array
-        description: Collision bodies of the tool, placed in the flange frame.
+        description: >
+          Collision bodies of the tool, placed in the flange frame. They must reach the TCP (some body
+          within 1 mm of tool.tcp): the tool is modelled to its tip, and the tip is what touches the part
+          at a weld (see settings.approach_mm).
         items: {$ref: "#/$defs/shape"}
         default: []
+      tcp_outside_geometry:
+        type: boolean
+        description: >
+          The TCP lies in free space on purpose (e.g. a laser focus), so the collision bodies need not
+          reach it; no body is then exempt at the welds.
+        default: false
   environment:
     type: array
     description: Static cell geometry (fixtures, parts, pillars, fences), placed in the station frame.
@@ -214,6 +223,7 @@ properties:
         name: {type: string, description: "Unique weld name."}
         joints_deg: {$ref: "#/$defs/configuration"}
         tcp: {$ref: "#/$defs/tcp_pose"}
+        approach_mm: {type: number, description: "This weld's approach and depart distance [mm], overriding settings.approach_mm."}
   settings:
     type: object
     description: Discretisation, clearance, energy weights and planner settings.
@@ -228,6 +238,18 @@ properties:
         type: number
         description: Smallest allowed distance d_c between robot and environment, and between non-adjacent links [m].
         default: 0.01
+      approach_mm:
+        type: number
+        description: >
+          Approach and depart distance [mm]: every weld's approach point is its TCP pose moved back this far
+          along the tool axis (along the surface normal); the moves between welds start and end there, and the
+          straight moves in and out are the weld's approach and depart moves. More than d_c + 5 mm (the last
+          d_c + 5 mm at the weld are where the tip may touch the part), or 0 with allow_zero_approach.
+        default: 50.0
+      allow_zero_approach:
+        type: boolean
+        description: Allow approach_mm 0 (the moves between welds then end at the welds, which keep d_c with the whole tool).
+        default: false
       energy_weights:
         type: array
         items: {type: number}

@@ -1,0 +1,437 @@
+"""Approach and depart moves at the welds: the tool's tip, the exempt contact, straight TCP lines.
+
+A stud or spot gun touches the part at the weld and nowhere else. Every weld
+therefore gets an *approach point*: the weld's TCP pose moved back along the
+tool axis by ``approach_m`` (along the outward surface normal, away from the
+part), solved by inverse kinematics from the weld's configuration (the same
+arm branch). The moves between welds run from one weld's approach point (its
+depart point: the gun retracts along the line it came in on) to the next
+weld's, with the whole tool, tip included, at clearance >= d_c. The short
+moves in and out are straight TCP lines along the normal.
+
+The tip and its contact:
+
+* :func:`tip_bodies`: the tool's collision bodies that reach the TCP (within
+  :data:`TIP_REACH_TOL_M`); a tool whose geometry stops short of its TCP is
+  refused (:func:`check_tip`) unless the station says the TCP lies in free
+  space on purpose (``tool.tcp_outside_geometry``).
+* :func:`touched_bodies`: the cell bodies the tip touches at a weld (within
+  :data:`TOUCH_TOL_M`) and those behind the touched surface (deeper along the
+  tool axis than the weld point, e.g. the fixture under a panel), from the TCP
+  pose alone (the tip is rigid with the TCP).
+* :func:`exempt_models`: the collision models of the contact: every pair
+  except (tip body, touched body), as two :class:`CollisionModel` s whose
+  minimum is that clearance (the whole robot against the other cell bodies;
+  the robot without its tip against the touched ones). Only the last
+  :func:`exempt_length` = d_c + :data:`EXEMPT_MARGIN_M` of a move, measured
+  along the normal from the weld, uses them; the rest of the move, like every
+  segment, uses the full model.
+
+A move (:func:`weld_moves`): the joint path is the straight joint-space line
+between the approach and the weld configurations, bisected with IK points on
+the TCP line until the TCP of every piece stays within :data:`LINE_TOL_M` and
+its orientation within :data:`LINE_TOL_RAD` of the line (measured on samples
+at most 0.5 mm apart); step (ii) times it at c_e = 0 (time-optimal under the
+same limits); :func:`ecomotion.verdict.judge` checks the limits densely and the
+clearance certificate runs on the two time windows with their models.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from .bodies import Body
+from .collision import CollisionModel, certify_trajectory
+from .errors import EcomotionError, StationError
+from .kinematics import solve_ik, tcp_pose
+from .robot import Robot
+from .timing import ConvexSolveError, TimingSettings, tune_velocity
+from .trajectory import MidpointTrajectory, Objective
+from .verdict import judge
+
+DEFAULT_APPROACH_M = 0.05  # stations that do not set settings.approach_mm
+TIP_REACH_TOL_M = 1e-3  # the tool's collision geometry must come this close to the TCP
+TOUCH_TOL_M = 1e-3  # a cell body this close to the tip at the weld is touched by it
+EXEMPT_MARGIN_M = 5e-3  # the exempt stretch at the weld is d_c + this, along the normal
+LINE_TOL_M = 5e-4  # TCP position off the straight line, at most
+LINE_TOL_RAD = 1e-3  # TCP orientation off the weld's, at most (0.057 deg)
+SAMPLE_SPACING_M = 5e-4  # TCP samples along a piece when the deviation is measured
+MAX_PIECES = 64
+APPROACH_ROOM_M = 1e-4  # a weld's IK solution is taken only if its approach point has d_c + 0.1 mm: the
+# certificates of the segment and of the moves that end there need slack (they fail below 1e-5 m)
+MOVES = ("approach", "depart")
+
+
+# -- the tip -------------------------------------------------------------------------------
+def _tcp_local(robot: Robot) -> pin.SE3:
+    """The TCP frame in its parent joint's frame."""
+    return robot.model.frames[robot.tcp_frame].placement
+
+
+def _point_distance(geometry, placement: pin.SE3, point: np.ndarray) -> float:
+    """coal distance from ``point`` to a geometry placed at ``placement`` (0 inside or on it)."""
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    req.gjk_tolerance = 1e-9
+    dot = coal.Sphere(1e-9)
+    d = coal.distance(geometry, coal.Transform3s(placement.rotation, placement.translation), dot,
+                      coal.Transform3s(np.eye(3), np.asarray(point, float)), req, res)
+    return max(float(d), 0.0)
+
+
+def tool_gap(robot: Robot) -> list[tuple[str, float]]:
+    """(tool body name, distance from the TCP [m]) of every tool collision body, nearest first."""
+    tcp = _tcp_local(robot).translation
+    out = [(g.name, _point_distance(g.geometry, g.placement, tcp))
+           for g, link in zip(robot.geometry.geometryObjects, robot.link_of) if g.name.startswith("tool/")]
+    return sorted(out, key=lambda x: x[1])
+
+
+def tip_bodies(robot: Robot) -> tuple[str, ...]:
+    """Names (``tool/<name>``) of the tool bodies that reach the TCP."""
+    return tuple(n for n, d in tool_gap(robot) if d <= TIP_REACH_TOL_M)
+
+
+def check_tip(file: str, robot: Robot, tool: dict) -> tuple[str, ...]:
+    """The tip bodies; refuses a tool whose collision geometry stops short of its TCP.
+
+    With ``tool.tcp_outside_geometry: true`` the TCP may lie in free space (a laser focus, a
+    camera's working point): no body touches at the welds then, and none is exempt."""
+    tips = tip_bodies(robot)
+    if tool.get("tcp_outside_geometry", False):
+        return ()
+    if not tips:
+        gaps = tool_gap(robot)
+        near = (f"the nearest body, '{gaps[0][0][5:]}', ends {gaps[0][1] * 1000:.1f} mm short of it"
+                if gaps else "the tool has no collision bodies")
+        raise StationError(file, "tool.collision", f"no collision body reaches the TCP: {near}",
+                           f"model the tool to its tip (within {TIP_REACH_TOL_M * 1000:.0f} mm of tool.tcp), or set "
+                           "tool.tcp_outside_geometry: true if the TCP lies in free space on purpose")
+    return tips
+
+
+# -- the contact at a weld -----------------------------------------------------------------
+def _tip_world(robot: Robot, tip: str, T_tcp: pin.SE3) -> tuple[object, pin.SE3]:
+    g = robot.geometry.geometryObjects[robot.geometry.getGeometryId(tip)]
+    return g.geometry, T_tcp * _tcp_local(robot).inverse() * g.placement
+
+
+def touched_bodies(robot: Robot, environment, tips: tuple[str, ...], T_tcp: pin.SE3,
+                   d_c: float) -> dict[str, float]:
+    """{cell body name: distance [m]} of the bodies the tip touches with the TCP at ``T_tcp``: within
+    :data:`TOUCH_TOL_M` of a tip body (negative: penetrating by that much), and the bodies behind
+    them, within d_c of the tip but nearest to it more than :data:`TOUCH_TOL_M` deeper along the
+    tool axis than the weld point (under the part's surface, e.g. the fixture a panel lies on)."""
+    out: dict[str, float] = {}
+    req = coal.DistanceRequest()
+    req.gjk_tolerance = 1e-9
+    z, p0 = T_tcp.rotation[:, 2], T_tcp.translation
+    for tip in tips:
+        geom, M = _tip_world(robot, tip, T_tcp)
+        tf = coal.Transform3s(M.rotation, M.translation)
+        for b in environment:
+            res = coal.DistanceResult()
+            d = float(coal.distance(geom, tf, b.geometry, coal.Transform3s(b.placement.rotation,
+                                                                            b.placement.translation), req, res))
+            behind = d < d_c and float(z @ (np.asarray(res.getNearestPoint2()) - p0)) > TOUCH_TOL_M
+            if d <= TOUCH_TOL_M or behind:
+                out[b.name] = min(d, out.get(b.name, np.inf))
+    return out
+
+
+def _without(robot: Robot, names: tuple[str, ...]) -> Robot:
+    """The robot without the named collision bodies and without self-collision pairs."""
+    gm = robot.geometry.copy()
+    for n in names:
+        gm.removeGeometryObject(n)
+    link_of = tuple(lk for g, lk in zip(robot.geometry.geometryObjects, robot.link_of) if g.name not in names)
+    return dataclasses.replace(robot, geometry=gm, link_of=link_of, self_pairs=())
+
+
+def exempt_models(robot: Robot, environment, d_c: float, tips: tuple[str, ...],
+                  touched) -> tuple[CollisionModel, ...]:
+    """Collision models whose smallest clearance is that of every pair except (tip body, touched body).
+
+    With nothing touched, the one full model. Otherwise the whole robot against the untouched cell
+    bodies (self pairs included) and the robot without its tip bodies against the touched ones."""
+    env = list(environment)
+    touched = set(touched)
+    if not touched or not tips:
+        return (CollisionModel(robot, env, d_c),)
+    rest = [b for b in env if b.name not in touched]
+    hit = [b for b in env if b.name in touched]
+    return CollisionModel(robot, rest, d_c), CollisionModel(_without(robot, tips), hit, d_c)
+
+
+def exempt_length(d_c: float) -> float:
+    """Length of the stretch at the weld, along the normal, where the tip may touch the part [m]."""
+    return d_c + EXEMPT_MARGIN_M
+
+
+def approach_pose(T_weld: pin.SE3, distance: float) -> pin.SE3:
+    """The weld's TCP pose moved back along the tool axis (the tool's z points into the part)."""
+    return T_weld * pin.SE3(np.eye(3), np.array([0.0, 0.0, -float(distance)]))
+
+
+@dataclass(frozen=True)
+class WeldApproach:
+    """A weld's approach (and depart) point, as the station resolved it."""
+
+    distance_m: float  # from the weld along the normal (0: none)
+    q: np.ndarray  # approach/depart configuration [rad] (the weld's own when distance_m is 0)
+    T_weld: np.ndarray  # TCP pose at the weld, 4x4 homogeneous
+    touched: tuple[str, ...]  # cell bodies the tip touches at the weld (exempt in the last stretch)
+
+
+def solve_approach(file: str, field: str, robot: Robot, cm: CollisionModel, q_weld: np.ndarray,
+                   distance: float) -> np.ndarray:
+    """The approach configuration: IK from the weld's configuration, clearance >= d_c with the whole tool."""
+    T = approach_pose(tcp_pose(robot, q_weld), distance)
+    res = solve_ik(robot, T, q_weld, q_weld, accept=lambda x: cm.slack(x) >= 0, n_random=0)
+    if res.q is None:
+        c = cm.clearance(_nearest_ik(robot, T, q_weld))
+        hint = (f"{c.pair[0]} and {c.pair[1]} are {c.phi * 1000:.1f} mm apart there, d_c is {cm.d_c * 1000:.1f} mm"
+                if res.reason.startswith("every") else
+                f"{res.position_error_m * 1000:.1f} mm off; a shorter approach_mm may be reachable")
+        raise StationError(file, field, f"approach point {distance * 1000:.0f} mm out along the tool axis: "
+                                        f"{res.reason}", hint)
+    return res.q
+
+
+def approach_room(robot: Robot, cm: CollisionModel, q_weld: np.ndarray, distance: float) -> bool:
+    """Whether the weld configuration's approach point (same branch) keeps d_c + :data:`APPROACH_ROOM_M`."""
+    T = approach_pose(tcp_pose(robot, q_weld), distance)
+    res = solve_ik(robot, T, q_weld, q_weld, n_random=0)
+    return res.q is not None and cm.slack(res.q) >= APPROACH_ROOM_M
+
+
+def _nearest_ik(robot, T, q0):
+    r = solve_ik(robot, T, q0, q0, n_random=0)
+    return r.q if r.q is not None else q0
+
+
+# -- the straight line ---------------------------------------------------------------------
+def _height(robot: Robot, data, q, T_weld: pin.SE3) -> float:
+    """The TCP's distance from the weld along the outward normal (-z of the weld's TCP frame) [m]."""
+    pin.framesForwardKinematics(robot.model, data, q)
+    p = data.oMf[robot.tcp_frame].translation
+    return float(-(T_weld.rotation[:, 2] @ (p - T_weld.translation)))
+
+
+def line_deviation(robot: Robot, path: np.ndarray, T_weld: pin.SE3, distance: float,
+                   spacing: float = SAMPLE_SPACING_M) -> tuple[float, float, np.ndarray]:
+    """(largest TCP distance from the line [m], largest orientation error [rad], per piece max distance)
+    of a joint path sampled on each straight joint-space piece at most ``spacing`` apart in TCP travel."""
+    data = robot.model.createData()
+    p0 = T_weld.translation
+    axis = -T_weld.rotation[:, 2]  # outward normal: the line is p0 + h axis, 0 <= h <= distance
+    R0 = T_weld.rotation
+    worst_p, worst_r, per = 0.0, 0.0, []
+    for a, b in zip(path[:-1], path[1:]):
+        ha, hb = _height(robot, data, a, T_weld), _height(robot, data, b, T_weld)
+        n = max(16, int(math.ceil(abs(ha - hb) / spacing)))
+        piece = 0.0
+        for s in np.linspace(0.0, 1.0, n + 1):
+            pin.framesForwardKinematics(robot.model, data, a + s * (b - a))
+            M = data.oMf[robot.tcp_frame]
+            r = M.translation - p0
+            h = float(np.clip(axis @ r, 0.0, distance))
+            dp = float(np.linalg.norm(r - h * axis))
+            dr = float(np.linalg.norm(pin.log3(R0.T @ M.rotation)))
+            piece = max(piece, dp)
+            worst_r = max(worst_r, dr)
+        per.append(piece)
+        worst_p = max(worst_p, piece)
+    return worst_p, worst_r, np.array(per)
+
+
+def line_path(robot: Robot, q_approach: np.ndarray, q_weld: np.ndarray, T_weld: pin.SE3, distance: float,
+              tol_m: float = LINE_TOL_M, tol_rad: float = LINE_TOL_RAD) -> tuple[np.ndarray, float, float]:
+    """Joint path (approach -> weld) whose straight pieces keep the TCP on the line within tolerance.
+
+    Pieces are bisected where they leave it: the new vertex is the IK solution (from the pieces'
+    joint midpoint, no other seed) of the line's pose halfway between their ends. Returns (vertices,
+    largest position deviation [m], largest orientation deviation [rad])."""
+    data = robot.model.createData()
+    verts = [np.asarray(q_approach, float), np.asarray(q_weld, float)]
+    while True:
+        dev_p, dev_r, per = line_deviation(robot, np.array(verts), T_weld, distance)
+        if dev_p <= tol_m and dev_r <= tol_rad:
+            return np.array(verts), dev_p, dev_r
+        if len(verts) - 1 >= MAX_PIECES:
+            raise EcomotionError(f"the TCP leaves the straight line by {dev_p * 1000:.3f} mm "
+                                 f"({math.degrees(dev_r):.3f} deg) with {MAX_PIECES} pieces (a singularity?)")
+        out = [verts[0]]
+        for k, (a, b) in enumerate(zip(verts[:-1], verts[1:])):
+            if per[k] > tol_m or dev_r > tol_rad:
+                h = 0.5 * (_height(robot, data, a, T_weld) + _height(robot, data, b, T_weld))
+                res = solve_ik(robot, approach_pose(T_weld, h), 0.5 * (a + b), 0.5 * (a + b), n_random=0)
+                if res.q is None:
+                    raise EcomotionError(f"inverse kinematics failed on the line {h * 1000:.1f} mm from the weld: "
+                                         f"{res.reason}")
+                out.append(res.q)
+            out.append(b)
+        verts = out
+
+
+# -- time windows of a trajectory ----------------------------------------------------------
+def window(robot: Robot, traj: MidpointTrajectory, t0: float, t1: float) -> MidpointTrajectory | None:
+    """The part of ``traj`` between times t0 and t1 as a trajectory of one-interval phases (the same
+    continuous motion; torques recomputed at the new midpoints). None if the window is empty."""
+    t = traj.t
+    h_all = traj.interval_h
+    data = robot.model.createData()
+    hs, q, qd, qdd = [], [], [], []
+    for k in range(len(traj.qdd)):
+        a_, b_ = max(t0, t[k]) - t[k], min(t1, t[k + 1]) - t[k]
+        if b_ - a_ <= 1e-12 * max(1.0, float(h_all[k])):
+            continue
+        v, acc, q0 = traj.qd[k], traj.qdd[k], traj.q[k]
+        if not q:
+            q.append(q0 + v * a_ + 0.5 * acc * a_ * a_)
+            qd.append(v + acc * a_)
+        q.append(q0 + v * b_ + 0.5 * acc * b_ * b_)
+        qd.append(v + acc * b_)
+        qdd.append(acc)
+        hs.append(b_ - a_)
+    if not hs:
+        return None
+    q, qd, qdd = np.array(q), np.array(qd), np.array(qdd)
+    qm, vm = 0.5 * (q[1:] + q[:-1]), 0.5 * (qd[1:] + qd[:-1])
+    u = np.array([pin.rnea(robot.model, data, qm[i], vm[i], qdd[i]) for i in range(len(qdd))])
+    return MidpointTrajectory(np.array(hs), 1, q, qd, qdd, u)
+
+
+def exempt_start(robot: Robot, traj: MidpointTrajectory, T_weld: pin.SE3, length: float,
+                 towards: bool) -> float:
+    """Time at which the TCP crosses ``length`` from the weld along the normal.
+
+    towards (approach): the first time the height drops below ``length``; otherwise (depart) the last
+    time it is below. Sampled every 1 ms, then bisected to 1e-9 s on the crossing interval."""
+    data = robot.model.createData()
+    T = traj.duration
+    times = np.append(np.arange(0.0, T, 1e-3), T)
+    q, _, _ = traj.sample(times)
+    h = np.array([_height(robot, data, x, T_weld) for x in q])
+    below = h < length
+    if not below.any():
+        return T if towards else 0.0
+    i = int(np.argmax(below)) if towards else int(len(below) - 1 - np.argmax(below[::-1]))
+    if towards and i == 0:
+        return 0.0
+    if not towards and i == len(below) - 1:
+        return T
+    lo, hi = (times[i - 1], times[i]) if towards else (times[i], times[i + 1])
+
+    def above(tt):
+        return _height(robot, data, traj.sample(np.array([tt]))[0][0], T_weld) >= length
+
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if above(mid) == towards:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo < 1e-9:
+            break
+    return hi if towards else lo
+
+
+# -- the moves -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class MoveResult:
+    """One approach or depart move of one weld."""
+
+    weld: str
+    move: str  # "approach" (approach point -> weld) or "depart" (weld -> depart point)
+    status: str  # "ok" or "failed"
+    reason: str
+    trajectory: MidpointTrajectory | None
+    distance_m: float
+    exempt_m: float  # length of the stretch at the weld with the tip exempt against the touched bodies
+    touched: tuple[str, ...]
+    pieces: int = 0
+    line_deviation_m: float = np.nan
+    line_rotation_rad: float = np.nan
+    travel_time_s: float = np.nan
+    exempt_time_s: float = np.nan  # time spent in the exempt stretch
+    min_clearance_m: float = np.nan  # outside the exempt stretch, the whole robot and tool (certified)
+    min_clearance_exempt_m: float = np.nan  # in the exempt stretch, every pair but tip x touched (certified)
+    peak_velocity_ratio: float = np.nan
+    peak_torque_ratio: float = np.nan
+    solver_status: str = "not_solved"
+
+    def row(self) -> dict:
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "trajectory"}
+        d["touched"] = ",".join(self.touched)
+        return d
+
+
+def _move(robot, environment, d_c, tips, weld: str, move: str, path: np.ndarray, T_weld: pin.SE3,
+          ap: WeldApproach, dev: tuple[float, float], N: int) -> MoveResult:
+    base = dict(weld=weld, move=move, distance_m=ap.distance_m, exempt_m=exempt_length(d_c) if ap.touched else 0.0,
+                touched=ap.touched)
+    base |= dict(pieces=len(path) - 1, line_deviation_m=dev[0], line_rotation_rad=dev[1])
+    try:
+        res = tune_velocity(robot.model, path, robot.qd_max, robot.u_max, Objective(c_e=0.0), TimingSettings(N=N))
+    except ConvexSolveError as e:
+        return MoveResult(status="failed", reason=str(e), trajectory=None, solver_status=e.status, **base)
+    traj = res.trajectory
+    v = judge(robot, traj, None)  # limits densely; clearance below, per window
+    full = CollisionModel(robot, list(environment), d_c)
+    T = traj.duration
+    if ap.touched:
+        ts = exempt_start(robot, traj, T_weld, exempt_length(d_c), towards=(move == "approach"))
+        free, contact = ((0.0, ts), (ts, T)) if move == "approach" else ((ts, T), (0.0, ts))
+    else:
+        free, contact = (0.0, T), (T, T)
+    problems = [v.reason] if not v.ok else []
+    lo_free, lo_contact = np.nan, np.nan
+    w = window(robot, traj, *free)
+    if w is not None:
+        c = certify_trajectory(full, w)
+        lo_free = c.min_clearance_m
+        if not c.ok:
+            problems.append(f"clearance certificate fails outside the exempt stretch: {' and '.join(c.failed_pairs[0])} "
+                            f"(smallest {c.min_clearance_m * 1000:.2f} mm, d_c {d_c * 1000:.1f} mm)")
+    w = window(robot, traj, *contact)
+    if w is not None:
+        lows = []
+        for m in exempt_models(robot, environment, d_c, tips, ap.touched):
+            c = certify_trajectory(m, w)
+            lows.append(c.min_clearance_m)
+            if not c.ok:
+                problems.append(f"clearance certificate fails in the exempt stretch: {' and '.join(c.failed_pairs[0])} "
+                                f"(smallest {c.min_clearance_m * 1000:.2f} mm, d_c {d_c * 1000:.1f} mm)")
+        lo_contact = min(lows)
+    ok = not problems
+    return MoveResult(status="ok" if ok else "failed", reason="; ".join(problems), trajectory=traj if ok else None,
+                      travel_time_s=T, exempt_time_s=contact[1] - contact[0], min_clearance_m=lo_free,
+                      min_clearance_exempt_m=lo_contact, peak_velocity_ratio=v.velocity_ratio,
+                      peak_torque_ratio=v.torque_ratio, solver_status=res.status, **base)
+
+
+def weld_moves(robot: Robot, environment, d_c: float, tips: tuple[str, ...], weld: str, q_weld: np.ndarray,
+               ap: WeldApproach, N: int) -> list[MoveResult]:
+    """The approach and depart moves of one weld; a fault gives failed rows, never an exception."""
+    base = dict(weld=weld, distance_m=ap.distance_m, exempt_m=exempt_length(d_c) if ap.touched else 0.0,
+                touched=ap.touched, trajectory=None, status="failed")
+    if ap.distance_m <= 0:
+        return []
+    T_weld = pin.SE3(ap.T_weld)
+    try:
+        path, dp, dr = line_path(robot, ap.q, q_weld, T_weld, ap.distance_m)
+    except EcomotionError as e:
+        return [MoveResult(move=m, reason=f"straight line: {e}", **base) for m in MOVES]
+    out = []
+    for m, p in (("approach", path), ("depart", path[::-1].copy())):
+        try:
+            out.append(_move(robot, environment, d_c, tips, weld, m, p, T_weld, ap, (dp, dr), N))
+        except EcomotionError as e:
+            out.append(MoveResult(move=m, reason=str(e), **base))
+    return out
