@@ -14,6 +14,7 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/plan.smk"
+include: "workflow/rules/approach.smk"
 include: "workflow/rules/timing.smk"
 include: "workflow/rules/ocp.smk"
 include: "workflow/rules/report.smk"

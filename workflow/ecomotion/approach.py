@@ -435,3 +435,12 @@ def weld_moves(robot: Robot, environment, d_c: float, tips: tuple[str, ...], wel
         except EcomotionError as e:
             out.append(MoveResult(move=m, reason=str(e), **base))
     return out
+
+
+def station_moves(st) -> list[MoveResult]:
+    """Every weld's approach and depart moves of a loaded :class:`~ecomotion.station.Station` (none for
+    a weld with a zero approach); one weld's fault never loses the others'."""
+    out = []
+    for name, q, ap in zip(st.weld_names, st.welds, st.approaches):
+        out += weld_moves(st.robot, st.environment, st.settings.clearance_m, st.tips, name, q, ap, st.settings.N)
+    return out

@@ -49,6 +49,9 @@ PATHS = {
     "summarize_stations": {"table": "results/summary.parquet", "html": "results/summary.html",
                            "log": "results/logs/summarize_stations.log"},
     "collect_tuning": {"table": RES + "/tuning_summary.parquet", "log": RES + "/logs/collect_tuning.log"},
+    "approach_moves": {"table": RES + "/approach_moves/moves.parquet",
+                       "trajectories": RES + "/approach_moves/trajectories.parquet",
+                       "log": RES + "/logs/approach_moves.log", "benchmark": RES + "/benchmarks/approach_moves.tsv"},
 }
 
 
@@ -78,6 +81,16 @@ def plan_params(st: Station, sg: Segment) -> dict:
 def timing_params(st: Station, sg: Segment, c_e: float) -> dict:
     return {"station_file": st.file, "geometry": st.geometry_digest, "segment": sg.index, "c_e": float(c_e),
             "N": st.settings.N, "clearance_m": st.settings.clearance_m}
+
+
+def approach_params(st: Station) -> dict:
+    """The approach/depart moves' whole definition: the settings they depend on, every weld's two ends."""
+    s = st.settings
+    return {"station_file": st.file, "geometry": st.geometry_digest, "N": s.N, "clearance_m": s.clearance_m,
+            "approach_mm": s.approach_m * 1000, "allow_zero_approach": s.allow_zero_approach,
+            "welds": [{"name": n, "q_weld": [round(float(x), 12) for x in q],
+                       "q_approach": [round(float(x), 12) for x in a.q], "distance_m": a.distance_m,
+                       "touched": list(a.touched)} for n, q, a in zip(st.weld_names, st.welds, st.approaches)]}
 
 
 CACHE_DIR = "results/.cache"  # casadi functions and solvers, keyed by robot, tool and problem size

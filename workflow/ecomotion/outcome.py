@@ -3,7 +3,8 @@
 A station (and scenario) is complete when every segment has a verified
 trajectory for every energy weight and method, i.e. no row of its
 ``report/segments.parquet`` is ``failed`` (a fallback is complete: it is the
-verified velocity-tuned motion). :func:`summarize` turns the tables of the
+verified velocity-tuned motion) and every approach and depart move at the welds
+(``approach_moves/moves.parquet``) is verified. :func:`summarize` turns the tables of the
 stations a run reported into a few lines, one per incomplete station; the
 Snakefile prints them and ends the run with a non-zero status unless the
 config allows incomplete stations (``allow_incomplete``).
@@ -28,20 +29,26 @@ class StationOutcome:
     label: str  # "<station>/<scenario>"
     segments: int
     failed: tuple[tuple[int, str], ...]  # (segment index, one-line description) per failed segment
+    failed_moves: tuple[str, ...] = ()  # one-line description per failed approach or depart move
 
     @property
     def complete(self) -> bool:
-        return not self.failed
+        return not self.failed and not self.failed_moves
 
     def line(self) -> str:
-        shown = "; ".join(d for _, d in self.failed[:SHOWN])
-        more = f"; and {len(self.failed) - SHOWN} more" if len(self.failed) > SHOWN else ""
-        return (f"ecomotion: incomplete: {self.label}: {len(self.failed)} of {self.segments} segments have no "
-                f"trajectory: {shown}{more}")
+        items = [d for _, d in self.failed] + list(self.failed_moves)
+        shown = "; ".join(items[:SHOWN])
+        more = f"; and {len(items) - SHOWN} more" if len(items) > SHOWN else ""
+        what = f"{len(self.failed)} of {self.segments} segments" if self.failed else ""
+        if self.failed_moves:
+            what += (" and " if what else "") + f"{len(self.failed_moves)} approach/depart moves"
+        return f"ecomotion: incomplete: {self.label}: {what} have no trajectory: {shown}{more}"
 
 
-def station_outcome(label: str, segments: pd.DataFrame, plans: pd.DataFrame | None = None) -> StationOutcome:
-    """From a station's segments table (and its plan summary, for the planner's own reasons)."""
+def station_outcome(label: str, segments: pd.DataFrame, plans: pd.DataFrame | None = None,
+                    moves: pd.DataFrame | None = None) -> StationOutcome:
+    """From a station's segments table (and its plan summary, for the planner's own reasons, and its
+    approach/depart table)."""
     missing = segments["status"].eq("failed") | segments["travel_time_s"].isna()
     plan = plans.set_index("segment") if plans is not None and len(plans) else None
     failed = []
@@ -55,15 +62,22 @@ def station_outcome(label: str, segments: pd.DataFrame, plans: pd.DataFrame | No
         reason = reason if len(reason) <= 160 else reason[:157] + "..."
         failed.append((int(seg), f"seg{int(seg):02d} ({first['start']} -> {first['end']}, {len(rows)} of {total} "
                                  f"trajectories): {reason}"))
-    return StationOutcome(label, int(segments["segment"].nunique()), tuple(failed))
+    bad_moves = ()
+    if moves is not None and len(moves):
+        bad = moves[~moves["status"].eq("ok")]
+        bad_moves = tuple(f"{r['weld']} {r['move']}: {' '.join(str(r['reason']).split())[:160]}"
+                          for _, r in bad.iterrows())
+    return StationOutcome(label, int(segments["segment"].nunique()), tuple(failed), bad_moves)
 
 
-def read_outcome(label: str, segments_file: str | Path, plans_file: str | Path | None = None) -> StationOutcome | None:
+def read_outcome(label: str, segments_file: str | Path, plans_file: str | Path | None = None,
+                 moves_file: str | Path | None = None) -> StationOutcome | None:
     """The outcome of a station from its report files; None if the run did not report it."""
     if not Path(segments_file).exists():
         return None
     plans = read_table(plans_file) if plans_file is not None and Path(plans_file).exists() else None
-    return station_outcome(label, read_table(segments_file), plans)
+    moves = read_table(moves_file) if moves_file is not None and Path(moves_file).exists() else None
+    return station_outcome(label, read_table(segments_file), plans, moves)
 
 
 def summarize(outcomes: list[StationOutcome | None]) -> list[str]:
@@ -81,5 +95,6 @@ def run_summary(stations) -> list[str]:
     from .jobs import PATHS
 
     return summarize([read_outcome(f"{st}/{sc}", PATHS["report_station"]["segments"].format(station=st, scenario=sc),
-                                   PATHS["collect_plans"]["table"].format(station=st, scenario=sc))
+                                   PATHS["collect_plans"]["table"].format(station=st, scenario=sc),
+                                   PATHS["approach_moves"]["table"].format(station=st, scenario=sc))
                       for st, sc in stations])

@@ -12,6 +12,7 @@ rule report_station:
         plans=PATHS["collect_plans"]["table"],
         tuned=PATHS["collect_tuning"]["table"],
         optimized=PATHS["collect_ocp"]["table"],
+        moves=PATHS["approach_moves"]["table"],
         trajectories=trajectory_files,
     output:
         segments=PATHS["report_station"]["segments"],

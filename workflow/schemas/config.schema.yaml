@@ -26,6 +26,8 @@ properties:
       properties:
         N: {type: integer, minimum: 2, description: "Intervals per phase."}
         clearance_m: {type: number, minimum: 0, description: "Clearance d_c [m]."}
+        approach_mm: {type: number, minimum: 0, description: "Approach and depart distance at the welds [mm]."}
+        allow_zero_approach: {type: boolean, description: "Allow approach_mm 0."}
         energy_weights:
           type: array
           items: {type: number, minimum: 0}

@@ -17,13 +17,14 @@ def main(input, output, params, log):
     trajs = {tuple(k): read_trajectory(f)[0] for k, f in zip(params.trajectory_keys, input.trajectories)}
     seg = tables.segments_table(read_table(input.plans), read_table(input.tuned), read_table(input.optimized),
                                 params.names, tables.electrical_table(trajs, motors))
-    st = tables.station_table(seg)
+    moves = read_table(input.moves)
+    st = tables.station_table(seg, moves)
     par = tables.pareto_table(st)
     write_table(seg, output.segments)
     write_table(st, output.station)
     write_table(par, output.pareto)
     notes = [tables.tradeoff_text(tables.tradeoff(par, energy=e)) for e in ("energy_nm2s", "electrical_energy_j")]
-    write_text(tables.station_html(params.station, params.description, st, seg, notes), output.html)
+    write_text(tables.station_html(params.station, params.description, st, seg, notes, moves), output.html)
     text = tables.format_comparison(params.station, st)
     write_text(text + "\n", output.comparison)
     print(text)

@@ -52,10 +52,15 @@ STATION_COLUMNS = {
     "c_e": "energy weight [1/(N^2 m^2)]",
     "method": "velocity_tuned or optimized",
     "segments": "segments in the cycle [-]",
-    "complete": "every segment has a trajectory (the sums cover the whole cycle)",
+    "complete": "every segment and every approach/depart move has a trajectory (the sums cover the whole cycle)",
     "failed": "segments without a trajectory [-]",
     "fallbacks": "optimised segments that fell back to the velocity-tuned motion [-]",
-    "cycle_travel_time_s": "travel time of the cycle, summed over the segments (welding time excluded) [s]",
+    "cycle_travel_time_s": "travel time between the welds, summed over the segments (depart point to the next "
+                           "approach point) [s]",
+    "approach_depart_time_s": "approach and depart moves of all welds, time-optimal (c_e = 0), the same on every "
+                              "row [s]",
+    "approach_depart_failed": "approach and depart moves without a verified trajectory [-]",
+    "cycle_time_s": "cycle_travel_time_s + approach_depart_time_s; welding (process) time is not modelled [s]",
     "energy_nm2s": "integral of u^T u dt, summed over the segments [N^2 m^2 s]",
     "electrical_energy_j": "electrical energy estimate, summed over the segments [J]",
     "copper_loss_j": "of which copper losses [J]",
@@ -90,6 +95,32 @@ SUMMARY_COLUMNS = {
     "velocity_tuned_electrical_energy_j": "electrical energy estimate of the cycle, velocity tuned [J]",
     "optimized_electrical_energy_j": "the same, optimised [J]",
     "electrical_energy_change_pct": "optimised against velocity tuned [%]",
+}
+
+
+#: Columns of a station's approach/depart table (``approach_moves/moves.parquet``), the fields of
+#: :class:`ecomotion.approach.MoveResult` but its trajectory.
+MOVE_COLUMNS = {
+    "weld": "weld name",
+    "move": "approach (approach point -> weld) or depart (weld -> depart point, the same point)",
+    "status": "ok (verified) or failed",
+    "reason": "why it failed (empty otherwise)",
+    "distance_m": "length of the straight TCP line along the weld normal [m]",
+    "exempt_m": "stretch at the weld, along the normal, where the tip is exempt against the touched bodies "
+                "(d_c + 5 mm; 0: nothing touched) [m]",
+    "touched": "cell bodies the tip touches at the weld, and those behind them (comma separated)",
+    "pieces": "straight joint-space pieces of the path (the robot rests between pieces) [-]",
+    "line_deviation_m": "largest distance of the TCP from the straight line, samples <= 0.5 mm apart [m]",
+    "line_rotation_rad": "largest angle of the TCP orientation from the weld's along the line [rad]",
+    "travel_time_s": "duration of the move, time-optimal along its path (step ii at c_e = 0) [s]",
+    "exempt_time_s": "of which in the exempt stretch [s]",
+    "min_clearance_m": "smallest clearance of the whole robot and tool outside the exempt stretch "
+                       "(certified checks) [m]",
+    "min_clearance_exempt_m": "smallest clearance in the exempt stretch, every pair but tip x touched "
+                              "(certified checks) [m]",
+    "peak_velocity_ratio": "largest |qd| / qd_max (1 ms samples) [-]",
+    "peak_torque_ratio": "largest |u| / u_max (1 ms samples, RNEA) [-]",
+    "solver_status": "the cone programs' status (optimal, acceptable; not_solved where none ran)",
 }
 
 
@@ -135,14 +166,22 @@ def _has(s: pd.DataFrame) -> pd.Series:
     return ~(s["status"].eq("failed") | s["travel_time_s"].isna())
 
 
-def station_table(seg: pd.DataFrame) -> pd.DataFrame:
+def station_table(seg: pd.DataFrame, moves: pd.DataFrame | None = None) -> pd.DataFrame:
     """One row per energy weight and method: cycle sums and the optimised change against velocity tuned.
 
     The changes are taken over the segments that both methods have (all of them unless one failed).
+    ``moves``: the approach/depart table (:data:`MOVE_COLUMNS`); without it the
+    approach/depart columns are empty (unknown), with an empty one (no approach moves) they are 0.
     """
     rows = []
     sums = ("cycle_travel_time_s", "energy_nm2s", "electrical_energy_j", "copper_loss_j")
     cols = ("travel_time_s", "energy_nm2s", "electrical_energy_j", "copper_loss_j")
+    if moves is None:
+        move_time, move_failed = np.nan, 0
+    else:
+        good = moves["status"].eq("ok") if len(moves) else pd.Series(dtype=bool)
+        move_failed = int((~good).sum())
+        move_time = float(moves.loc[good, "travel_time_s"].sum())  # of the verified ones, like the segments
     for ce, g in seg.groupby("c_e", sort=True):
         per = {m: g[g["method"] == m].set_index("segment") for m in METHODS}
         both = _has(per["velocity_tuned"]) & _has(per["optimized"]).reindex(per["velocity_tuned"].index,
@@ -150,9 +189,11 @@ def station_table(seg: pd.DataFrame) -> pd.DataFrame:
         for m in METHODS:
             s = per[m]
             failed = int((~_has(s)).sum())
-            r = {"c_e": ce, "method": m, "segments": len(s), "complete": failed == 0, "failed": failed,
-                 "fallbacks": int(s["fallback"].sum())}
+            r = {"c_e": ce, "method": m, "segments": len(s), "complete": failed == 0 and move_failed == 0,
+                 "failed": failed, "fallbacks": int(s["fallback"].sum())}
             r |= {k: float(s[c].sum(min_count=1)) for k, c in zip(sums, cols)}
+            r |= {"approach_depart_time_s": move_time, "approach_depart_failed": move_failed,
+                  "cycle_time_s": r["cycle_travel_time_s"] + move_time}
             r |= {"travel_time_change_pct": np.nan, "energy_change_pct": np.nan, "electrical_energy_change_pct": np.nan}
             if m == "optimized":
                 common = both[both].index
@@ -188,6 +229,11 @@ def format_comparison(station: str, st: pd.DataFrame) -> str:
             line = (f"{ce:>8.0e}  {r['method']:<15} {tt:>18} {_pct(rel, '.1f'):>9} {el:>18} "
                     f"{r['failed']:>7d} {r['fallbacks']:>9d}")
             out.append(line + ("  incomplete" if not r["complete"] else ""))
+    first = st.iloc[0] if len(st) else None
+    if first is not None and np.isfinite(first["approach_depart_time_s"]):
+        bad = int(first["approach_depart_failed"])
+        out.append(f"approach and depart moves at the welds: {first['approach_depart_time_s']:.2f} s more per cycle "
+                   "(time-optimal, every weight)" + (f", {bad} failed" if bad else ""))
     return "\n".join(out)
 
 
@@ -317,7 +363,7 @@ def html_table(df: pd.DataFrame, caption: str, columns: dict[str, str] | None = 
 
 
 def station_html(title: str, description: str, station: pd.DataFrame, segments: pd.DataFrame,
-                 notes: list[str] = ()) -> str:
+                 notes: list[str] = (), moves: pd.DataFrame | None = None) -> str:
     """The station's tables as one self-contained HTML page (rows in red: failed or incomplete)."""
     seg_cols = [c for c in SEGMENT_COLUMNS if c not in ("reason",)] + ["reason"]
     parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>{_CSS}</head><body>",
@@ -327,6 +373,9 @@ def station_html(title: str, description: str, station: pd.DataFrame, segments: 
     order = segments.assign(_m=segments["method"].map({m: i for i, m in enumerate(METHODS)}))
     order = order.sort_values(["c_e", "segment", "_m"], kind="stable")
     parts.append(html_table(order[seg_cols], "Segments (velocity tuned, then optimised)", SEGMENT_COLUMNS))
+    if moves is not None and len(moves):
+        parts.append(html_table(moves.assign(valid=moves["status"].eq("ok")), "Approach and depart moves at the welds",
+                                MOVE_COLUMNS))
     parts.append("</body></html>")
     return "\n".join(parts)
 

@@ -1,0 +1,23 @@
+# The approach and depart moves at the welds: one job per station and scenario (independent of c_e).
+
+
+rule approach_moves:
+    message:
+        "Approach and depart moves of {wildcards.station}/{wildcards.scenario}"
+    output:
+        table=PATHS["approach_moves"]["table"],
+        trajectories=PATHS["approach_moves"]["trajectories"],
+    params:
+        moves=lambda wc: jobs.approach_params(station_of(wc)),
+    log:
+        PATHS["approach_moves"]["log"],
+    benchmark:
+        PATHS["approach_moves"]["benchmark"]
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=20,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/approach_moves.py"
