@@ -52,14 +52,16 @@ def test_welds_almost_on_top_of_each_other(tmp_path):
     assert trow["status"] == "ok" and trow["travel_time_s"] < 0.05
     assert_verified(st, trow, tv)
     assert_verified(st, orow, opt)
-    assert np.allclose(opt.q[-1], st.welds[1], atol=1e-12)
+    assert np.allclose(opt.q[-1], segments(st)[1].q_end, atol=1e-12)  # b's approach point
 
 
 def test_weld_at_a_joint_limit(tmp_path):
     """J5 ends exactly at its upper limit: the motion reaches it and never passes it, between the nodes
     either (the verdict checks q continuously; checked here once more on every interval)."""
     def edit(d):
-        d["welds"][0] = {"name": "left", "joints_deg": [0, 10, 10, 0, 120, 0]}  # J5 at its upper limit
+        # J5 at its upper limit; no approach move (a line along the tool axis would need J5 beyond it)
+        d["welds"][0] = {"name": "left", "joints_deg": [0, 10, 10, 0, 120, 0], "approach_mm": 0}
+        d["settings"]["allow_zero_approach"] = True
     st = station(tmp_path, edit)
     path, prow, trow, orow, tv, opt = run(st, 0, tmp=tmp_path)
     assert prow["status"] == "ok"
@@ -86,7 +88,8 @@ def test_narrow_passage(tmp_path):
         d["settings"]["planner"]["time_limit_s"] = 30.0
     st = station(tmp_path, edit)
     cm = st.collision_model()
-    assert abs(cm.clearance(st.welds[1]).phi_env - 0.03) < 1e-6  # the weld is 3 cm from a channel wall
+    # the weld's approach point (the segment's start) is 3 cm from a channel wall
+    assert abs(cm.clearance(segments(st)[2].q_start).phi_env - 0.03) < 1e-6
     path, prow, trow, orow, tv, opt = run(st, 2, tmp=tmp_path)
     assert prow["status"] == "ok", prow["reason"]
     assert not prow["straight"] and prow["min_clearance_m"] >= cm.d_c

@@ -175,6 +175,29 @@ def test_segment_and_station_tables(tiny_station, tiny_motion):
     assert html.count("<tr") == 2 + 1 + 6 + 1 and "electrical_energy_j" in html
 
 
+def test_cycle_splits_into_travel_and_approach_depart(tiny_station, tiny_motion):
+    """cycle_time_s = travel between the welds + the approach and depart moves (verified ones), the same
+    move time on every row; a failed move makes the cycle incomplete; without moves nothing is added."""
+    seg, _ = summaries(tiny_station, tiny_motion)
+    moves = pd.DataFrame({"weld": ["left", "left", "right", "right"], "move": ["approach", "depart"] * 2,
+                          "status": "ok", "travel_time_s": [0.08, 0.081, 0.079, 0.0795]})
+    st = tables.station_table(seg, moves)
+    assert list(st.columns) == list(tables.STATION_COLUMNS)
+    for _, r in st.iterrows():
+        s = seg[(seg["method"] == r["method"]) & (seg["c_e"] == r["c_e"])]
+        assert r["cycle_travel_time_s"] == pytest.approx(s["travel_time_s"].sum())
+        assert r["approach_depart_time_s"] == pytest.approx(0.3195)
+        assert r["cycle_time_s"] == pytest.approx(s["travel_time_s"].sum() + 0.3195)
+        assert r["complete"] and r["approach_depart_failed"] == 0
+    assert "0.32 s more per cycle" in tables.format_comparison("tiny", st)
+    bad = tables.station_table(seg, moves.assign(status=["ok", "ok", "failed", "ok"]))
+    assert (bad["approach_depart_failed"] == 1).all() and not bad["complete"].any()
+    assert bad["approach_depart_time_s"].iloc[0] == pytest.approx(0.3195 - 0.079)
+    assert "1 failed" in tables.format_comparison("tiny", bad)
+    none = tables.station_table(seg, moves.iloc[:0])  # a zero approach everywhere: no moves
+    assert (none["approach_depart_time_s"] == 0).all() and (none["cycle_time_s"] == none["cycle_travel_time_s"]).all()
+
+
 def test_failed_segment_is_flagged(tiny_station, tiny_motion):
     seg, _ = summaries(tiny_station, tiny_motion, fail_segment=1)
     bad = seg[(seg["method"] == "optimized") & (seg["segment"] == 1)].iloc[0]
@@ -216,7 +239,8 @@ def test_pareto_front_and_tradeoff():
 def test_readme_documents_every_column():
     readme = (ROOT / "README.md").read_text()
     documented = set(re.findall(r"^\| `([a-z0-9_*]+)`", readme, flags=re.M))
-    for cols in (tables.SEGMENT_COLUMNS, tables.STATION_COLUMNS, tables.PARETO_COLUMNS, tables.SUMMARY_COLUMNS):
+    for cols in (tables.SEGMENT_COLUMNS, tables.STATION_COLUMNS, tables.PARETO_COLUMNS, tables.SUMMARY_COLUMNS,
+                 tables.MOVE_COLUMNS):
         assert set(cols) <= documented, set(cols) - documented
     for c in ["t_s", "segment", "method", "q*_rad", "qd*_rad_s", "qdd*_rad_s2", "u*_nm"] + TCP_COLS:
         assert c in documented, c

@@ -52,13 +52,13 @@ def test_outputs_are_there_and_valid(project):
     assert summary.loc[1, "vertices"] >= 3  # the wall is in the way
     from ecomotion.collision import dense_min_clearance
     from ecomotion.io import path_vertices
-    from ecomotion.station import load_station
+    from ecomotion.station import load_station, segments
 
     st = load_station(project / "stations" / "tiny")
     cm = st.collision_model()
     for k in range(3):
         v = path_vertices(pd.read_parquet(res / "plan_path" / f"seg{k:02d}.parquet"))
-        assert np.allclose(v[0], [st.home, *st.welds][k])
+        assert np.allclose(v[0], segments(st)[k].q_start)  # home, then the welds' depart points
         dense, _ = dense_min_clearance(cm, v, 1e-3)
         assert dense >= 0.01
 

@@ -230,6 +230,11 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
                 return all(m.slack(x) >= 0 for m in models) and (dist == 0 or approach_room(robot, cm, x, dist))
 
             res = solve_ik(robot, target, prev, home, accept=accept, seed=i)
+            if res.q is None and dist == 0 and (hit := touched_bodies(robot, env, tips, target, cm.d_c)):
+                raise StationError(file, f"{f}.tcp", f"the tool's tip touches {', '.join(sorted(hit))} at the weld, "
+                                                     "and with a zero approach nothing is exempt",
+                                   f"give the weld an approach of more than {exempt_length(cm.d_c) * 1000:.0f} mm "
+                                   "(approach_mm), or a position clear by d_c")
             if res.q is None:
                 hint = (f"best attempt {res.position_error_m * 1000:.1f} mm and "
                         f"{math.degrees(res.rotation_error_rad):.2f} deg off the target")
