@@ -148,3 +148,57 @@ def dense_path_clearance(cm, path: np.ndarray, step_m: float = 1e-3) -> DenseCle
 def dense_trajectory_clearance(cm, traj, step_m: float = 1e-3) -> DenseClearance:
     """Smallest clearance phi along a MidpointTrajectory (samples every <= step_m of point motion)."""
     return _smallest(cm, trajectory_samples(cm.robot, traj, step_m))
+
+
+@dataclass(frozen=True)
+class DenseMove:
+    """Dense check of one approach or depart move (:func:`dense_move_clearance`)."""
+
+    far_m: float  # smallest clearance of the whole robot and tool where the TCP is >= ``exempt`` from the weld [m]
+    near_m: float  # smallest clearance of every pair but (tip, touched body) closer to the weld [m]
+    near_samples: int
+    line_deviation_m: float  # largest TCP distance from the straight line along the normal [m]
+    samples: int
+
+
+def _pairs_clearance(cm, q, skip) -> float:
+    """Smallest distance over every robot-cell pair of ``cm`` but those named in ``skip``, and the self
+    pairs: an all-pairs query (no pruning, no exemption models)."""
+    import pinocchio as pin
+
+    pin.forwardKinematics(cm.model, cm.data, q)
+    pin.updateGeometryPlacements(cm.model, cm.data, cm._gm_env, cm._gd_env)
+    best = np.inf
+    for k, cp in enumerate(cm._gm_env.collisionPairs):
+        if (cm.names[cp.first], cm.names[cp.second]) in skip:
+            continue
+        best = min(best, float(pin.computeDistance(cm._gm_env, cm._gd_env, k).min_distance))
+    return min(best, cm.clearance(q).phi_self)
+
+
+def dense_move_clearance(cm, traj, T_weld, touched, tips, exempt: float, distance: float,
+                         step_m: float = 1e-3) -> DenseMove:
+    """A move along the weld normal, sampled every <= step_m of robot motion: the TCP's height over the
+    weld from forward kinematics; where it is ``exempt`` or more, the full clearance (``cm``: the whole
+    robot and tool); below, every robot-cell pair but (tip body, touched body), named, and the self pairs.
+    ``T_weld``: the TCP pose at the weld (its z axis into the part)."""
+    import pinocchio as pin
+
+    robot = cm.robot
+    data = robot.model.createData()
+    n = -np.asarray(T_weld.rotation)[:, 2]
+    p0 = np.asarray(T_weld.translation)
+    skip = {(t, f"env/{b}") for t in tips for b in touched}
+    far, near, dev, count, near_count = np.inf, np.inf, 0.0, 0, 0
+    for _, _, q in trajectory_samples(robot, traj, step_m):
+        count += 1
+        pin.framesForwardKinematics(robot.model, data, q)
+        r = data.oMf[robot.tcp_frame].translation - p0
+        h = float(n @ r)
+        dev = max(dev, float(np.linalg.norm(r - np.clip(h, 0.0, distance) * n)))
+        if h >= exempt:
+            far = min(far, cm.clearance(q).phi)
+        else:
+            near_count += 1
+            near = min(near, _pairs_clearance(cm, q, skip))
+    return DenseMove(float(far), float(near), near_count, dev, count)

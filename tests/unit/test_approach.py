@@ -12,12 +12,12 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import pinocchio as pin
 import pytest
 import yaml
 
-from dense_clearance import dense_trajectory_clearance, trajectory_samples
+from dense_clearance import dense_move_clearance, dense_trajectory_clearance
 from ecomotion.approach import LINE_TOL_M, station_moves
+from ecomotion.collision import CollisionModel
 from ecomotion.errors import StationError
 from ecomotion.kinematics import tcp_pose
 from ecomotion.outcome import station_outcome
@@ -114,6 +114,23 @@ def test_zero_approach_needs_the_flag(tmp_path):
     assert station_moves(st) == []
 
 
+def test_touched_bodies_are_the_part_and_what_lies_behind_it(tmp_path):
+    """A 4 mm panel on the table: the tip touches the panel and is 4 mm from the table behind it, so both
+    are exempt; a clamp 5 mm beside the tip is not (it is beside, not behind): refused at the weld."""
+    def panel(d):
+        d["environment"].append({"name": "panel", "type": "box", "size": [0.8, 1.4, 0.004], "xyz": [1.7, 0, 0.602]})
+        for w in d["welds"]:
+            w["tcp"]["xyz"][2] = 0.604
+    st = load(tmp_path, panel)
+    assert all(a.touched == ("panel", "table") for a in st.approaches)
+
+    def clamp(d):
+        panel(d)
+        d["environment"].append({"name": "clamp", "type": "box", "size": [0.04, 0.04, 0.1],
+                                 "xyz": [1.6 + 0.008 + 0.005 + 0.02, -0.3, 0.654]})
+    refused(tmp_path, clamp, "welds[0].tcp", "inverse kinematics failed")
+
+
 def test_approach_points_on_the_tool_axis(tiny_station):
     """The segments end at the approach points: the weld's TCP 50 mm out along the normal, the same
     orientation, the same arm branch (close in joint space), clear by d_c with the whole tool."""
@@ -130,19 +147,6 @@ def test_approach_points_on_the_tool_axis(tiny_station):
 
 
 # -- the moves -------------------------------------------------------------------------------------
-def _pairs_clearance(cm, q, skip) -> float:
-    """Smallest distance over every robot-cell pair of ``cm`` but those named in ``skip``, and the self
-    pairs: an all-pairs query (no pruning, no exemption models)."""
-    pin.forwardKinematics(cm.model, cm.data, q)
-    pin.updateGeometryPlacements(cm.model, cm.data, cm._gm_env, cm._gd_env)
-    best = np.inf
-    for k, cp in enumerate(cm._gm_env.collisionPairs):
-        if (cm.names[cp.first], cm.names[cp.second]) in skip:
-            continue
-        best = min(best, float(pin.computeDistance(cm._gm_env, cm._gd_env, k).min_distance))
-    return min(best, cm.clearance(q).phi_self)
-
-
 def test_moves_keep_the_clearance_densely(tiny_station, moves):
     """Every 1 mm of robot motion: the whole tool keeps d_c until the TCP is d_c + 5 mm from the weld,
     every pair but (tip, touched body) keeps it from there on; the TCP stays within the stated 0.5 mm of
@@ -151,7 +155,7 @@ def test_moves_keep_the_clearance_densely(tiny_station, moves):
     st = tiny_station
     cm = st.collision_model()
     d_c = cm.d_c
-    robot, data = st.robot, st.robot.model.createData()
+    robot = st.robot
     assert [(m.weld, m.move) for m in moves] == [(w, mv) for w in st.weld_names for mv in ("approach", "depart")]
     for m in moves:
         assert m.status == "ok", m.reason
@@ -163,22 +167,14 @@ def test_moves_keep_the_clearance_densely(tiny_station, moves):
         assert np.all(traj.qd[0] == 0) and np.all(traj.qd[-1] == 0)
         W = tcp_pose(robot, q_weld)
         n = -W.rotation[:, 2]  # outward normal
-        skip = {(TIP, f"env/{b}") for b in ap.touched}
-        far_min, near_min, dev, near_samples = np.inf, np.inf, 0.0, 0
-        for _, _, q in trajectory_samples(robot, traj, step_m=1e-3):
-            pin.framesForwardKinematics(robot.model, data, q)
-            r = data.oMf[robot.tcp_frame].translation - W.translation
-            h = float(n @ r)
-            dev = max(dev, float(np.linalg.norm(r - np.clip(h, 0, 0.05) * n)))
-            if h >= d_c + 0.005:
-                far_min = min(far_min, cm.clearance(q).phi)
-            else:
-                near_samples += 1
-                near_min = min(near_min, _pairs_clearance(cm, q, skip))
+        r = dense_move_clearance(cm, traj, W, ap.touched, (TIP,), d_c + 0.005, 0.05, step_m=1e-3)
+        far_min, near_min, near_samples, dev = r.far_m, r.near_m, r.near_samples, r.line_deviation_m
         assert far_min >= d_c, (m.weld, m.move, far_min)
         assert near_samples > 10 and near_min >= d_c, (m.weld, m.move, near_min)
         assert dev <= LINE_TOL_M and dev <= m.line_deviation_m + 2e-5, (dev, m.line_deviation_m)
         assert m.min_clearance_m >= d_c and m.min_clearance_exempt_m >= d_c
+        # the reported (certified) smallest clearances are those of the dense samples, to their spacing
+        assert abs(m.min_clearance_m - far_min) < 1.5e-3 and abs(m.min_clearance_exempt_m - near_min) < 1.5e-3
         # the exempt stretch is the last d_c + 5 mm: the reported time in it is where the TCP is that low
         times = np.linspace(0, traj.duration, 2001)
         heights = np.array([float(n @ (tcp_pose(robot, q).translation - W.translation)) for q in traj.sample(times)[0]])
@@ -228,15 +224,20 @@ def moves_ok(st):
     return [m for m in station_moves(st) if m.status == "ok"]
 
 
-def test_a_segment_keeps_the_clearance_with_the_whole_tool(tiny_station):
-    """The move over the wall between the welds' depart and approach points, planned and velocity tuned:
-    dense samples with the tip in the model keep d_c."""
-    st = tiny_station
+def test_a_segment_keeps_the_clearance_with_the_whole_tool(tmp_path):
+    """A low bar on the table between the welds, its top 45 mm up (no wall): between the approach points
+    (the tip 50 mm up) the tip would pass 5 mm over it, the nozzle 35 mm. The move between the welds,
+    planned and velocity tuned, keeps d_c at dense samples with the tip in the model."""
+    def bar(d):
+        d["environment"] = [d["environment"][0], {"name": "bar", "type": "box", "size": [0.1, 0.04, 0.045],
+                                                  "xyz": [1.6, 0.0, 0.6225]}]
+    st = load(tmp_path, bar)
     sg = segments(st)[1]
     path, prow = plan_step(st, 1, sg.q_start, sg.q_end, st.settings.planner)
     assert prow["status"] == "ok", prow["reason"]
     traj, trow = tune_step(st, 1, path.vertices, 0.0, st.settings.N)
     assert trow["status"] == "ok", trow["reason"]
-    cm = st.collision_model()
+    cm = CollisionModel(st.robot, list(st.environment), st.settings.clearance_m)  # the robot's own bodies
+    assert TIP in cm.names
     dense = dense_trajectory_clearance(cm, traj, step_m=1e-3)
     assert dense.min_clearance_m >= cm.d_c, dense
