@@ -81,7 +81,7 @@ def cases(d: Path) -> dict[str, Path]:
     put("accepted_mesh_budget_200_ik_welds", pad(yaml.safe_dump(meshy)))
     tooly = copy.deepcopy(meshy)  # and the tool covered by the most bodies allowed
     tooly["tool"]["collision"] += [{"name": f"t{k}", "type": "sphere", "radius": 0.02,
-                                    "xyz": [0.0, 0.03, 0.08 + 0.02 * k]} for k in range(8)]
+                                    "xyz": [0.0, 0.03, 0.08 + 0.02 * k]} for k in range(7)]
     put("accepted_mesh_budget_10_tool_bodies", pad(yaml.safe_dump(tooly)))
 
     flat = copy.deepcopy(TINY)

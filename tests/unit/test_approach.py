@@ -128,7 +128,7 @@ def test_touched_bodies_are_the_part_and_what_lies_behind_it(tmp_path):
         panel(d)
         d["environment"].append({"name": "clamp", "type": "box", "size": [0.04, 0.04, 0.1],
                                  "xyz": [1.6 + 0.008 + 0.005 + 0.02, -0.3, 0.654]})
-    refused(tmp_path, clamp, "welds[0].tcp", "inverse kinematics failed")
+    refused(tmp_path, clamp, "welds[0].tcp", "tip is 5.0 mm from clamp", "within d_c = 10.0 mm")
 
 
 def test_approach_points_on_the_tool_axis(tiny_station):

@@ -46,7 +46,6 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from .bodies import Body
 from .collision import CollisionModel, certify_trajectory
 from .errors import EcomotionError, StationError
 from .kinematics import solve_ik, tcp_pose
@@ -88,7 +87,7 @@ def tool_gap(robot: Robot) -> list[tuple[str, float]]:
     """(tool body name, distance from the TCP [m]) of every tool collision body, nearest first."""
     tcp = _tcp_local(robot).translation
     out = [(g.name, _point_distance(g.geometry, g.placement, tcp))
-           for g, link in zip(robot.geometry.geometryObjects, robot.link_of) if g.name.startswith("tool/")]
+           for g in robot.geometry.geometryObjects if g.name.startswith("tool/")]
     return sorted(out, key=lambda x: x[1])
 
 
@@ -144,6 +143,26 @@ def touched_bodies(robot: Robot, environment, tips: tuple[str, ...], T_tcp: pin.
     return out
 
 
+def tip_neighbours(robot: Robot, environment, tips: tuple[str, ...], T_tcp: pin.SE3, d_c: float,
+                   touched) -> list[tuple[str, float]]:
+    """(cell body, distance [m]) of the untouched bodies within d_c of a tip body at ``T_tcp``, nearest
+    first: no configuration of the arm can give such a weld its clearance."""
+    req = coal.DistanceRequest()
+    req.gjk_tolerance = 1e-9
+    out = []
+    for tip in tips:
+        geom, M = _tip_world(robot, tip, T_tcp)
+        tf = coal.Transform3s(M.rotation, M.translation)
+        for b in environment:
+            if b.name in touched:
+                continue
+            d = float(coal.distance(geom, tf, b.geometry, coal.Transform3s(b.placement.rotation, b.placement.translation),
+                                    req, coal.DistanceResult()))
+            if d < d_c:
+                out.append((b.name, d))
+    return sorted(out, key=lambda x: x[1])
+
+
 def _without(robot: Robot, names: tuple[str, ...]) -> Robot:
     """The robot without the named collision bodies and without self-collision pairs."""
     gm = robot.geometry.copy()
@@ -188,31 +207,36 @@ class WeldApproach:
     touched: tuple[str, ...]  # cell bodies the tip touches at the weld (exempt in the last stretch)
 
 
+def slack(cm: CollisionModel, q: np.ndarray) -> float:
+    """``cm.slack(q)``, exactly, querying only the pairs whose bounding volumes can be the nearest
+    (:class:`~ecomotion.collision.ClearanceTracker`): a cell of hundreds of bodies costs a few queries."""
+    return cm.slack_of(cm.tracker().clearance(q))
+
+
+def _approach_ik(robot: Robot, q_weld: np.ndarray, distance: float):
+    return solve_ik(robot, approach_pose(tcp_pose(robot, q_weld), distance), q_weld, q_weld, n_random=0)
+
+
 def solve_approach(file: str, field: str, robot: Robot, cm: CollisionModel, q_weld: np.ndarray,
                    distance: float) -> np.ndarray:
-    """The approach configuration: IK from the weld's configuration, clearance >= d_c with the whole tool."""
-    T = approach_pose(tcp_pose(robot, q_weld), distance)
-    res = solve_ik(robot, T, q_weld, q_weld, accept=lambda x: cm.slack(x) >= 0, n_random=0)
+    """The approach configuration: IK from the weld's configuration (no other seed: the same branch),
+    clearance >= d_c with the whole tool."""
+    res = _approach_ik(robot, q_weld, distance)
+    where = f"approach point {distance * 1000:.0f} mm out along the tool axis"
     if res.q is None:
-        c = cm.clearance(_nearest_ik(robot, T, q_weld))
-        hint = (f"{c.pair[0]} and {c.pair[1]} are {c.phi * 1000:.1f} mm apart there, d_c is {cm.d_c * 1000:.1f} mm"
-                if res.reason.startswith("every") else
-                f"{res.position_error_m * 1000:.1f} mm off; a shorter approach_mm may be reachable")
-        raise StationError(file, field, f"approach point {distance * 1000:.0f} mm out along the tool axis: "
-                                        f"{res.reason}", hint)
+        raise StationError(file, field, f"{where}: {res.reason}",
+                           f"{res.position_error_m * 1000:.1f} mm off; a shorter approach_mm may be reachable")
+    if slack(cm, res.q) < 0:
+        c = cm.clearance(res.q)
+        raise StationError(file, field, f"{where}: {c.pair[0]} and {c.pair[1]} are {c.phi * 1000:.1f} mm apart there",
+                           f"d_c is {cm.d_c * 1000:.1f} mm")
     return res.q
 
 
 def approach_room(robot: Robot, cm: CollisionModel, q_weld: np.ndarray, distance: float) -> bool:
     """Whether the weld configuration's approach point (same branch) keeps d_c + :data:`APPROACH_ROOM_M`."""
-    T = approach_pose(tcp_pose(robot, q_weld), distance)
-    res = solve_ik(robot, T, q_weld, q_weld, n_random=0)
-    return res.q is not None and cm.slack(res.q) >= APPROACH_ROOM_M
-
-
-def _nearest_ik(robot, T, q0):
-    r = solve_ik(robot, T, q0, q0, n_random=0)
-    return r.q if r.q is not None else q0
+    res = _approach_ik(robot, q_weld, distance)
+    return res.q is not None and slack(cm, res.q) >= APPROACH_ROOM_M
 
 
 # -- the straight line ---------------------------------------------------------------------

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .approach import (DEFAULT_APPROACH_M, TOUCH_TOL_M, WeldApproach, check_tip, exempt_length, exempt_models,
-                       approach_room, solve_approach, touched_bodies)
+from .approach import (DEFAULT_APPROACH_M, TOUCH_TOL_M, WeldApproach, approach_room, check_tip, exempt_length,
+                       exempt_models, slack, solve_approach, tip_neighbours, touched_bodies)
 from .collision import CollisionModel
 from .errors import StationError
 from .kinematics import solve_ik, tcp_pose, tcp_target
@@ -198,6 +198,7 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
         raise StationError(file, "welds", "the weld sequence is empty")
     tips = check_tip(file, robot, raw["tool"])
     names, qs, approaches = [], [], []
+    exempt_cache: dict[tuple[str, ...], tuple[CollisionModel, ...]] = {}
     prev = home
     for i, w in enumerate(raw["welds"]):
         f = f"welds[{i}]"
@@ -224,10 +225,13 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
             if d < -TOUCH_TOL_M:
                 raise StationError(file, f, f"the tool's tip penetrates {body} by {-d * 1000:.1f} mm at the weld",
                                    f"at most {TOUCH_TOL_M * 1000:.0f} mm: is the weld position on the part's surface?")
-        models = exempt_models(robot, env, cm.d_c, tips, touched)
+        key = tuple(sorted(touched))
+        if key not in exempt_cache:  # most welds share their touched bodies: build each set's models once
+            exempt_cache[key] = exempt_models(robot, env, cm.d_c, tips, touched) if key else (cm,)
+        models = exempt_cache[key]
         if "tcp" in w:
             def accept(x, models=models, dist=dist):  # the weld, and its approach point with room to move
-                return all(m.slack(x) >= 0 for m in models) and (dist == 0 or approach_room(robot, cm, x, dist))
+                return all(slack(m, x) >= 0 for m in models) and (dist == 0 or approach_room(robot, cm, x, dist))
 
             res = solve_ik(robot, target, prev, home, accept=accept, seed=i)
             if res.q is None and dist == 0 and (hit := touched_bodies(robot, env, tips, target, cm.d_c)):
@@ -235,6 +239,10 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
                                                      "and with a zero approach nothing is exempt",
                                    f"give the weld an approach of more than {exempt_length(cm.d_c) * 1000:.0f} mm "
                                    "(approach_mm), or a position clear by d_c")
+            if res.q is None and (near := tip_neighbours(robot, env, tips, target, cm.d_c, touched)):
+                raise StationError(file, f"{f}.tcp", f"the tool's tip is {near[0][1] * 1000:.1f} mm from {near[0][0]} "
+                                                     f"at the weld, within d_c = {cm.d_c * 1000:.1f} mm",
+                                   "only the bodies the tip touches, and those behind them, are exempt")
             if res.q is None:
                 hint = (f"best attempt {res.position_error_m * 1000:.1f} mm and "
                         f"{math.degrees(res.rotation_error_rad):.2f} deg off the target")
