@@ -10,11 +10,10 @@ tool:
   mass_kg: 28.0
   com: [0, 0.03, 0.16]
   inertia_kgm2: [0.45, 0.5, 0.12, 0, 0, 0]
-  tcp: {xyz: [0, 0, 0.45]}
+  tcp: {xyz: [0, 0, 0.42]}  # the nozzle's end: the paper's two-joint case keeps its tool geometry, modelled to the TCP
   collision:
     - {name: gun_body, type: capsule, radius: 0.07, length: 0.2, xyz: [0, 0, 0.17]}
     - {name: nozzle, type: capsule, radius: 0.025, length: 0.1, xyz: [0, 0, 0.345]}
-    - {name: stud_tip, type: capsule, radius: 0.008, length: 0.024, xyz: [0, 0, 0.43]}
 environment:
   - {name: wall, type: box, size: [0.10, 1.2, 1.20], xyz: [2.10, 0, 0.60]}
   - {name: floor, type: box, size: [5.0, 4.0, 0.02], xyz: [0.8, 0, -0.011]}
