@@ -10,7 +10,7 @@ tool:
   mass_kg: 28.0
   com: [0, 0.03, 0.16]
   inertia_kgm2: [0.45, 0.5, 0.12, 0, 0, 0]
-  tcp: {xyz: [0, 0, 0.45]}
+  tcp: {xyz: [0, 0, 0.42]}  # the nozzle's end: the paper's two-joint case keeps its tool geometry, modelled to the TCP
   collision:
     - {name: gun_body, type: capsule, radius: 0.07, length: 0.2, xyz: [0, 0, 0.17]}
     - {name: nozzle, type: capsule, radius: 0.025, length: 0.1, xyz: [0, 0, 0.345]}
@@ -24,4 +24,6 @@ welds:
 settings:
   N: 50
   clearance_m: 0.01
+  approach_mm: 0  # two joints cannot follow a straight TCP line along the tool axis
+  allow_zero_approach: true
   energy_weights: [0.0, 1.0e-8]

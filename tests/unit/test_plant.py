@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from ecomotion import columns
 from ecomotion.report import tables
 from ecomotion.trajectory import MidpointTrajectory
 
@@ -56,7 +57,7 @@ def test_station_and_summary_tables_say_what_the_plant_pays():
                      ("optimized", 0): (1.2, 3), ("optimized", 1): (2.1, 1)})
     plant = {"cycles_per_year": 100000, "price_per_kwh": 0.2, "currency": "SEK", "co2_kg_per_kwh": 0.05}
     st = tables.station_table(seg, plant, "electrical")
-    assert list(st.columns) == list(tables.STATION_COLUMNS)
+    assert list(st.columns) == columns.STATION.names
     vt, op = st.iloc[0], st.iloc[1]
     assert vt["method"] == "velocity_tuned" and op["method"] == "optimized"
     assert vt["electrical_energy_kj"] == pytest.approx(90.0) and op["electrical_energy_kj"] == pytest.approx(72.0)
@@ -67,7 +68,7 @@ def test_station_and_summary_tables_say_what_the_plant_pays():
     assert op["wrist_reversal_ratio"] == pytest.approx(4 / 2)
     assert set(st["objective"]) == {"electrical"} and set(st["currency"]) == {"SEK"}
     summary = tables.summary_table({("x", "base"): st})
-    assert list(summary.columns) == list(tables.SUMMARY_COLUMNS)
+    assert list(summary.columns) == columns.SUMMARY.names
     r = summary.iloc[0]
     assert r["saving_mwh_per_year"] == pytest.approx(18e3 / 3.6e6 * 1e5 / 1e3)  # 0.5 MWh
     assert r["saving_cost_per_year"] == pytest.approx(100.0) and r["currency"] == "SEK"

@@ -37,7 +37,7 @@ FORMAT = 1  # of the JSON record; part of the cache key
 PACKAGE_DIR = Path(__file__).resolve().parent
 # Every module and data file whose change can change a station's verdict or its configurations.
 # tests/unit/test_prepared.py checks that it covers every ecomotion module load_station imports.
-CHECK_CODE = ("bodies.py", "collision.py", "cycle.py", "energy.py", "errors.py", "friction.py", "kinematics.py",
+CHECK_CODE = ("approach.py", "bodies.py", "collision.py", "cycle.py", "energy.py", "errors.py", "friction.py", "kinematics.py",
               "limits.py", "messages.py", "model.py", "prepared.py", "robot.py", "station.py", "tool.py", "trajectory.py",
               "yamlfile.py", "__init__.py", "robots", "../schemas/station.schema.yaml")
 CHECK_LIBRARIES = ("pin", "coal", "numpy", "PyYAML", "jsonschema", "trimesh")
@@ -119,6 +119,10 @@ class PreparedStation:
     files: dict
     motors: dict | None
     qd_max: tuple[float, ...] = ()  # the robot's velocity limits [rad/s, m/s] (reports)
+    # per weld: its approach (= depart) point as the check solved it: distance_m, q, T_weld (4x4 rows),
+    # touched (cell bodies the tip touches); and the tool bodies that reach the TCP
+    approaches: tuple[dict, ...] = ()
+    tips: tuple[str, ...] = ()
 
     @property
     def nq(self) -> int:
@@ -139,7 +143,9 @@ class PreparedStation:
         return self.digests["geometry"]
 
     def segments(self) -> list[Segment]:
-        return cycle_segments(self.home, self.weld_names, self.welds)
+        """The cycle's segments; a weld's end of a segment is its approach (= depart) point."""
+        ends = [a["q"] for a in self.approaches] if self.approaches else self.welds
+        return cycle_segments(self.home, self.weld_names, ends)
 
     def to_json(self) -> str:
         return json.dumps({"format": FORMAT, **asdict(self)}, indent=1, sort_keys=True) + "\n"
@@ -153,7 +159,8 @@ class PreparedStation:
                    overrides=d["overrides"], definition=d["definition"], settings=d["settings"],
                    joint_names=tuple(d["joint_names"]), home=tuple(d["home"]), weld_names=tuple(d["weld_names"]),
                    welds=tuple(tuple(w) for w in d["welds"]), digests=d["digests"], files=d["files"],
-                   motors=d["motors"], qd_max=tuple(d.get("qd_max", ())))
+                   motors=d["motors"], qd_max=tuple(d.get("qd_max", ())),
+                   approaches=tuple(d.get("approaches", ())), tips=tuple(d.get("tips", ())))
 
 
 def _where(path: str | Path) -> str:
@@ -198,10 +205,15 @@ def from_station(station, key: str, overrides: dict | None = None) -> PreparedSt
         settings={"N": settings.N, "clearance_m": settings.clearance_m, "energy_weights": list(settings.energy_weights),
                   "planner": dict(settings.planner), "objective": settings.objective,
                   "electrical_weights": list(settings.electrical_weights), "drives": dict(settings.drives),
-                  "plant": dict(settings.plant)},
+                  "plant": dict(settings.plant), "approach_m": settings.approach_m,
+                  "allow_zero_approach": settings.allow_zero_approach},
         joint_names=tuple(station.robot.joint_names), home=tuple(float(x) for x in station.home),
         weld_names=tuple(station.weld_names), welds=tuple(tuple(float(x) for x in q) for q in station.welds),
-        digests=digests, files=files, motors=motors, qd_max=tuple(float(v) for v in station.robot.qd_max))
+        digests=digests, files=files, motors=motors, qd_max=tuple(float(v) for v in station.robot.qd_max),
+        approaches=tuple({"distance_m": float(a.distance_m), "q": [float(x) for x in a.q],
+                          "T_weld": [[float(x) for x in row] for row in a.T_weld], "touched": list(a.touched)}
+                         for a in station.approaches),
+        tips=tuple(station.tips))
     # The record as every later reader sees it (sorted keys, lists): params made from a fresh check and
     # from the cache must be equal, for Snakemake compares them as written.
     return PreparedStation.from_json(p.to_json())
@@ -385,9 +397,13 @@ def build_station(p: PreparedStation):
     settings = Settings(int(s["N"]), float(s["clearance_m"]), tuple(float(c) for c in s["energy_weights"]),
                         dict(s["planner"]), s.get("objective", "paper"),
                         tuple(float(c) for c in s.get("electrical_weights", ())), dict(s.get("drives", {})),
-                        dict(s.get("plant", {})))
+                        dict(s.get("plant", {})), float(s.get("approach_m", 0.0)), bool(s.get("allow_zero_approach")))
+    from .approach import WeldApproach
+
+    approaches = tuple(WeldApproach(float(a["distance_m"]), np.array(a["q"], float), np.array(a["T_weld"], float),
+                                    tuple(a["touched"])) for a in p.approaches)
     return Station(p.name, p.file, p.description, robot, tuple(env), np.array(p.home), p.weld_names,
-                   tuple(np.array(q) for q in p.welds), settings, raw)
+                   tuple(np.array(q) for q in p.welds), settings, raw, approaches, tuple(p.tips))
 
 
 def load_prepared(path: str | Path, geometry: str | None = None):

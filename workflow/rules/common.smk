@@ -47,6 +47,7 @@ def _prepared():
 
 PREPARED = _prepared()
 STATIONS = list(PREPARED)  # (station, scenario) pairs in the config's order
+PREPARED_STATION = ancient(PATHS["prepare_station"]["station"])  # built without solving; params decide reruns
 SEGMENTS = {key: p.segments() for key, p in PREPARED.items()}
 
 

@@ -4,7 +4,6 @@ from ecomotion.export import SAMPLE_RATE_HZ
 
 METHOD_RULES = {"velocity_tuned": "tune_velocity", "optimized": "solve_ocp"}
 REPORT_CATEGORY = "{station} ({scenario})"
-PREPARED_STATION = ancient(PATHS["prepare_station"]["station"])  # built without solving; params decide reruns
 
 
 def ce_subcategory(wc):

@@ -17,13 +17,14 @@ def main(input, output, params, log):
     trajs = {tuple(k): read_trajectory(f)[0] for k, f in zip(params.trajectory_keys, input.trajectories)}
     segments = tables.segments_table(read_table(input.plans), read_table(input.tuned), read_table(input.optimized),
                                      params.names, tables.trajectory_table(trajs, motors, params.qd_max))
-    totals = tables.station_table(segments, params.plant, params.objective)
+    moves = read_table(input.moves)
+    totals = tables.station_table(segments, params.plant, params.objective, moves)
     pareto = tables.pareto_table(totals)
     write_table(segments, output.segments)
     write_table(totals, output.station)
     write_table(pareto, output.pareto)
     notes = [tables.tradeoff_text(tables.tradeoff(pareto, energy=e)) for e in ("energy_nm2s", "electrical_energy_j")]
-    write_text(tables.station_html(params.station, params.description, totals, segments, notes), output.html)
+    write_text(tables.station_html(params.station, params.description, totals, segments, notes, moves), output.html)
     text = tables.format_comparison(params.station, totals)
     write_text(text + "\n", output.comparison)
     print(text)

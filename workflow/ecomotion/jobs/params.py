@@ -39,6 +39,15 @@ def timing_params(p: PreparedStation, sg: Segment, c_e: float) -> dict:
     return out
 
 
+def approach_params(p: PreparedStation) -> dict:
+    """The approach/depart moves' whole definition: the settings they depend on, every weld's two ends."""
+    s = p.settings
+    return {"geometry": p.geometry_digest, "N": int(s["N"]), "clearance_m": float(s["clearance_m"]),
+            "approach_mm": float(s.get("approach_m", 0.0)) * 1000, "welds": [
+                {"name": n, "q_weld": _q(q), "q_approach": _q(a["q"]), "distance_m": float(a["distance_m"]),
+                 "touched": list(a["touched"])} for n, q, a in zip(p.weld_names, p.welds, p.approaches)]}
+
+
 _OCP_SETTINGS: dict | None = None
 
 

@@ -14,7 +14,7 @@ import html
 import numpy as np
 import pandas as pd
 
-from ..columns import PARETO, SEGMENTS, STATION, SUMMARY
+from ..columns import MOVES, PARETO, SEGMENTS, STATION, SUMMARY
 from ..energy import Motors, electrical_energy
 from ..statuses import OPTIMIZED_VALID, TUNED_VALID
 from ..trajectory import MidpointTrajectory
@@ -26,6 +26,8 @@ VALID = {"velocity_tuned": TUNED_VALID, "optimized": OPTIMIZED_VALID}
 PLANT_DEFAULTS = {"cycles_per_year": 200000, "price_per_kwh": 0.15, "currency": "EUR", "co2_kg_per_kwh": 0.25}
 #: |qd| below this fraction of its limit is not a direction (for counting reversals)
 REVERSAL_DEADBAND = 1e-3
+
+
 
 
 def _change(new, base) -> float:
@@ -114,16 +116,25 @@ def _has(s: pd.DataFrame) -> pd.Series:
     return ~(s["status"].eq("failed") | s["travel_time_s"].isna())
 
 
-def station_table(seg: pd.DataFrame, plant: dict | None = None, objective: str = "paper") -> pd.DataFrame:
+def station_table(seg: pd.DataFrame, plant: dict | None = None, objective: str = "paper",
+                  moves: pd.DataFrame | None = None) -> pd.DataFrame:
     """One row per energy weight and method: cycle sums and the optimised change against velocity tuned;
     what the plant pays at ``plant`` (settings.plant: cycles per year, price, emission factor).
 
     The changes are taken over the segments that both methods have (all of them unless one failed).
+    ``moves``: the approach/depart table (:data:`~ecomotion.columns.MOVES`); without it the
+    approach/depart columns are empty (unknown), with an empty one (no approach moves) they are 0.
     """
     plant = PLANT_DEFAULTS | (plant or {})
     rows = []
     sums = ("cycle_travel_time_s", "energy_nm2s", "electrical_energy_j", "copper_loss_j")
     cols = ("travel_time_s", "energy_nm2s", "electrical_energy_j", "copper_loss_j")
+    if moves is None:
+        move_time, move_failed = np.nan, 0
+    else:
+        good = moves["status"].eq("ok") if len(moves) else pd.Series(dtype=bool)
+        move_failed = int((~good).sum())
+        move_time = float(moves.loc[good, "travel_time_s"].sum())  # of the verified ones, like the segments
     for ce, g in seg.groupby("c_e", sort=True):
         per = {m: g[g["method"] == m].set_index("segment") for m in METHODS}
         both = _has(per["velocity_tuned"]) & _has(per["optimized"]).reindex(per["velocity_tuned"].index,
@@ -131,9 +142,11 @@ def station_table(seg: pd.DataFrame, plant: dict | None = None, objective: str =
         for m in METHODS:
             s = per[m]
             failed = int((~_has(s)).sum())
-            r = {"c_e": ce, "method": m, "segments": len(s), "complete": failed == 0, "failed": failed,
-                 "fallbacks": int(s["fallback"].sum())}
+            r = {"c_e": ce, "method": m, "segments": len(s), "complete": failed == 0 and move_failed == 0,
+                 "failed": failed, "fallbacks": int(s["fallback"].sum())}
             r |= {k: float(s[c].sum(min_count=1)) for k, c in zip(sums, cols)}
+            r |= {"approach_depart_time_s": move_time, "approach_depart_failed": move_failed,
+                  "cycle_time_s": r["cycle_travel_time_s"] + move_time}
             r |= {"travel_time_change_pct": np.nan, "energy_change_pct": np.nan, "electrical_energy_change_pct": np.nan}
             r |= {"objective": objective} | plant_costs(r["electrical_energy_j"], plant)
             r |= {k: float(s[k].sum(min_count=1)) if k in s else np.nan for k in ("wrist_travel_rad", "wrist_reversals")}
@@ -171,8 +184,8 @@ def format_comparison(station: str, totals: pd.DataFrame) -> str:
     Sums over a cycle with failed segments are marked "incomplete" (they leave those segments out).
     With objective electrical the energy is the electrical energy in kJ (:func:`format_electrical_comparison`).
     """
-    if "objective" in st and (st["objective"] == "electrical").any():
-        return format_electrical_comparison(station, st)
+    if "objective" in totals and (totals["objective"] == "electrical").any():
+        return format_electrical_comparison(station, totals)
     out = [f"{station}: velocity tuned vs optimised, summed over the segments (paper Table II)"]
     out.append(f"{'c_e':>8}  {'method':<15} {'cycle travel time':>18} {'energy':>9} {'electrical':>18} "
                f"{'failed':>7} {'fallbacks':>9}")
@@ -188,6 +201,11 @@ def format_comparison(station: str, totals: pd.DataFrame) -> str:
             line = (f"{ce:>8.0e}  {r['method']:<15} {tt:>18} {_pct(rel, '.1f'):>9} {el:>18} "
                     f"{r['failed']:>7d} {r['fallbacks']:>9d}")
             out.append(line + ("  incomplete" if not r["complete"] else ""))
+    first = totals.iloc[0] if len(totals) else None
+    if first is not None and np.isfinite(first["approach_depart_time_s"]):
+        bad = int(first["approach_depart_failed"])
+        out.append(f"approach and depart moves at the welds: {first['approach_depart_time_s']:.2f} s more per cycle "
+                   "(time-optimal, every weight)" + (f", {bad} failed" if bad else ""))
     return "\n".join(out)
 
 
@@ -361,7 +379,7 @@ def html_table(df: pd.DataFrame, caption: str, columns: dict[str, str] | None = 
 
 
 def station_html(title: str, description: str, station: pd.DataFrame, segments: pd.DataFrame,
-                 notes: list[str] = ()) -> str:
+                 notes: list[str] = (), moves: pd.DataFrame | None = None) -> str:
     """The station's tables as one self-contained HTML page (rows in red: failed or incomplete)."""
     seg_cols = [c for c in SEGMENTS.names if c not in ("reason",)] + ["reason"]
     parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>{_CSS}</head><body>",
@@ -371,6 +389,9 @@ def station_html(title: str, description: str, station: pd.DataFrame, segments: 
     order = segments.assign(_m=segments["method"].map({m: i for i, m in enumerate(METHODS)}))
     order = order.sort_values(["c_e", "segment", "_m"], kind="stable")
     parts.append(html_table(order[seg_cols], "Segments (velocity tuned, then optimised)", SEGMENTS.meanings))
+    if moves is not None and len(moves):
+        parts.append(html_table(moves.assign(valid=moves["status"].eq("ok")), "Approach and depart moves at the welds",
+                                MOVES.meanings))
     parts.append("</body></html>")
     return "\n".join(parts)
 
