@@ -27,3 +27,13 @@ def two_dof_station():
 
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+# One cache of derived data (convex covers, self-collision matrices) for the whole session, the
+# workflow runs in their temporary copies included: each robot and tool is derived once.
+if "ECOMOTION_CACHE_DIR" not in os.environ:
+    import atexit
+    import shutil
+    import tempfile
+
+    os.environ["ECOMOTION_CACHE_DIR"] = tempfile.mkdtemp(prefix="ecomotion-test-cache-")
+    atexit.register(shutil.rmtree, os.environ["ECOMOTION_CACHE_DIR"], True)

@@ -15,24 +15,41 @@ import difflib
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from importlib import metadata
 from pathlib import Path
 
+import coal
 import numpy as np
 import pinocchio as pin
 import yaml
 
+from . import hulls
 from .bodies import Body, make_body, se3_from
 from .energy import Motors
 from .errors import StationError
 from .messages import captured_stderr, first_error
+from .urdf import read_urdf
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 ROBOTS_DIR = PACKAGE_DIR / "robots"
 
-# Built-in robots: URDF and the link pairs checked for self collision.
+
+
+def example_robot_data() -> Path:
+    """The robot descriptions of the installed ``example-robot-data`` package (PyPI), as shipped."""
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        return Path("example-robot-data is not installed")
+    return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
+
+
+# Built-in robots: URDF, flange frame, and the link pairs checked for self collision when a station
+# lists none (robot.self_collision_pairs).
 BUILTIN_ROBOTS = {
     "irb6640": {
         "urdf": ROBOTS_DIR / "irb6640" / "irb6640.urdf",
+        "flange": "tool0",
         "motors": ROBOTS_DIR / "irb6640" / "motors.yaml",  # electrical energy model defaults (estimates)
         # From the robot's README (sampled over the joint ranges), plus the tool against the arm.
         "self_collision_pairs": [
@@ -42,6 +59,12 @@ BUILTIN_ROBOTS = {
             ["base_link", "tool"], ["link_1", "tool"], ["link_2", "tool"], ["link_3", "tool"],
         ],
     },
+    # Universal Robots UR10 and UFACTORY xArm 7 exactly as example-robot-data ships them (package://
+    # mesh URIs, collision meshes); see robots/README.md.
+    "ur10": {"urdf": lambda: example_robot_data() / "ur_description" / "urdf" / "ur10_robot.urdf",
+             "flange": "tool0", "motors": None, "self_collision_pairs": None},
+    "xarm7": {"urdf": lambda: example_robot_data() / "xarm_description" / "urdf" / "xarm7.urdf",
+              "flange": "link_eef", "motors": None, "self_collision_pairs": None},
 }
 TOOL_LINK = "tool"
 
@@ -83,6 +106,8 @@ class Robot:
     motors: Motors | None = None  # motor and gearbox data of the moving joints (None: not given)
     prismatic: tuple[bool, ...] = ()  # per joint: a linear axis (q in metres); () means all revolute
     reach_m: float = math.inf  # bound over all configurations of any robot point's distance from the base [m]
+    flange: str = "tool0"  # the frame the tool is mounted on
+    covers: tuple = ()  # (geometry object name, hulls.Cover) of every link mesh replaced by its convex cover
 
     @property
     def nq(self) -> int:
@@ -140,6 +165,8 @@ class _Source:
     field: str
     default_pairs: list | None
     motors: Path | None
+    flange: str = "tool0"
+    packages: tuple[tuple[str, Path], ...] = ()  # robot.packages: package name -> folder
 
 
 def build_robot(raw: dict, meshes: dict | None = None) -> Robot:
@@ -148,24 +175,25 @@ def build_robot(raw: dict, meshes: dict | None = None) -> Robot:
     file = raw["_file"]
     r = raw["robot"]
     src = _robot_source(file, r)
-    model, geom = _load_urdf(file, src)
+    model, geom, covers = _load_urdf(file, src, r.get("hull_tolerance_m", hulls.TOLERANCE_M))
     prismatic = _joint_kinds(file, src, model)
     joint_names = tuple(model.names[1:])
     motors = _motors(file, r, src.motors, model.nq)
     _set_limits(file, r, model, joint_names, prismatic)
     tool_bodies = _tool_bodies(file, raw["tool"], {} if meshes is None else meshes)
-    flange_id = _flange(file, src, model)
+    flange_id = _flange(file, src, model, r)
     reach = _check_tool_reach(file, raw["tool"], model, geom, flange_id, tool_bodies)
     _place_base(model, geom, se3_from(r["base"]["xyz"], r["base"]["rpy_deg"]))
     model, geom, motors = _lock_joints(file, r, model, geom, joint_names, prismatic, motors)
     _check_serial(file, src, model, bool(r["locked_joints_deg"] or r.get("locked_joints_m")))
     _check_inertias(file, src, model)
-    tcp_frame = _attach_tool(file, raw["tool"], model, geom, tool_bodies)
+    tcp_frame = _attach_tool(file, raw["tool"], model, geom, tool_bodies, model.frames[flange_id].name)
     link_of, pairs = _self_pairs(file, r, model, geom, src.default_pairs)
     prismatic = tuple(joint_kind(model, j) == "prismatic" for j in range(1, model.njoints))
     return Robot(src.name, model, geom, link_of, tuple(model.names[1:]), model.lowerPositionLimit.copy(),
                  model.upperPositionLimit.copy(), model.velocityLimit.copy(), model.effortLimit.copy(), tcp_frame,
-                 pairs, str(src.urdf), tool_bodies, motors, prismatic, reach)
+                 pairs, str(src.urdf), tool_bodies, motors, prismatic, reach, model.frames[flange_id].name,
+                 tuple(covers.items()))
 
 
 def _robot_source(file, r: dict) -> _Source:
@@ -177,27 +205,49 @@ def _robot_source(file, r: dict) -> _Source:
             hint = f"did you mean '{close[0]}'?" if close else f"built-in robots: {', '.join(BUILTIN_ROBOTS)}"
             raise StationError(file, "robot.model", f"unknown built-in robot '{r['model']}'", hint)
         b = BUILTIN_ROBOTS[r["model"]]
-        return _Source(r["model"], Path(b["urdf"]), "robot.model", b["self_collision_pairs"], b["motors"])
+        urdf = Path(b["urdf"]() if callable(b["urdf"]) else b["urdf"])
+        if not urdf.is_file():
+            raise StationError(file, "robot.model", f"the built-in robot '{r['model']}' needs its URDF at {urdf}",
+                               "pip install the project again: example-robot-data is one of its dependencies")
+        return _Source(r["model"], urdf, "robot.model", b["self_collision_pairs"], b["motors"], b["flange"],
+                       _packages(file, r))
     urdf = (Path(file).parent / r["urdf"]).resolve()
     if not urdf.is_file():
         raise StationError(file, "robot.urdf", f"URDF file not found: {urdf}")
-    return _Source(urdf.stem, urdf, "robot.urdf", None, None)
+    return _Source(urdf.stem, urdf, "robot.urdf", None, None, "tool0", _packages(file, r))
 
 
-def _load_urdf(file, src: _Source) -> tuple[pin.Model, pin.GeometryModel]:
-    """pinocchio's model and collision geometry of the URDF; urdfdom's error lines become one line."""
+def _packages(file, r: dict) -> tuple[tuple[str, Path], ...]:
+    """robot.packages: package name -> folder (relative to the station file), each folder existing."""
+    out = []
+    for name, folder in r.get("packages", {}).items():
+        path = (Path(file).parent / folder).resolve()
+        if not path.is_dir():
+            raise StationError(file, f"robot.packages.{name}", f"folder not found: {path}")
+        out.append((name, path))
+    return tuple(out)
+
+
+def _load_urdf(file, src: _Source, tolerance: float) -> tuple[pin.Model, pin.GeometryModel, dict]:
+    """pinocchio's model and collision geometry of the URDF, its mesh URIs resolved as ROS tools do
+    (:mod:`ecomotion.urdf`) and every mesh replaced by its convex cover (:mod:`ecomotion.hulls`);
+    urdfdom's error lines become one line."""
+    text = read_urdf(file, src.field, src.urdf, dict(src.packages))
     captured: list[str] = []
     try:
         with captured_stderr(captured):
-            model = pin.buildModelFromUrdf(str(src.urdf))
-            geom = pin.buildGeomFromUrdf(model, str(src.urdf), pin.GeometryType.COLLISION,
-                                         package_dirs=[str(src.urdf.parent)])
+            model = pin.buildModelFromXML(text.xml)
+            geom = pin.buildGeomFromUrdfString(model, text.xml, pin.GeometryType.COLLISION,
+                                               package_dirs=[str(src.urdf.parent)])
     except (RuntimeError, ValueError) as e:
         raise StationError(file, src.field,
                            f"URDF {src.urdf.name} does not parse: {first_error(captured, e)}") from None
     if model.njoints < 2:
         raise StationError(file, src.field, f"URDF {src.urdf.name} has no movable joints")
-    return model, geom
+    if not (isinstance(tolerance, (int, float)) and 0 < tolerance <= 1):
+        raise StationError(file, "robot.hull_tolerance_m", f"must be in (0, 1] m, got {tolerance!r}")
+    geom, covers = hulls.cover_meshes(geom, float(tolerance))
+    return model, geom, covers
 
 
 def _urdf_joints(src: _Source) -> dict[str, ET.Element]:
@@ -387,10 +437,16 @@ def _physical_inertia(I: np.ndarray) -> bool:
     return bool(ev[0] >= -tol and ev[0] + ev[1] >= ev[2] - tol)
 
 
-def _flange(file, src: _Source, model: pin.Model) -> int:
-    if "tool0" not in [f.name for f in model.frames]:
-        raise StationError(file, src.field, f"URDF {src.urdf.name} has no flange frame 'tool0'")
-    return model.getFrameId("tool0")
+def _flange(file, src: _Source, model: pin.Model, r: dict) -> int:
+    """The frame the tool is mounted on: robot.flange, else the robot's own (tool0 for a URDF)."""
+    name = r.get("flange", src.flange)
+    frames = [f.name for f in model.frames if f.name != "universe"]
+    if name not in frames:
+        close = difflib.get_close_matches(name, frames, n=1)
+        hint = f"did you mean '{close[0]}'?" if close else "name the frame the tool is mounted on in robot.flange"
+        raise StationError(file, "robot.flange" if "flange" in r else src.field,
+                           f"URDF {src.urdf.name} has no flange frame '{name}'", hint)
+    return model.getFrameId(name)
 
 
 def _tool_bodies(file, t: dict, meshes: dict) -> tuple[Body, ...]:
@@ -421,9 +477,9 @@ def _check_tool_reach(file, t: dict, model, geom, flange_id: int, tool_bodies) -
     return arm + tool
 
 
-def _attach_tool(file, t: dict, model: pin.Model, geom: pin.GeometryModel, tool_bodies) -> int:
+def _attach_tool(file, t: dict, model: pin.Model, geom: pin.GeometryModel, tool_bodies, flange_name: str) -> int:
     """Tool inertia on the last joint at the flange, the TCP frame and the tool's collision bodies."""
-    flange_id = model.getFrameId("tool0")
+    flange_id = model.getFrameId(flange_name)
     flange = model.frames[flange_id]
     last = flange.parentJoint
     mass = t["mass_kg"]
@@ -439,9 +495,12 @@ def _attach_tool(file, t: dict, model: pin.Model, geom: pin.GeometryModel, tool_
         model.appendBodyToJoint(last, pin.Inertia(mass, np.asarray(t["com"], float), I), flange.placement)
     tcp_local = se3_from(t["tcp"]["xyz"], t["tcp"]["rpy_deg"])
     tcp_frame = model.addFrame(pin.Frame("tcp", last, flange_id, flange.placement * tcp_local, pin.FrameType.OP_FRAME))
-    for b in tool_bodies:
-        go = pin.GeometryObject(f"tool/{b.name}", last, flange_id, flange.placement * b.placement, b.geometry)
-        geom.addGeometryObject(go)
+    for b in tool_bodies:  # a tool mesh is covered by convex hulls like the links' (ecomotion.hulls)
+        shapes = [b.geometry] if not isinstance(b.geometry, coal.BVHModelBase) else \
+            [hulls.convex_shape(p) for p in hulls.convex_cover(*hulls.mesh_arrays(b.geometry)).pieces]
+        for k, shape in enumerate(shapes):
+            name = f"tool/{b.name}" if len(shapes) == 1 else f"tool/{b.name}:{k}"
+            geom.addGeometryObject(pin.GeometryObject(name, last, flange_id, flange.placement * b.placement, shape))
     return tcp_frame
 
 

@@ -108,15 +108,39 @@ properties:
     properties:
       model:
         type: string
-        description: Built-in robot name (irb6640). Exactly one of model and urdf.
+        description: >
+          Built-in robot name: irb6640 (ABB IRB 6640-180/2.55, primitives), ur10 (Universal Robots UR10) or
+          xarm7 (UFACTORY xArm 7), the last two read exactly as the installed example-robot-data package ships
+          them (package:// mesh URIs, collision meshes). Exactly one of model and urdf.
       urdf:
         type: string
         description: >
-          Path of a URDF file, relative to the station file. Its collision meshes are found relative to
-          the URDF's folder. The moving joints must form one serial chain (lock the joints of other
+          Path of a URDF file, relative to the station file (xacro files are refused: expand them first).
+          Collision mesh URIs are resolved as ROS tools do: package://<name>/<path> inside the folder of
+          package <name> (robot.packages, else a parent folder of the URDF called <name> or a folder <name>
+          beside one, else ROS_PACKAGE_PATH), file:// and absolute paths as they are, other paths relative
+          to the URDF's folder. The moving joints must form one serial chain (lock the joints of other
           branches) of revolute and prismatic joints with limits (no continuous, floating, planar or
           mimic joints), every moving link with a positive mass and a physical inertia, and a flange
-          frame named tool0.
+          frame (robot.flange).
+      packages:
+        type: object
+        description: >
+          Folders of ROS packages named in package:// mesh URIs, by package name, relative to the station
+          file (e.g. {ur_description: ../descriptions/ur_description}); searched before the URDF's parent
+          folders and ROS_PACKAGE_PATH.
+        additionalProperties: {type: string}
+        default: {}
+      flange:
+        type: string
+        description: The frame of the URDF the tool is mounted on (default tool0; the built-in xarm7's is link_eef).
+      hull_tolerance_m:
+        type: number
+        description: >
+          Each collision mesh of the robot and the tool is replaced by its convex hull, or by the hulls of up to
+          8 pieces where the hull lies farther than this from the mesh [m]. The hulls contain the mesh, so a
+          clearance measured on them is never above the mesh's.
+        default: 0.01
       base: {$ref: "#/$defs/pose", description: "Placement of the robot's base_link in the station."}
       limits:
         type: object
@@ -134,7 +158,9 @@ properties:
         additionalProperties: {type: number}
       self_collision_pairs:
         type: array
-        description: Link pairs checked for self collision; default is the robot's own list (every non-adjacent pair for a URDF).
+        description: >
+          Link pairs checked for self collision; default is the robot's own list (every pair two or more joints
+          apart for a URDF); the tool's link is called tool.
         items:
           type: array
           items: {type: string}
