@@ -75,6 +75,19 @@ def _support(geom: coal.CollisionGeometry) -> tuple[np.ndarray, float]:
     return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]), 0.0
 
 
+def bounding_spheres(objs) -> tuple[np.ndarray, np.ndarray]:
+    """A sphere around each geometry object (centre in its parent joint's frame, radius) from its
+    support points."""
+    cen, rad = [], []
+    for g in objs:
+        p, r = _support(g.geometry)
+        p = (g.placement.rotation @ p.T).T + g.placement.translation
+        c = 0.5 * (p.min(axis=0) + p.max(axis=0))
+        cen.append(c)
+        rad.append(float(np.max(np.linalg.norm(p - c, axis=1))) + r)
+    return np.array(cen).reshape(-1, 3), np.array(rad)
+
+
 @dataclass(frozen=True)
 class Clearance:
     """phi at one configuration, with the closest pairs."""
@@ -158,14 +171,7 @@ class CollisionModel:
     def _init_bounds(self):
         """Bounding volumes for pruning pair queries: a sphere per robot body (in its joint's frame),
         an oriented box per obstacle (world), and the pair index of every (body, obstacle)."""
-        cen, rad = [], []
-        for g in self.robot_objs:
-            p, r = _support(g.geometry)
-            p = (g.placement.rotation @ p.T).T + g.placement.translation
-            c = 0.5 * (p.min(axis=0) + p.max(axis=0))
-            cen.append(c)
-            rad.append(float(np.max(np.linalg.norm(p - c, axis=1))) + r)
-        self._bs_c, self._bs_r = np.array(cen), np.array(rad)
+        self._bs_c, self._bs_r = bounding_spheres(self.robot_objs)
         self._bs_joint = np.array([g.parentJoint for g in self.robot_objs])
         nr = len(self.robot_objs)
         objs = self._gm_env.geometryObjects

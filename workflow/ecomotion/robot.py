@@ -45,7 +45,7 @@ def example_robot_data() -> Path:
 
 
 # Built-in robots: URDF, flange frame, and the link pairs checked for self collision when a station
-# lists none (robot.self_collision_pairs).
+# does not derive them (robot.self_collision.derive: false).
 BUILTIN_ROBOTS = {
     "irb6640": {
         "urdf": ROBOTS_DIR / "irb6640" / "irb6640.urdf",

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from . import selfcollision
 from .collision import CollisionModel
 from .errors import StationError
 from .kinematics import solve_ik, tcp_target
@@ -49,6 +50,7 @@ class Station:
     welds: tuple[np.ndarray, ...]  # [rad]
     settings: Settings
     raw: dict
+    self_collision: selfcollision.SelfCollisionMatrix | None = None  # the derived self pairs and their evidence
 
     def collision_model(self, clearance: float | None = None) -> CollisionModel:
         return CollisionModel(self.robot, list(self.environment),
@@ -164,6 +166,10 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
     env = build_environment(raw, meshes)
     base = se3_from(raw["robot"]["base"]["xyz"], raw["robot"]["base"]["rpy_deg"])
     check_sizes(file, robot, env, base)
+    # The self pairs derived for this robot, tool and d_c (cached by content). Issue 15's prepare_station
+    # job is meant to derive them once and write them with the prepared station; until then each load
+    # derives or reads them from the cache here, where the collision model is built.
+    robot, matrix = selfcollision.with_derived_pairs(file, raw["robot"], robot, settings.clearance_m)
     cm = CollisionModel(robot, env, settings.clearance_m)
     home = _config(file, "home.joints_deg", raw["home"]["joints_deg"], robot)
     check_configuration(file, "home.joints_deg", home, robot, cm)
@@ -202,7 +208,7 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
         qs.append(q)
         prev = q
     return Station(raw["name"], file, raw["description"], robot, tuple(env), home, tuple(names), tuple(qs),
-                   settings, raw)
+                   settings, raw, matrix)
 
 
 def segments(station: Station) -> list[Segment]:

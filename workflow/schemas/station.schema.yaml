@@ -141,6 +141,31 @@ properties:
           8 pieces where the hull lies farther than this from the mesh [m]. The hulls contain the mesh, so a
           clearance measured on them is never above the mesh's.
         default: 0.01
+      self_collision:
+        type: object
+        description: >
+          How the link pairs checked for self collision are derived (as MoveIt's setup assistant does): pairs
+          on one body, adjacent links (never the tool), pairs closer than d_c in every sampled configuration
+          and pairs never closer than d_c + margin_m anywhere in the joint ranges are dropped, the rest checked.
+          Cached per robot, tool and settings; the evidence (closest distance seen per pair) is written with the
+          prepared station.
+        additionalProperties: false
+        properties:
+          derive: {type: boolean, default: true, description: "Derive the pairs; false uses the robot's own list (a URDF: every pair two or more joints apart)."}
+          margin_m: {type: number, minimum: 0, default: 0.005, description: "A pair never closer than d_c plus this is dropped [m]."}
+          samples: {type: integer, minimum: 100, default: 10000, description: "Configurations sampled over the joint ranges."}
+          seed: {type: integer, minimum: 0, default: 0, description: "Seed of the scrambled Sobol samples."}
+          add:
+            type: array
+            description: Link pairs checked whatever the derivation decided.
+            items: {type: array, items: {type: string}, minItems: 2, maxItems: 2}
+            default: []
+          remove:
+            type: array
+            description: Link pairs never checked whatever the derivation decided.
+            items: {type: array, items: {type: string}, minItems: 2, maxItems: 2}
+            default: []
+        default: {}
       base: {$ref: "#/$defs/pose", description: "Placement of the robot's base_link in the station."}
       limits:
         type: object
@@ -159,8 +184,8 @@ properties:
       self_collision_pairs:
         type: array
         description: >
-          Link pairs checked for self collision; default is the robot's own list (every pair two or more joints
-          apart for a URDF); the tool's link is called tool.
+          The whole list of link pairs checked for self collision, instead of deriving it (robot.self_collision);
+          the tool's link is called tool.
         items:
           type: array
           items: {type: string}
