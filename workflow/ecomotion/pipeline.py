@@ -16,7 +16,7 @@ import numpy as np
 from .errors import EcomotionError
 from .ocp import OcpSettings, cached_solver, optimize
 from .ocp.trust_region import problem_for, solver_options
-from .planning import PathResult, plan_segment
+from .planning import SIMPLIFY_TIME_LIMIT_S, PathResult, PlanningTimeLimit, plan_segment
 from .retime import stretch_to_limits
 from .station import Station
 from .timing import ConvexSolveError, TimingSettings, tune_velocity
@@ -36,10 +36,14 @@ def plan_step(st: Station, index: int, q_start, q_end, planner: dict) -> tuple[P
         return None, row | {"status": "failed", "reason": str(e), "vertices": 0, "straight": False,
                             "planner": planner.get("algorithm", ""), "min_clearance_m": np.nan,
                             "length_rad": np.nan, "checks": 0, "planning_time_s": np.nan,
-                            "simplify_time_s": np.nan}
-    return r, row | {"status": "ok", "reason": "", "vertices": len(r.vertices), "straight": r.straight,
+                            "simplify_time_s": np.nan, "time_limited": "planning" if isinstance(e, PlanningTimeLimit) else ""}
+    note = (f"simplification stopped at its time limit of {planner.get('simplify_time_limit_s', SIMPLIFY_TIME_LIMIT_S):g} s"
+            " (settings.planner.simplify_time_limit_s); the path is valid but not fully shortened"
+            if r.time_limited else "")
+    return r, row | {"status": "ok", "reason": note, "vertices": len(r.vertices), "straight": r.straight,
                      "planner": r.planner, "min_clearance_m": r.min_clearance_m, "length_rad": r.length_rad,
-                     "checks": r.checks, "planning_time_s": r.planning_time_s, "simplify_time_s": r.simplify_time_s}
+                     "checks": r.checks, "planning_time_s": r.planning_time_s, "simplify_time_s": r.simplify_time_s,
+                     "time_limited": r.time_limited}
 
 
 def tune_step(st: Station, index: int, path: np.ndarray | None, c_e: float, N: int

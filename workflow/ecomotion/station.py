@@ -107,9 +107,10 @@ def _settings(raw: dict) -> Settings:
     if len(set(ce)) != len(ce):
         raise StationError(file, "settings.energy_weights", "lists a weight twice")
     p = s["planner"]
-    if not 0 < p["time_limit_s"] <= TIME_LIMIT_MAX_S:
-        raise StationError(file, "settings.planner.time_limit_s",
-                           f"must be positive and at most {TIME_LIMIT_MAX_S:.0f} s, got {p['time_limit_s']}")
+    for key in ("time_limit_s", "simplify_time_limit_s"):
+        if not 0 < p[key] <= TIME_LIMIT_MAX_S:
+            raise StationError(file, f"settings.planner.{key}",
+                               f"must be positive and at most {TIME_LIMIT_MAX_S:.0f} s, got {p[key]}")
     if not 0 <= p["seed"] <= SEED_MAX:
         raise StationError(file, "settings.planner.seed", f"must be between 0 and {SEED_MAX}, got {p['seed']}")
     if not p["range_rad"] >= 0:

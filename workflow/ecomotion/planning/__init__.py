@@ -9,6 +9,12 @@ so no edge can pass through an obstacle or below d_c unseen. The straight
 line is tried first; otherwise the planner (RRTConnect by default, seeded) is
 run and its path shortened by OMPL's PathSimplifier and then pulled tight
 (:func:`pull_tight`, deterministic), then every edge is certified once more.
+
+Time limits are limits: the straight-line check and the planner share ``time_limit_s`` (once it has
+passed, every further state and motion is refused, so a planner whose checks are slow stops at the
+next one), and the simplification has its own ``simplify_time_limit_s``: once that has passed it
+keeps the path shortened so far (every edge of it certified) and says so in
+:attr:`PathResult.time_limited`. Only the final certificate of the path is outside both.
 """
 
 from __future__ import annotations
@@ -36,21 +42,33 @@ class PathResult:
     checks: int
     length_rad: float
     status: str
+    time_limited: str = ""  # "simplification" where the simplification stopped at its time limit
+
+
+SIMPLIFY_TIME_LIMIT_S = 10.0
+
+
+class PlanningTimeLimit(PlanningError):
+    """No path was found within the planning time limit."""
 
 
 _SEEDED = False
 
 
-def pull_tight(cm: CollisionModel, v: np.ndarray, rounds: int = 30) -> tuple[np.ndarray, int]:
+def pull_tight(cm: CollisionModel, v: np.ndarray, rounds: int = 30,
+               deadline: float = float("inf")) -> tuple[np.ndarray, int, bool]:
     """Shorten a path deterministically: move each interior vertex towards the midpoint of its
     neighbours by the largest of 1, 1/2, 1/4, 1/8 of the way for which both edges stay certified;
-    drop vertices whose neighbours see each other."""
+    drop vertices whose neighbours see each other. Stops at ``deadline`` (time.perf_counter) with
+    the path shortened so far; returns the path, the checks made and whether it finished."""
     v = v.copy()
     checks = 0
     for _ in range(rounds):
         moved = False
         i = 1
         while i < len(v) - 1:
+            if time.perf_counter() > deadline:
+                return v, checks, False
             ok, _, c = cm.certify_segment(v[i - 1], v[i + 1])
             checks += c
             if ok:
@@ -72,7 +90,7 @@ def pull_tight(cm: CollisionModel, v: np.ndarray, rounds: int = 30) -> tuple[np.
             i += 1
         if not moved:
             break
-    return v, checks
+    return v, checks, True
 
 
 def _path_length(v: np.ndarray) -> float:
@@ -88,6 +106,8 @@ def plan_segment(cm: CollisionModel, q_start: np.ndarray, q_goal: np.ndarray, se
     robot = cm.robot
     q_start, q_goal = np.asarray(q_start, float), np.asarray(q_goal, float)
     t0 = time.perf_counter()
+    limit = float(settings.get("time_limit_s", 20.0))
+    simplify_limit = float(settings.get("simplify_time_limit_s", SIMPLIFY_TIME_LIMIT_S))
     ok, lowest, checks = cm.certify_segment(q_start, q_goal)
     if ok:
         v = np.vstack([q_start, q_goal])
@@ -109,16 +129,21 @@ def plan_segment(cm: CollisionModel, q_start: np.ndarray, q_goal: np.ndarray, se
     ss = og.SimpleSetup(space)
     si = ss.getSpaceInformation()
     counter = {"checks": checks}
+    clock = {"deadline": t0 + limit}  # past it, nothing more is accepted (planning, then simplification)
 
     def as_array(s) -> np.ndarray:
         return np.array([s[k] for k in range(n)])
 
     def valid(s) -> bool:
+        if time.perf_counter() > clock["deadline"]:
+            return False
         counter["checks"] += 1
         return cm.slack(as_array(s)) >= 1e-5
 
     class CertifiedMotion(ob.MotionValidator):
         def checkMotion(self, s1, s2, *rest):
+            if time.perf_counter() > clock["deadline"]:
+                return False
             ok, _, c = cm.certify_segment(as_array(s1), as_array(s2))
             counter["checks"] += c
             return ok
@@ -139,20 +164,24 @@ def plan_segment(cm: CollisionModel, q_start: np.ndarray, q_goal: np.ndarray, se
     for k in range(n):
         start[k], goal[k] = float(q_start[k]), float(q_goal[k])
     ss.setStartAndGoalStates(start, goal)
-    solved = ss.solve(float(settings.get("time_limit_s", 20.0)))
+    solved = ss.solve(max(1e-3, t0 + limit - time.perf_counter()))
     t_plan = time.perf_counter() - t0
     if not solved or not ss.haveExactSolutionPath():
-        raise PlanningError(f"{name} found no collision-free path within {settings.get('time_limit_s')} s")
+        raise PlanningTimeLimit(f"{name} found no collision-free path within its time limit of {limit:g} s "
+                            f"(settings.planner.time_limit_s)")
     path = ss.getSolutionPath()
     t1 = time.perf_counter()
+    clock["deadline"] = t1 + simplify_limit
+    finished = True
     if settings.get("simplify", True):
         ps = og.PathSimplifier(si)
-        ps.simplifyMax(path)
+        ps.simplify(path, simplify_limit, False)  # shortcuts, vertex reduction, collapsing, until the limit
     t_simp = time.perf_counter() - t1
     v = np.array([as_array(path.getState(i)) for i in range(path.getStateCount())])
     v[0], v[-1] = q_start, q_goal
     if settings.get("simplify", True):
-        v, c = pull_tight(cm, v)
+        v, c, finished = pull_tight(cm, v, deadline=clock["deadline"])
+        finished = finished and time.perf_counter() <= clock["deadline"]
         counter["checks"] += c
         t_simp = time.perf_counter() - t1
     ok, lowest, c = cm.certify_path(v)
@@ -160,4 +189,4 @@ def plan_segment(cm: CollisionModel, q_start: np.ndarray, q_goal: np.ndarray, se
     if not ok:
         raise PlanningError("the simplified path failed its clearance certificate")
     return PathResult(v, np.array([cm.phi(q) for q in v]), lowest, False, name, t_plan, t_simp,
-                      counter["checks"], _path_length(v), "ok")
+                      counter["checks"], _path_length(v), "ok", "" if finished else "simplification")
