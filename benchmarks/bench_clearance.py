@@ -56,13 +56,15 @@ def main():
     phis = {}
     for name, cm in models.items():
         cm.clearance(qs[0])
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         phis[name] = np.array([cm.clearance(q).phi for q in qs])
         ms = 1000 * (time.perf_counter() - t) / len(qs)
-        print(f"  {name:4}: {ms:8.3f} ms per query, {len(cm.robot_objs)} robot bodies, "
+        cpu = 1000 * (time.process_time() - c) / len(qs)
+        print(f"  {name:4}: {ms:8.3f} ms per query (wall), {cpu:8.3f} ms (CPU), {len(cm.robot_objs)} robot bodies, "
               f"smallest clearance {1000 * phis[name].min():.1f} mm")
     gap = phis["hull"] - phis["mesh"]
-    print(f"  hull - mesh clearance: max {1000 * gap.max():+.2f} mm (never above 0), mean {1000 * gap.mean():+.2f} mm")
+    print(f"  hull - mesh clearance: max {1000 * gap.max():+.4f} mm (never above 0), mean {1000 * gap.mean():+.2f} mm, "
+          f"{int((gap < -1e-9).sum())} of {len(qs)} queries closer on the hulls")
 
 
 if __name__ == "__main__":
