@@ -34,4 +34,4 @@ settings:
   N: 30
   clearance_m: 0.01
   energy_weights: [0.0, 1.0e-5]
-  planner: {time_limit_s: 20.0, simplify_time_limit_s: 10.0}
+  planner: {time_limit_s: 60.0, simplify_time_limit_s: 10.0}
