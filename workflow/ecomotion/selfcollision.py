@@ -58,7 +58,7 @@ class PairDecision:
     links: tuple[str, str]
     decision: str  # one of DECISIONS
     min_distance_m: float = math.nan  # closest distance seen (samples and refinement) [m]; nan if not sampled
-    max_distance_m: float = math.nan  # farthest distance seen in a sample [m]
+    max_distance_m: float = math.nan  # farthest distance seen in a sample [m] (a lower bound where a sample was bounded, not measured)
     q_closest: tuple[float, ...] = ()  # the configuration of the closest distance seen [rad, m]
 
     @property
