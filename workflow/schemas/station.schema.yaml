@@ -295,7 +295,7 @@ properties:
             description: OMPL planner.
             default: RRTConnect
           time_limit_s: {type: number, description: "Planning time limit per segment (straight-line check and planner) [s]; a segment not planned by then fails with time_limited planning.", default: 20.0}
-          simplify_time_limit_s: {type: number, description: "Time limit of the path's simplification per segment [s]; past it the path shortened so far is kept (every edge certified) and its row says time_limited simplification.", default: 10.0}
+          simplify_time_limit_s: {type: number, description: "Time limit of the path's simplification per segment [s]; past it the path shortened so far is kept (every edge certified) and its row says time_limited simplification. A path cut short depends on the machine's speed, so reruns may differ.", default: 30.0}
           seed: {type: integer, description: "Random seed; the same input gives the same path.", default: 1}
           range_rad: {type: number, description: "Planner step (RRT range) in joint space [rad]; 0 lets OMPL choose.", default: 0.0}
           simplify: {type: boolean, description: "Shortcut and reduce the path's vertices after planning.", default: true}

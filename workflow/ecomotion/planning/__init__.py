@@ -45,7 +45,7 @@ class PathResult:
     time_limited: str = ""  # "simplification" where the simplification stopped at its time limit
 
 
-SIMPLIFY_TIME_LIMIT_S = 10.0
+SIMPLIFY_TIME_LIMIT_S = 30.0
 
 
 class PlanningTimeLimit(PlanningError):
