@@ -32,7 +32,7 @@ between the approach and the weld configurations, bisected with IK points on
 the TCP line until the TCP of every piece stays within :data:`LINE_TOL_M` and
 its orientation within :data:`LINE_TOL_RAD` of the line (measured on samples
 at most 0.5 mm apart); step (ii) times it at c_e = 0 (time-optimal under the
-same limits); :func:`ecomotion.verdict.judge` checks the limits densely and the
+same limits); :func:`ecomotion.acceptance.verdict.judge` checks the limits densely and the
 clearance certificate runs on the two time windows with their models.
 """
 
@@ -52,7 +52,7 @@ from .kinematics import solve_ik, tcp_pose
 from .robot import Robot
 from .timing import ConvexSolveError, TimingSettings, tune_velocity
 from .trajectory import MidpointTrajectory, Objective
-from .verdict import judge
+from .acceptance.verdict import judge
 
 DEFAULT_APPROACH_M = 0.05  # stations that do not set settings.approach_mm
 TIP_REACH_TOL_M = 1e-3  # the tool's collision geometry must come this close to the TCP

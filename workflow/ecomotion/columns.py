@@ -77,6 +77,7 @@ PLAN_STATS = _table(
     ("checks", "int", "clearance checks of the edge certificates [-]"),
     ("planning_time_s", "float", "wall time of the planner [s]"),
     ("simplify_time_s", "float", "wall time of simplification and pull-tight [s]"),
+    ("time_limited", "str", "planning or simplification if it stopped at its time limit (empty otherwise)"),
 )
 TUNING_SUMMARY = _table(
     "tune_velocity/segNN/ce<c_e>_summary.parquet, tuning_summary.parquet",

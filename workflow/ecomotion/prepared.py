@@ -37,9 +37,10 @@ FORMAT = 1  # of the JSON record; part of the cache key
 PACKAGE_DIR = Path(__file__).resolve().parent
 # Every module and data file whose change can change a station's verdict or its configurations.
 # tests/unit/test_prepared.py checks that it covers every ecomotion module load_station imports.
-CHECK_CODE = ("approach.py", "bodies.py", "collision.py", "cycle.py", "energy.py", "errors.py", "friction.py", "kinematics.py",
-              "limits.py", "messages.py", "model.py", "prepared.py", "robot.py", "station.py", "tool.py", "trajectory.py",
-              "yamlfile.py", "__init__.py", "robots", "../schemas/station.schema.yaml")
+CHECK_CODE = ("approach.py", "bodies.py", "collision.py", "cycle.py", "energy.py", "errors.py", "friction.py",
+              "kinematics.py", "limits.py", "messages.py", "model.py", "prepared.py", "robot.py", "station.py",
+              "tool.py", "trajectory.py", "yamlfile.py", "hulls.py", "selfcollision.py", "store.py", "urdf.py",
+              "__init__.py", "robots", "../schemas/station.schema.yaml")
 CHECK_LIBRARIES = ("pin", "coal", "numpy", "PyYAML", "jsonschema", "trimesh")
 
 
@@ -345,9 +346,10 @@ class Cell:
         return CollisionModel(self.robot, list(self.environment), self.clearance_m if clearance is None else clearance)
 
 
-def _build(definition: dict, files: dict, where: str, drives: dict | None = None):
+def _build(definition: dict, files: dict, where: str, clearance_m: float, drives: dict | None = None):
     from .bodies import build_environment
     from .robot import build_robot
+    from .selfcollision import with_derived_pairs
 
     for f, d in files.items():
         if not Path(f).is_file() or file_digest(f) != d:
@@ -357,7 +359,8 @@ def _build(definition: dict, files: dict, where: str, drives: dict | None = None
     if drives is not None:  # the drive model of the job's params (a cell record has no settings)
         raw.setdefault("settings", {})["drives"] = dict(drives)
     meshes: dict = {}
-    return raw, build_robot(raw, meshes), tuple(build_environment(raw, meshes))
+    robot, _ = with_derived_pairs(where, raw["robot"], build_robot(raw, meshes), float(clearance_m))
+    return raw, robot, tuple(build_environment(raw, meshes))
 
 
 def load_cell(geometry: str, clearance_m: float, cache_dir: str | Path, drives: dict | None = None,
@@ -374,7 +377,7 @@ def load_cell(geometry: str, clearance_m: float, cache_dir: str | Path, drives: 
         raise StationError(str(entry), "(prepared)", "no cell record of this geometry",
                            "run the workflow again: the Snakemake process prepares the stations")
     d = json.loads(entry.read_text())
-    raw, robot, env = _build(d["definition"], d["files"], raw_file(d["definition"]), drives)
+    raw, robot, env = _build(d["definition"], d["files"], raw_file(d["definition"]), clearance_m, drives)
     logging.getLogger("ecomotion").info("cell %s built from %s in %.3f s (no inverse kinematics)", geometry, entry,
                                         time.perf_counter() - t)
     return Cell(raw["name"], robot, env, float(clearance_m), objective)
@@ -392,7 +395,7 @@ def build_station(p: PreparedStation):
 
     from .station import Settings, Station
 
-    raw, robot, env = _build(p.definition, p.files, p.file)
+    raw, robot, env = _build(p.definition, p.files, p.file, float(p.settings["clearance_m"]))
     s = p.settings
     settings = Settings(int(s["N"]), float(s["clearance_m"]), tuple(float(c) for c in s["energy_weights"]),
                         dict(s["planner"]), s.get("objective", "paper"),

@@ -20,6 +20,7 @@ import pinocchio as pin
 
 from .approach import (DEFAULT_APPROACH_M, TOUCH_TOL_M, WeldApproach, approach_room, check_tip, exempt_length,
                        exempt_models, slack, solve_approach, tip_neighbours, touched_bodies)
+from . import selfcollision
 from .collision import CollisionModel
 from .cycle import Segment, cycle_segments
 from .errors import StationError
@@ -71,6 +72,7 @@ class Station:
     raw: dict
     approaches: tuple[WeldApproach, ...] = ()  # per weld: its approach/depart point and the tip's contact
     tips: tuple[str, ...] = ()  # the tool bodies that reach the TCP (exempt against touched bodies at a weld)
+    self_collision: selfcollision.SelfCollisionMatrix | None = None  # the derived self pairs and their evidence
 
     def objective(self, weight: float) -> Objective:
         """The objective of the station's settings at one weight of the sweep (c_e or c_el)."""
@@ -110,9 +112,10 @@ def _settings(raw: dict) -> Settings:
         if not plant[key] >= 0 or (key == "cycles_per_year" and not plant[key] > 0):
             raise StationError(file, f"settings.plant.{key}", f"must be {'positive' if key == 'cycles_per_year' else 'zero or positive'}, got {plant[key]}")
     p = s["planner"]
-    if not 0 < p["time_limit_s"] <= TIME_LIMIT_MAX_S:
-        raise StationError(file, "settings.planner.time_limit_s",
-                           f"must be positive and at most {TIME_LIMIT_MAX_S:.0f} s, got {p['time_limit_s']}")
+    for key in ("time_limit_s", "simplify_time_limit_s"):
+        if not 0 < p[key] <= TIME_LIMIT_MAX_S:
+            raise StationError(file, f"settings.planner.{key}",
+                               f"must be positive and at most {TIME_LIMIT_MAX_S:.0f} s, got {p[key]}")
     if not 0 <= p["seed"] <= SEED_MAX:
         raise StationError(file, "settings.planner.seed", f"must be between 0 and {SEED_MAX}, got {p['seed']}")
     if not p["range_rad"] >= 0:
@@ -195,6 +198,9 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
     env = build_environment(raw, meshes)
     base = se3_from(raw["robot"]["base"]["xyz"], raw["robot"]["base"]["rpy_deg"])
     check_sizes(file, robot, env, base)
+    # The self pairs derived for this robot, tool and d_c (cached by content: the check derives them once,
+    # the jobs that build the robot from a prepared record read them from the same cache entry).
+    robot, matrix = selfcollision.with_derived_pairs(file, raw["robot"], robot, settings.clearance_m)
     cm = CollisionModel(robot, env, settings.clearance_m)
     home = _config(file, "home.joints_deg", raw["home"]["joints_deg"], robot)
     check_configuration(file, "home.joints_deg", home, robot, cm)
@@ -272,7 +278,7 @@ def load_station(path: str | Path, overrides: dict | None = None) -> Station:
         approaches.append(WeldApproach(dist, q_app, target.homogeneous.copy(), tuple(sorted(touched))))
         prev = q
     return Station(raw["name"], file, raw["description"], robot, tuple(env), home, tuple(names), tuple(qs),
-                   settings, raw, tuple(approaches), tips)
+                   settings, raw, tuple(approaches), tips, matrix)
 
 
 def segments(station: Station) -> list[Segment]:

@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import math
 
+import coal
 import numpy as np
 import pinocchio as pin
 
+from . import hulls
 from .bodies import Body, make_body, se3_from
 from .errors import StationError
 
@@ -42,9 +44,10 @@ def check_tool_reach(file, t: dict, model, geom, flange_id: int, tool_bodies) ->
     return arm + tool
 
 
-def attach_tool(file, t: dict, model: pin.Model, geom: pin.GeometryModel, tool_bodies) -> int:
-    """Tool inertia on the last joint at the flange, the TCP frame and the tool's collision bodies."""
-    flange_id = model.getFrameId("tool0")
+def attach_tool(file, t: dict, model: pin.Model, geom: pin.GeometryModel, tool_bodies, flange_name: str = "tool0") -> int:
+    """Tool inertia on the last joint at the flange, the TCP frame and the tool's collision bodies
+    (a tool mesh covered by convex hulls like the links', :mod:`ecomotion.hulls`)."""
+    flange_id = model.getFrameId(flange_name)
     flange = model.frames[flange_id]
     last = flange.parentJoint
     mass = t["mass_kg"]
@@ -61,6 +64,9 @@ def attach_tool(file, t: dict, model: pin.Model, geom: pin.GeometryModel, tool_b
     tcp_local = se3_from(t["tcp"]["xyz"], t["tcp"]["rpy_deg"])
     tcp_frame = model.addFrame(pin.Frame("tcp", last, flange_id, flange.placement * tcp_local, pin.FrameType.OP_FRAME))
     for b in tool_bodies:
-        go = pin.GeometryObject(f"tool/{b.name}", last, flange_id, flange.placement * b.placement, b.geometry)
-        geom.addGeometryObject(go)
+        shapes = [b.geometry] if not isinstance(b.geometry, coal.BVHModelBase) else \
+            [hulls.convex_shape(p) for p in hulls.convex_cover(*hulls.mesh_arrays(b.geometry)).pieces]
+        for k, shape in enumerate(shapes):
+            name = f"tool/{b.name}" if len(shapes) == 1 else f"tool/{b.name}:{k}"
+            geom.addGeometryObject(pin.GeometryObject(name, last, flange_id, flange.placement * b.placement, shape))
     return tcp_frame

@@ -108,15 +108,64 @@ properties:
     properties:
       model:
         type: string
-        description: Built-in robot name (irb6640). Exactly one of model and urdf.
+        description: >
+          Built-in robot name: irb6640 (ABB IRB 6640-180/2.55, primitives), ur10 (Universal Robots UR10) or
+          xarm7 (UFACTORY xArm 7), the last two read exactly as the installed example-robot-data package ships
+          them (package:// mesh URIs, collision meshes). Exactly one of model and urdf.
       urdf:
         type: string
         description: >
-          Path of a URDF file, relative to the station file. Its collision meshes are found relative to
-          the URDF's folder. The moving joints must form one serial chain (lock the joints of other
+          Path of a URDF file, relative to the station file (xacro files are refused: expand them first).
+          Collision mesh URIs are resolved as ROS tools do: package://<name>/<path> inside the folder of
+          package <name> (robot.packages, else a parent folder of the URDF called <name> or a folder <name>
+          beside one, else ROS_PACKAGE_PATH), file:// and absolute paths as they are, other paths relative
+          to the URDF's folder. The moving joints must form one serial chain (lock the joints of other
           branches) of revolute and prismatic joints with limits (no continuous, floating, planar or
           mimic joints), every moving link with a positive mass and a physical inertia, and a flange
-          frame named tool0.
+          frame (robot.flange).
+      packages:
+        type: object
+        description: >
+          Folders of ROS packages named in package:// mesh URIs, by package name, relative to the station
+          file (e.g. {ur_description: ../descriptions/ur_description}); searched before the URDF's parent
+          folders and ROS_PACKAGE_PATH.
+        additionalProperties: {type: string}
+        default: {}
+      flange:
+        type: string
+        description: The frame of the URDF the tool is mounted on (default tool0; the built-in xarm7's is link_eef).
+      hull_tolerance_m:
+        type: number
+        description: >
+          Each collision mesh of the robot and the tool is replaced by its convex hull, or by the hulls of up to
+          8 pieces where the hull lies farther than this from the mesh [m]. The hulls contain the mesh, so a
+          clearance measured on them is never above the mesh's.
+        default: 0.01
+      self_collision:
+        type: object
+        description: >
+          How the link pairs checked for self collision are derived (as MoveIt's setup assistant does): pairs
+          on one body, adjacent links (never the tool), pairs closer than d_c in every sampled configuration
+          and pairs never closer than d_c + margin_m anywhere in the joint ranges are dropped, the rest checked.
+          Cached per robot, tool and settings; the evidence (closest distance seen per pair) is written with the
+          prepared station.
+        additionalProperties: false
+        properties:
+          derive: {type: boolean, default: true, description: "Derive the pairs; false uses the robot's own list (a URDF: every pair two or more joints apart)."}
+          margin_m: {type: number, minimum: 0, default: 0.005, description: "A pair never closer than d_c plus this is dropped [m]."}
+          samples: {type: integer, minimum: 100, default: 10000, description: "Configurations sampled over the joint ranges."}
+          seed: {type: integer, minimum: 0, default: 0, description: "Seed of the scrambled Sobol samples."}
+          add:
+            type: array
+            description: Link pairs checked whatever the derivation decided.
+            items: {type: array, items: {type: string}, minItems: 2, maxItems: 2}
+            default: []
+          remove:
+            type: array
+            description: Link pairs never checked whatever the derivation decided.
+            items: {type: array, items: {type: string}, minItems: 2, maxItems: 2}
+            default: []
+        default: {}
       base: {$ref: "#/$defs/pose", description: "Placement of the robot's base_link in the station."}
       limits:
         type: object
@@ -134,7 +183,9 @@ properties:
         additionalProperties: {type: number}
       self_collision_pairs:
         type: array
-        description: Link pairs checked for self collision; default is the robot's own list (every non-adjacent pair for a URDF).
+        description: >
+          The whole list of link pairs checked for self collision, instead of deriving it (robot.self_collision);
+          the tool's link is called tool.
         items:
           type: array
           items: {type: string}
@@ -338,7 +389,8 @@ properties:
             enum: [RRTConnect, RRT, PRM, BITstar]
             description: OMPL planner.
             default: RRTConnect
-          time_limit_s: {type: number, description: "Planning time limit per segment [s].", default: 20.0}
+          time_limit_s: {type: number, description: "Planning time limit per segment (straight-line check and planner) [s]; a segment not planned by then fails with time_limited planning.", default: 20.0}
+          simplify_time_limit_s: {type: number, description: "Time limit of the path's simplification per segment [s]; past it the path shortened so far is kept (every edge certified) and its row says time_limited simplification. A path cut short depends on the machine's speed, so reruns may differ.", default: 30.0}
           seed: {type: integer, description: "Random seed; the same input gives the same path.", default: 1}
           range_rad: {type: number, description: "Planner step (RRT range) in joint space [rad]; 0 lets OMPL choose.", default: 0.0}
           simplify: {type: boolean, description: "Shortcut and reduce the path's vertices after planning.", default: true}
