@@ -53,10 +53,10 @@ def loading(source: str, station: str, prepared: Path) -> str:
     """What the script loads of its station, as source: the cell record (segment jobs), the prepared
     record (figure and export jobs; both from the cache ``bench`` fills) or the whole check (older trees)."""
     if "load_cell(" in source:
-        return (f"from ecomotion.prepared import load_cell, read_prepared\n"
+        return (f"from ecomotion.build import load_cell\nfrom ecomotion.prepared import read_prepared\n"
                 f"load_cell(read_prepared({str(prepared)!r}).geometry_digest, 0.01, {str(prepared.parent)!r})")
     if "load_prepared(" in source:
-        return f"from ecomotion.prepared import load_prepared\nload_prepared({str(prepared)!r})"
+        return f"from ecomotion.build import load_prepared\nload_prepared({str(prepared)!r})"
     if "load_station(" in source:
         return f"from ecomotion.station import load_station\nload_station('stations/{station}')"
     return ""

@@ -30,7 +30,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
-from ecomotion.collision import certify_trajectory  # noqa: E402
+from ecomotion.certificate import certify_trajectory  # noqa: E402
 from ecomotion.io import read_trajectory  # noqa: E402
 from ecomotion.jobs.layout import ce_label, station_path  # noqa: E402
 from ecomotion.ocp import OcpSettings, cached_solver, optimize  # noqa: E402

@@ -16,14 +16,16 @@ import pytest
 import yaml
 
 from dense_clearance import dense_move_clearance, dense_trajectory_clearance
-from ecomotion.approach import LINE_TOL_M, station_moves
+from ecomotion.approach import LINE_TOL_M
+from ecomotion.weld_moves import station_moves
 from ecomotion.collision import CollisionModel
 from ecomotion.errors import StationError
 from ecomotion.kinematics import tcp_pose
 from ecomotion.outcome import station_outcome
-from ecomotion.pipeline import plan_step, tune_step
+from ecomotion.steps.plan import plan_step
+from ecomotion.steps.tune import tune_step
 from ecomotion.station import load_station, segments
-from ecomotion.verdict import judge
+from ecomotion.acceptance.verdict import judge
 
 TINY_FILE = Path(__file__).resolve().parents[2] / "stations" / "tiny" / "station.yaml"
 TINY = yaml.safe_load(TINY_FILE.read_text())
@@ -195,7 +197,7 @@ def test_a_failed_move_fails_alone(tiny_station, monkeypatch):
     """A fault in the right weld's moves (its timing raises a solver error, as an unsolved cone program
     would) gives two failed rows with the reason, keeps the left weld's moves, and leaves the station
     incomplete in the run's summary."""
-    import ecomotion.approach as approach
+    import ecomotion.weld_moves as approach
     from ecomotion.timing import ConvexSolveError
 
     original = approach.tune_velocity

@@ -7,7 +7,8 @@ import pytest
 
 from cells import FLANGE_X, GUN_MIDDLE_X, AXIS_Z, tiny_cell
 from dense_clearance import dense_path_clearance, dense_trajectory_clearance
-from ecomotion.collision import CollisionModel, _support, certify_trajectory
+from ecomotion.certificate import certify_trajectory
+from ecomotion.collision import CollisionModel, _support
 from ecomotion.model import build_environment, build_robot, read_station_file
 from ecomotion.trajectory import MidpointTrajectory
 

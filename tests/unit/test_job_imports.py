@@ -33,6 +33,7 @@ FORBIDDEN = {
     "plot_tcp": SOLVERS,
     "plot_cspace": SOLVERS,
     "export_trajectory": SOLVERS | {"matplotlib"},
+    "approach_moves": {"casadi", "ompl", "matplotlib", "jsonschema"},
 }
 
 
@@ -64,7 +65,7 @@ def test_loading_a_prepared_station_solves_nothing_and_needs_no_schema(tmp_path)
 
     f = tmp_path / "station.json"
     write_prepared(prepare(ROOT / "stations" / "tiny"), f)
-    mods = loaded_by(f"from ecomotion.prepared import load_prepared\nload_prepared({str(f)!r})")
+    mods = loaded_by(f"from ecomotion.build import load_prepared\nload_prepared({str(f)!r})")
     assert {"pinocchio", "coal"} <= mods and not mods & (SOLVERS | {"jsonschema", "pandas"})
 
 
@@ -72,7 +73,7 @@ def test_loading_a_cell_record_solves_nothing(tmp_path):
     from ecomotion.prepared import prepared_station
 
     p = prepared_station(ROOT / "stations" / "tiny", {}, tmp_path)
-    mods = loaded_by(f"from ecomotion.prepared import load_cell\nload_cell({p.geometry_digest!r}, 0.01, {str(tmp_path)!r})")
+    mods = loaded_by(f"from ecomotion.build import load_cell\nload_cell({p.geometry_digest!r}, 0.01, {str(tmp_path)!r})")
     assert {"pinocchio", "coal"} <= mods and not mods & (SOLVERS | {"jsonschema", "pandas"})
 
 

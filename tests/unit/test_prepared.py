@@ -13,9 +13,9 @@ import yaml
 
 import ecomotion.prepared as prepared
 from ecomotion.errors import StationError
-from ecomotion.prepared import (CHECK_CODE, PACKAGE_DIR, build_station, cache_key, cached, cell_entry, load_cell,
-                                load_prepared, prepare, prepared_station, prepared_stations, read_prepared,
-                                write_prepared)
+from ecomotion.build import build_station, load_cell, load_prepared
+from ecomotion.prepared import (CHECK_CODE, PACKAGE_DIR, cache_key, cached, cell_entry, prepare, prepared_station,
+                                prepared_stations, read_prepared, write_prepared)
 from ecomotion.station import load_station
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -72,8 +72,9 @@ def test_a_segment_job_builds_its_cell_from_the_geometry_digest_alone(tmp_path, 
     assert len(list((cache / "cells").iterdir())) == 1
     checked = load_station(TINY)
     no_ik(monkeypatch)
-    cell = load_cell(a.geometry_digest, 0.02, cache)
-    assert cell.collision_model().d_c == 0.02 and cell.robot.joint_names == checked.robot.joint_names
+    cell = load_cell(a.geometry_digest, 0.01, cache)  # the station's d_c: the derived self pairs depend on it
+    assert cell.collision_model().d_c == 0.01 and cell.robot.joint_names == checked.robot.joint_names
+    assert cell.robot.self_pairs == checked.robot.self_pairs
     assert cell.collision_model().clearance(checked.home).phi == checked.collision_model().clearance(checked.home).phi
     cell_entry(cache, a.geometry_digest).unlink()
     with pytest.raises(StationError, match="no cell record of this geometry"):

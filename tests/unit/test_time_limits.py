@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ecomotion.collision import CollisionModel
-from ecomotion.pipeline import plan_step
+from ecomotion.steps.plan import plan_step
 from ecomotion.planning import PlanningTimeLimit, plan_segment
 from ecomotion.station import segments
 

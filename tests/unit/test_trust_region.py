@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from dense_clearance import dense_trajectory_clearance
-from ecomotion.collision import certify_trajectory
+from ecomotion.certificate import certify_trajectory
 from ecomotion.linearize import PairFinder
 from ecomotion.ocp import OcpSettings, cached_solver, optimize
 from ecomotion.ocp.trust_region import _Linearisation, problem_for, regularized, solver_options

@@ -15,60 +15,22 @@ import difflib
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 
-import coal
 import numpy as np
 import pinocchio as pin
-import yaml
 
-from . import hulls
+from . import hulls, tool
 from .bodies import Body, se3_from
-from .energy import DRIVE_KEYS, Motors
-from .friction import Friction
+from .builtin_robots import BUILTIN_ROBOTS, example_robot_data  # noqa: F401 (re-exported)
+from .drives import apply_drives, robot_motors
+from .energy import Motors
 from .errors import StationError
+from .friction import Friction
 from .limits import LOCK_KEYS, kind_name, set_limits
 from .messages import captured_stderr, first_error
-from . import tool
 from .urdf import read_urdf
 
-PACKAGE_DIR = Path(__file__).resolve().parent
-ROBOTS_DIR = PACKAGE_DIR / "robots"
-
-
-
-def example_robot_data() -> Path:
-    """The robot descriptions of the installed ``example-robot-data`` package (PyPI), as shipped."""
-    try:
-        dist = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        return Path("example-robot-data is not installed")
-    return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
-
-
-# Built-in robots: URDF, flange frame, and the link pairs checked for self collision when a station
-# does not derive them (robot.self_collision.derive: false).
-BUILTIN_ROBOTS = {
-    "irb6640": {
-        "urdf": ROBOTS_DIR / "irb6640" / "irb6640.urdf",
-        "flange": "tool0",
-        "motors": ROBOTS_DIR / "irb6640" / "motors.yaml",  # electrical energy model defaults (estimates)
-        # From the robot's README (sampled over the joint ranges), plus the tool against the arm.
-        "self_collision_pairs": [
-            ["base_link", "link_3"], ["base_link", "link_4"], ["base_link", "link_5"], ["base_link", "link_6"],
-            ["link_1", "link_3"], ["link_1", "link_4"], ["link_1", "link_5"], ["link_1", "link_6"],
-            ["link_2", "link_4"], ["link_2", "link_5"], ["link_2", "link_6"],
-            ["base_link", "tool"], ["link_1", "tool"], ["link_2", "tool"], ["link_3", "tool"],
-        ],
-    },
-    # Universal Robots UR10 and UFACTORY xArm 7 exactly as example-robot-data ships them (package://
-    # mesh URIs, collision meshes); see robots/README.md.
-    "ur10": {"urdf": lambda: example_robot_data() / "ur_description" / "urdf" / "ur10_robot.urdf",
-             "flange": "tool0", "motors": None, "self_collision_pairs": None},
-    "xarm7": {"urdf": lambda: example_robot_data() / "xarm_description" / "urdf" / "xarm7.urdf",
-              "flange": "link_eef", "motors": None, "self_collision_pairs": None},
-}
 TOOL_LINK = "tool"
 
 REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
@@ -178,7 +140,7 @@ def build_robot(raw: dict, meshes: dict | None = None) -> Robot:
     model, geom, covers = _load_urdf(file, src, r.get("hull_tolerance_m", hulls.TOLERANCE_M))
     prismatic = _joint_kinds(file, src, model)
     joint_names = tuple(model.names[1:])
-    motors = _motors(file, r, src.motors, model.nq)
+    motors = robot_motors(file, r, src.motors, model.nq)
     set_limits(file, r, model, joint_names, prismatic)
     tool_bodies = tool.tool_bodies(file, raw["tool"], {} if meshes is None else meshes)
     flange_id = _flange(file, src, model, r)
@@ -187,7 +149,7 @@ def build_robot(raw: dict, meshes: dict | None = None) -> Robot:
     model, geom, motors = _lock_joints(file, r, model, geom, joint_names, prismatic, motors)
     _check_serial(file, src, model, bool(r["locked_joints_deg"] or r.get("locked_joints_m")))
     _check_inertias(file, src, model)
-    motors, friction = _drives(file, raw.get("settings", {}).get("drives", {}), model, motors)
+    motors, friction = apply_drives(file, raw.get("settings", {}).get("drives", {}), model, motors)
     tcp_frame = tool.attach_tool(file, raw["tool"], model, geom, tool_bodies, model.frames[flange_id].name)
     link_of, pairs = _self_pairs(file, r, model, geom, src.default_pairs)
     prismatic = tuple(joint_kind(model, j) == "prismatic" for j in range(1, model.njoints))
@@ -411,50 +373,3 @@ def _self_pairs(file, r: dict, model, geom, default_pairs) -> tuple[tuple[str, .
                 raise StationError(file, f"robot.self_collision_pairs[{i}]", f"no link '{x}' with collision geometry",
                                    f"links: {', '.join(sorted(links))}")
     return tuple(link_of), tuple((a, b) for a, b in pairs)
-
-
-def _motors(file, r: dict, default_file, n: int) -> Motors | None:
-    """robot.motors over the built-in robot's defaults; None if a key has no value (a URDF without motors)."""
-    spec = {}
-    if default_file is not None:
-        with open(default_file) as f:
-            spec = yaml.safe_load(f)
-    spec |= r.get("motors", {})
-    keys = ("gear_ratio", "torque_constant_nm_a", "resistance_ohm")
-    if not all(k in spec for k in keys):
-        return None
-    for k in keys + DRIVE_KEYS:
-        if k in spec and len(spec[k]) != n:
-            raise StationError(file, f"robot.motors.{k}", f"has {len(spec[k])} values, the robot has {n} joints")
-    return Motors(*(spec[k] for k in keys), spec.get("braking_recovery", False), spec.get("recovery_efficiency", 1.0),
-                  **{k: spec[k] for k in DRIVE_KEYS if k in spec})
-
-
-# settings.drives switch -> the robot.motors keys it needs
-DRIVE_SWITCHES = {"rotor_inertia": ("rotor_inertia_kgm2",),
-                  "friction": ("viscous_friction_nms_rad", "coulomb_friction_nm")}
-
-
-def _drives(file, drives: dict, model: pin.Model, motors: Motors | None) -> tuple[Motors | None, Friction | None]:
-    """settings.drives applied to the (reduced) model: the rotor inertia as pinocchio's armature
-    (k_g^2 J_m), the friction model, and a scenario's braking_recovery over the robot's own."""
-    for switch, keys in DRIVE_SWITCHES.items():
-        if not drives.get(switch, False):
-            continue
-        if motors is None:
-            raise StationError(file, f"settings.drives.{switch}", "is on, but the robot has no motor data",
-                               "give robot.motors (gear_ratio, torque_constant_nm_a, resistance_ohm and "
-                               + ", ".join(keys) + ")")
-        missing = [k for k in keys if not motors.has(k)]
-        if missing:
-            raise StationError(file, f"settings.drives.{switch}", "is on, but robot.motors gives no "
-                                                                  + " and no ".join(missing))
-    recovery = drives.get("braking_recovery")
-    if recovery is not None:
-        if motors is None:
-            raise StationError(file, "settings.drives.braking_recovery", "is set, but the robot has no motor data")
-        motors = Motors(**{**motors.as_dict(), "braking_recovery": bool(recovery)})
-    if drives.get("rotor_inertia", False):
-        model.armature = np.asarray(motors.armature(), float).copy()
-    friction = motors.friction() if drives.get("friction", False) else None
-    return motors, friction

@@ -9,11 +9,11 @@ ones the check solved).
 
 import pandas as pd
 
-from ecomotion.approach import station_moves
+from ecomotion.weld_moves import station_moves
 from ecomotion.columns import MOVES
 from ecomotion.io import trajectory_columns, write_rows, write_table
 from ecomotion.jobs.log import start_log
-from ecomotion.prepared import load_prepared
+from ecomotion.build import load_prepared
 
 
 def main(input, output, params, log):

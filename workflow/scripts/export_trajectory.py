@@ -7,7 +7,7 @@ failed, the velocity-tuned motion is used (the method column says which).
 from ecomotion.export import cycle_parts, cycle_samples, write_mcap
 from ecomotion.io import read_trajectory, write_table
 from ecomotion.jobs.log import start_log
-from ecomotion.prepared import load_prepared
+from ecomotion.build import load_prepared
 
 
 def main(input, output, params, log):

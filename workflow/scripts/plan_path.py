@@ -11,7 +11,7 @@ from ecomotion.columns import PLAN_STATS
 from ecomotion.io import path_columns, write_columns, write_rows
 from ecomotion.jobs.layout import CACHE_DIR
 from ecomotion.jobs.log import start_log
-from ecomotion.prepared import load_cell
+from ecomotion.build import load_cell
 from ecomotion.steps.plan import plan_step
 
 

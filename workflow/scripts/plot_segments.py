@@ -2,7 +2,7 @@
 
 from ecomotion.io import read_trajectory
 from ecomotion.jobs.log import start_log
-from ecomotion.prepared import load_prepared
+from ecomotion.build import load_prepared
 from ecomotion.report.figures import segment_figures
 
 

@@ -11,7 +11,7 @@ from ecomotion.io import read_trajectory, write_records, write_rows, write_traje
 from ecomotion.jobs.layout import CACHE_DIR
 from ecomotion.jobs.log import start_log
 from ecomotion.ocp import OcpSettings
-from ecomotion.prepared import load_cell
+from ecomotion.build import load_cell
 from ecomotion.steps.optimize import ocp_step
 
 

@@ -9,7 +9,7 @@ from ecomotion.columns import TUNING_SUMMARY
 from ecomotion.io import read_path, write_rows, write_trajectory
 from ecomotion.jobs.layout import CACHE_DIR
 from ecomotion.jobs.log import start_log
-from ecomotion.prepared import load_cell
+from ecomotion.build import load_cell
 from ecomotion.steps.tune import tune_step
 
 

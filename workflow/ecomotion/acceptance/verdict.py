@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..collision import CollisionModel, certify_trajectory
+from ..certificate import certify_trajectory
+from ..collision import CollisionModel
 from ..robot import Robot
 from ..trajectory import MidpointTrajectory
 from .measure import dense_limit_ratios

@@ -21,7 +21,7 @@ from .problem import OcpProblem
 from .solver import OcpSolver
 
 #: the modules whose source shapes a solver
-_SOURCES = ("problem.py", "transcription.py", "solver.py", "kernels.py", "cache.py")
+_SOURCES = ("problem.py", "layout.py", "transcription.py", "solver.py", "kernels.py", "cache.py")
 
 
 def source_digest() -> str:

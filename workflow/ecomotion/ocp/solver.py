@@ -34,7 +34,8 @@ from ..trajectory import MidpointTrajectory, Objective
 from .problem import OcpProblem
 from .solution import CONVERGED_STATUSES, INCONSISTENT_BOUNDS, OcpSolution, WarmStart
 from .kernels import compiled
-from .transcription import Transcription, offsets, param_offsets, row_offsets, transcribe
+from .layout import offsets, param_offsets, row_offsets
+from .transcription import Transcription, transcribe
 
 #: IPOPT options of every solve (overridden by the ``options`` argument).
 IPOPT_OPTIONS = {

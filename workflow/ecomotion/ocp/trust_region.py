@@ -57,7 +57,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..collision import CollisionModel, certify_trajectory
+from ..certificate import certify_trajectory
+from ..collision import CollisionModel
 from ..linearize import PairFinder
 from ..trajectory import MidpointTrajectory, Objective, evaluate
 from .problem import OcpProblem

@@ -36,7 +36,6 @@ with the other equilibration setting.
 from __future__ import annotations
 
 import math
-import re
 import time
 from dataclasses import dataclass
 
@@ -44,8 +43,8 @@ import clarabel
 import numpy as np
 import scipy.sparse as sp
 
-from ..errors import SolverError
 from .constraints import PieceGrid, cost_weights, grid_cost, state_weights
+from .solution import CONVERGED, STATUS, ConvexSolveError, PieceSolution, status_name  # noqa: F401
 from ..trajectory import Objective
 
 DEFAULT_CLARABEL = {
@@ -60,48 +59,6 @@ DEFAULT_CLARABEL = {
     "tol_gap_rel": 1e-7,
     "tol_feas": 1e-7,
 }
-STATUS = {"Solved": "optimal", "AlmostSolved": "acceptable", "PrimalInfeasible": "infeasible",
-          "AlmostPrimalInfeasible": "almost_infeasible", "DualInfeasible": "unbounded"}
-CONVERGED = ("optimal", "acceptable")
-
-
-class ConvexSolveError(SolverError):
-    """The cone program of a piece was not solved; ``status`` is the solver's (snake case)."""
-
-    def __init__(self, status: str, message: str):
-        self.status = status
-        super().__init__(message)
-
-
-@dataclass(frozen=True)
-class PieceSolution:
-    """Convex solution on one piece.
-
-    b: (K+1,) sdot^2 at grid.s [1/s^2]; duration_s, objective (J [s]) and
-    energy_nm2s (sum dt tau^T tau) of b on the grid; status (see the module
-    docstring) and Clarabel's own ``solver_status``; iterations; bounds: (lo, hi),
-    each (K, n), the torque bounds used as fractions of u_max; solve_time_s:
-    assembly and solve [s].
-    """
-
-    grid: PieceGrid
-    b: np.ndarray
-    duration_s: float
-    objective: float
-    energy_nm2s: float
-    status: str
-    solver_status: str
-    iterations: int
-    bounds: tuple
-    solve_time_s: float
-    solves: int = 1  # cone programs solved (more than one: the tangent iteration of viscous friction)
-
-
-def status_name(raw: str) -> str:
-    """Our status for a Clarabel status ("Solved" -> "optimal", "MaxIterations" -> "max_iterations")."""
-    return STATUS.get(raw, re.sub(r"(?<!^)(?=[A-Z])", "_", raw).lower())
-
-
 def _b_scale(grid: PieceGrid, u_max: np.ndarray) -> float:
     """Peak b of a bang-bang profile at the smallest acceleration capacity (capped by b_max)."""
     gmax = np.abs(grid.g).max(axis=0)

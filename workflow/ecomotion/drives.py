@@ -1,0 +1,59 @@
+"""The robot's drives: its motor data (robot.motors over the built-in defaults) and the drive model a
+station switches on (settings.drives: rotor inertia as pinocchio's armature, joint friction)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import yaml
+
+from .energy import DRIVE_KEYS, Motors
+from .errors import StationError
+from .friction import Friction
+
+
+def robot_motors(file, r: dict, default_file, n: int) -> Motors | None:
+    """robot.motors over the built-in robot's defaults; None if a key has no value (a URDF without motors)."""
+    spec = {}
+    if default_file is not None:
+        with open(default_file) as f:
+            spec = yaml.safe_load(f)
+    spec |= r.get("motors", {})
+    keys = ("gear_ratio", "torque_constant_nm_a", "resistance_ohm")
+    if not all(k in spec for k in keys):
+        return None
+    for k in keys + DRIVE_KEYS:
+        if k in spec and len(spec[k]) != n:
+            raise StationError(file, f"robot.motors.{k}", f"has {len(spec[k])} values, the robot has {n} joints")
+    return Motors(*(spec[k] for k in keys), spec.get("braking_recovery", False), spec.get("recovery_efficiency", 1.0),
+                  **{k: spec[k] for k in DRIVE_KEYS if k in spec})
+
+
+# settings.drives switch -> the robot.motors keys it needs
+DRIVE_SWITCHES = {"rotor_inertia": ("rotor_inertia_kgm2",),
+                  "friction": ("viscous_friction_nms_rad", "coulomb_friction_nm")}
+
+
+def apply_drives(file, drives: dict, model: pin.Model, motors: Motors | None) -> tuple[Motors | None, Friction | None]:
+    """settings.drives applied to the (reduced) model: the rotor inertia as pinocchio's armature
+    (k_g^2 J_m), the friction model, and a scenario's braking_recovery over the robot's own."""
+    for switch, keys in DRIVE_SWITCHES.items():
+        if not drives.get(switch, False):
+            continue
+        if motors is None:
+            raise StationError(file, f"settings.drives.{switch}", "is on, but the robot has no motor data",
+                               "give robot.motors (gear_ratio, torque_constant_nm_a, resistance_ohm and "
+                               + ", ".join(keys) + ")")
+        missing = [k for k in keys if not motors.has(k)]
+        if missing:
+            raise StationError(file, f"settings.drives.{switch}", "is on, but robot.motors gives no "
+                                                                  + " and no ".join(missing))
+    recovery = drives.get("braking_recovery")
+    if recovery is not None:
+        if motors is None:
+            raise StationError(file, "settings.drives.braking_recovery", "is set, but the robot has no motor data")
+        motors = Motors(**{**motors.as_dict(), "braking_recovery": bool(recovery)})
+    if drives.get("rotor_inertia", False):
+        model.armature = np.asarray(motors.armature(), float).copy()
+    friction = motors.friction() if drives.get("friction", False) else None
+    return motors, friction
