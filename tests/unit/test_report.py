@@ -182,7 +182,7 @@ def test_cycle_splits_into_travel_and_approach_depart(tiny_station, tiny_motion)
     seg, _ = summaries(tiny_station, tiny_motion)
     moves = pd.DataFrame({"weld": ["left", "left", "right", "right"], "move": ["approach", "depart"] * 2,
                           "status": "ok", "travel_time_s": [0.08, 0.081, 0.079, 0.0795]})
-    st = tables.station_table(seg, moves)
+    st = tables.station_table(seg, moves=moves)
     assert list(st.columns) == columns.STATION.names
     for _, r in st.iterrows():
         s = seg[(seg["method"] == r["method"]) & (seg["c_e"] == r["c_e"])]
@@ -191,11 +191,11 @@ def test_cycle_splits_into_travel_and_approach_depart(tiny_station, tiny_motion)
         assert r["cycle_time_s"] == pytest.approx(s["travel_time_s"].sum() + 0.3195)
         assert r["complete"] and r["approach_depart_failed"] == 0
     assert "0.32 s more per cycle" in tables.format_comparison("tiny", st)
-    bad = tables.station_table(seg, moves.assign(status=["ok", "ok", "failed", "ok"]))
+    bad = tables.station_table(seg, moves=moves.assign(status=["ok", "ok", "failed", "ok"]))
     assert (bad["approach_depart_failed"] == 1).all() and not bad["complete"].any()
     assert bad["approach_depart_time_s"].iloc[0] == pytest.approx(0.3195 - 0.079)
     assert "1 failed" in tables.format_comparison("tiny", bad)
-    none = tables.station_table(seg, moves.iloc[:0])  # a zero approach everywhere: no moves
+    none = tables.station_table(seg, moves=moves.iloc[:0])  # a zero approach everywhere: no moves
     assert (none["approach_depart_time_s"] == 0).all() and (none["cycle_time_s"] == none["cycle_travel_time_s"]).all()
 
 

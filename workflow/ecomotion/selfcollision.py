@@ -350,7 +350,9 @@ def settings_of(file, r: dict, robot: Robot) -> Settings | None:
 
     sc = r.get("self_collision", {})
     if "self_collision_pairs" in r:
-        if sc:
+        # the schema fills in robot.self_collision's defaults: only a value a station set conflicts
+        defaults = {"derive": True, "margin_m": MARGIN_M, "samples": SAMPLES, "seed": 0, "add": [], "remove": []}
+        if any(k not in defaults or v != defaults[k] for k, v in sc.items()):
             raise StationError(file, "robot.self_collision", "give either self_collision_pairs (the whole list) "
                                                             "or self_collision (a derivation), not both")
         return None

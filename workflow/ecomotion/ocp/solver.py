@@ -80,6 +80,11 @@ _BOUND_SLACK = 1e-9
 _FORMAT = "ecomotion-ocp-2"
 
 
+
+#: inner nodes keep this distance from the joint limits [rad] (0.057 deg), so that the quadratic motion
+#: between two nodes does not pass a limit that both keep (measured overshoots: up to 2e-4 rad)
+POSITION_MARGIN_RAD = 1e-3
+
 class OcpSolver:
     """One nlpsol of an :class:`OcpProblem`, built once, solved often (see the module docstring).
 
@@ -230,7 +235,16 @@ class OcpSolver:
         if np.isnan(q_lb).any() or np.isnan(q_ub).any():
             raise ValueError("q_lb, q_ub: NaN")
         pb = self.problem
-        lo, hi = np.maximum(q_lb, pb.q_lower), np.minimum(q_ub, pb.q_upper)
+        # Between two nodes q is quadratic in time and can pass a joint limit that both nodes keep
+        # (where the velocity turns inside the interval): inner nodes keep POSITION_MARGIN_RAD from
+        # the limits, or stay where the box's centre (the current iterate) already is.
+        centre = 0.5 * (q_lb + q_ub)
+        low = np.tile(pb.q_lower, (self.M + 1, 1))
+        up = np.tile(pb.q_upper, (self.M + 1, 1))
+        inner = np.s_[1:-1]
+        low[inner] = np.minimum(low[inner] + POSITION_MARGIN_RAD, np.maximum(centre[inner], low[inner]))
+        up[inner] = np.maximum(up[inner] - POSITION_MARGIN_RAD, np.minimum(centre[inner], up[inner]))
+        lo, hi = np.maximum(q_lb, low), np.minimum(q_ub, up)
         crossed = (lo > hi) & (lo - hi <= _BOUND_SLACK)
         mid = 0.5 * (lo + hi)
         lo, hi = np.where(crossed, mid, lo), np.where(crossed, mid, hi)
