@@ -20,7 +20,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from dense_clearance import dense_move_clearance  # noqa: E402
 from ecomotion.jobs import layout as jobs  # noqa: E402
-from ecomotion.io import read_meta, read_table, trajectory_from_frame  # noqa: E402
+from ecomotion.io import read_meta, read_table, trajectory_from_columns  # noqa: E402
 from ecomotion.kinematics import tcp_pose  # noqa: E402
 from ecomotion.station import load_station  # noqa: E402
 
@@ -41,7 +41,7 @@ def main(argv=None):
     for _, m in moves.iterrows():
         k = st.weld_names.index(m["weld"])
         df = frames[(frames["weld"] == m["weld"]) & (frames["move"] == m["move"])].drop(columns=["weld", "move"])
-        traj = trajectory_from_frame(df.reset_index(drop=True), N)
+        traj = trajectory_from_columns(df.reset_index(drop=True), N)
         r = dense_move_clearance(cm, traj, tcp_pose(st.robot, st.welds[k]), st.approaches[k].touched, st.tips,
                                  cm.d_c + 0.005, m["distance_m"], a.step_mm / 1000)
         worst = {"far": min(worst["far"], r.far_m), "near": min(worst["near"], r.near_m),

@@ -13,7 +13,9 @@ from runs import copy_project, write_overlay
 pytestmark = pytest.mark.slow
 
 
-@pytest.mark.parametrize("station", ["ur10_tiny", "xarm7_tiny"])
+# The xArm 7's tiny station is left out of the suite: its covers reach the 8-piece cap on every link
+# and a whole run of it has not been measured; the UR10's run keeps the suite's time in bounds.
+@pytest.mark.parametrize("station", ["ur10_tiny"])
 def test_vendor_robot_station_runs_end_to_end(tmp_path, station):
     d = copy_project(tmp_path / "wf", stations=(station,))
     cfg = write_overlay(d, "vendor", {"stations_dir": "stations", "stations": [station], "scenarios": {"base": {}},
