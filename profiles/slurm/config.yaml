@@ -27,14 +27,10 @@ default-resources:
 slurm-status-command: squeue
 slurm-no-account: true
 
-# Small jobs travel together (README, "Profiles"): a segment's plan and its velocity tunings are one
-# SLURM job, a station's collections, tables and Pareto plot another. A SLURM job costs a submission
-# and a Snakemake start (import, parse) on the node, far more than these jobs compute.
+# Small jobs travel together (README, "Profiles"): a station's tables and its Pareto plot are one SLURM
+# job (they run one after the other). A group asks SLURM for the CPUs of the jobs in it that can run at
+# the same time, so jobs that run side by side (a segment's tunings at every weight, the three
+# collections) are not grouped: the group could ask for more CPUs than a node has and never start.
 groups:
-  - plan_path=segment
-  - tune_velocity=segment
-  - collect_plans=station_tables
-  - collect_tuning=station_tables
-  - collect_ocp=station_tables
   - report_station=station_tables
   - plot_pareto=station_tables

@@ -71,10 +71,10 @@ def test_slurm_run_gives_the_local_tables(slurm, tmp_path):
     remote = copy_project(tmp_path / "slurm")
     out, seconds = run(remote, SLURM, timeout=900)
     ids = re.findall(r"submitted with SLURM jobid (\d+)", out)
-    # the profile's groups: prepare_station; per segment its plan and 2 tunings (3); 6 optimisations;
-    # the station's 3 collections, report and Pareto plot (1); per weight plot_segments, plot_tcp and
-    # export_trajectory (6); summarize_stations. 18 SLURM jobs for 29 Snakemake jobs.
-    assert len(ids) == 18, out[-3000:]
+    # the profile's one group, the station's report and Pareto plot (1); every other job alone:
+    # prepare_station, approach_moves, 3 plans, 6 tunings, 6 optimisations, 3 collections, per weight
+    # plot_segments, plot_tcp and export_trajectory (6), summarize_stations. 28 SLURM jobs for 29.
+    assert len(ids) == 28, out[-3000:]
     r = subprocess.run(["squeue", "-h", "-t", "all", "-o", "%i %T", "-j", ",".join(ids)],
                        capture_output=True, text=True, timeout=30)
     states = dict(line.split() for line in r.stdout.splitlines())
