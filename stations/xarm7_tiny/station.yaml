@@ -12,7 +12,7 @@ tool:
   tcp: {xyz: [0, 0, 0.14]}
   collision:
     - {name: gun_body, type: capsule, radius: 0.03, length: 0.06, xyz: [0, 0, 0.05]}
-    - {name: nozzle, type: capsule, radius: 0.01, length: 0.03, xyz: [0, 0, 0.095]}
+    - {name: nozzle, type: capsule, radius: 0.01, length: 0.05, xyz: [0, 0, 0.105]}  # to the TCP at 0.14 m
 environment:
   - {name: table, type: box, size: [0.3, 0.7, 0.1], xyz: [0.45, 0, 0.05]}
   - {name: wall, type: box, size: [0.25, 0.02, 0.1], xyz: [0.45, 0, 0.15]}

@@ -27,7 +27,7 @@ def test_incomplete_station_ends_the_run_with_a_summary_and_status_1(tmp_path):
     lines = [x for x in out.splitlines() if x.startswith("ecomotion:")]
     assert lines[0].startswith("ecomotion: incomplete: tiny/base: 1 of 3 segments have no trajectory: "
                                "seg01 (left -> right, 4 of 4 trajectories): planning failed: RRTConnect found "
-                               "no collision-free path within 0.02 s"), lines
+                               "no collision-free path within its time limit of 0.02 s"), lines
     assert lines[1].startswith("ecomotion: 1 station incomplete (set allow_incomplete: true"), lines
     assert "Traceback" not in out
 

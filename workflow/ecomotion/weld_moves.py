@@ -188,7 +188,8 @@ def _move(robot, environment, d_c, tips, weld: str, move: str, path: np.ndarray,
                 touched=ap.touched)
     base |= dict(pieces=len(path) - 1, line_deviation_m=dev[0], line_rotation_rad=dev[1])
     try:
-        res = tune_velocity(robot.model, path, robot.qd_max, robot.u_max, Objective(c_e=0.0), TimingSettings(N=N))
+        res = tune_velocity(robot.model, path, robot.qd_max, robot.u_max, Objective(c_e=0.0), TimingSettings(N=N),
+                            friction=robot.friction)
     except ConvexSolveError as e:
         return MoveResult(status="failed", reason=str(e), trajectory=None, solver_status=e.status, **base)
     traj = res.trajectory
