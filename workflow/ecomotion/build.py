@@ -29,9 +29,7 @@ class Cell:
         """The objective at one weight of the sweep, as :meth:`ecomotion.station.Station.objective`."""
         from .trajectory import Objective
 
-        if self.objective_kind == "electrical":
-            return Objective(c_el=float(weight), motors=self.robot.motors)
-        return Objective(c_e=float(weight))
+        return Objective.of(self.objective_kind, weight, self.robot.motors)
 
     def collision_model(self, clearance: float | None = None):
         from .collision import CollisionModel

@@ -76,9 +76,7 @@ class Station:
 
     def objective(self, weight: float) -> Objective:
         """The objective of the station's settings at one weight of the sweep (c_e or c_el)."""
-        if self.settings.objective == "electrical":
-            return Objective(c_el=float(weight), motors=self.robot.motors)
-        return Objective(c_e=float(weight))
+        return Objective.of(self.settings.objective, weight, self.robot.motors)
 
     def collision_model(self, clearance: float | None = None) -> CollisionModel:
         return CollisionModel(self.robot, list(self.environment),

@@ -51,6 +51,14 @@ class Objective:
         if not self.c_el >= 0:
             raise ValueError(f"Objective.c_el: must be >= 0, got {self.c_el}")
 
+    @classmethod
+    def of(cls, kind: str, weight: float, motors=None) -> "Objective":
+        """The objective of settings.objective ``kind`` at one weight of its sweep: T + c_e int u^T u dt
+        ("paper") or T + c_el E_el with the robot's ``motors`` ("electrical")."""
+        if kind == "electrical":
+            return cls(c_el=float(weight), motors=motors)
+        return cls(c_e=float(weight))
+
     def R_matrix(self, n: int) -> np.ndarray:
         return np.asarray(self.R, float) if self.R is not None else self.c_e * np.eye(n)
 
