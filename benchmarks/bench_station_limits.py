@@ -5,7 +5,8 @@ Writes station files of up to 1 MiB (the largest accepted) that push each limit:
 floor mesh (the whole mesh budget) among the bodies, 1 MiB
 of YAML to parse, an alias bomb, and refused files (too many bodies, too
 large, a duplicate key at the end), then times ``load_station`` on each in a
-fresh process (imports not counted), as the workflow does at parse time.
+fresh process (imports not counted) with an empty derived-data cache (the self
+pairs derived, as on a first run), as the workflow does at parse time.
 
     python benchmarks/bench_station_limits.py [--keep DIR]
 """
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import os
 import subprocess
 import sys
 import tempfile
@@ -123,8 +125,10 @@ def main() -> None:
         d = Path(a.keep or tmp)
         d.mkdir(parents=True, exist_ok=True)
         for name, p in cases(d).items():
+            # a cold verdict: an empty derived-data cache, so the self pairs are derived as on a first run
+            env = {**os.environ, "ECOMOTION_CACHE_DIR": str(d / f".cache-{name}")}
             t0 = time.perf_counter()
-            r = subprocess.run([sys.executable, "-c", CHILD, str(p)], capture_output=True, text=True)
+            r = subprocess.run([sys.executable, "-c", CHILD, str(p)], capture_output=True, text=True, env=env)
             wall = time.perf_counter() - t0
             line = r.stdout.strip() or r.stderr.strip().splitlines()[-1]
             secs, verdict = line.split(" ", 1)

@@ -14,7 +14,7 @@ tool:
   collision:
     - {name: gun_body, type: capsule, radius: 0.045, length: 0.1, xyz: [0, 0, 0.08]}
     - {name: feeder, type: box, size: [0.05, 0.04, 0.08], xyz: [0, 0.06, 0.07]}
-    - {name: nozzle, type: capsule, radius: 0.015, length: 0.05, xyz: [0, 0, 0.15]}
+    - {name: nozzle, type: capsule, radius: 0.015, length: 0.07, xyz: [0, 0, 0.17]}  # to the TCP: the whole tool is checked
 environment:
   - {name: table, type: box, size: [0.7, 1.4, 0.4], xyz: [0.85, 0, 0.2]}
   - {name: box_left, type: box, size: [0.3, 0.35, 0.15], xyz: [0.8, -0.35, 0.475]}
@@ -28,8 +28,8 @@ welds:
   - {name: s1, tcp: {xyz: [0.72, -0.45, 0.55], normal: [0, 0, 1], spin_deg: 0}}
   - {name: s2, tcp: {xyz: [0.88, -0.25, 0.55], normal: [0, 0, 1], spin_deg: 0}}
   - {name: s3, tcp: {xyz: [0.72, 0.28, 0.60], normal: [0, 0, 1], spin_deg: 0}}
-  - {name: s4, tcp: {xyz: [0.88, 0.42, 0.60], normal: [0, 0, 1], spin_deg: 0}}
-  - {name: s5, tcp: {xyz: [0.95, 0.3, 0.60], normal: [0, 0, 1], spin_deg: 0}}
+  - {name: s4, tcp: {xyz: [0.78, 0.42, 0.60], normal: [0, 0, 1], spin_deg: 0}}
+  - {name: s5, tcp: {xyz: [0.84, 0.30, 0.60], normal: [0, 0, 1], spin_deg: 0}}
 settings:
   N: 30
   clearance_m: 0.01

@@ -161,7 +161,7 @@ def _config(file, field, values, robot: Robot) -> np.ndarray:
 
 def check_configuration(file: str, field: str, q: np.ndarray, robot: Robot, cm: CollisionModel) -> None:
     """Clearance and static torque of a configuration where the robot stands still."""
-    c = cm.clearance(q)
+    c = cm.tracker().clearance(q)  # the exact clearance, querying only the pairs that can be the nearest
     if c.phi < cm.d_c:
         what = f"in collision: {c.pair[0]} and {c.pair[1]} penetrate by {-c.phi * 1000:.1f} mm" if c.phi < 0 else \
             f"too close: {c.pair[0]} and {c.pair[1]} are {c.phi * 1000:.1f} mm apart"
