@@ -21,7 +21,7 @@ run: venv
 	$(BIN)/snakemake --report results/report.html
 
 test: venv
-	$(BIN)/python -m pytest -q tests
+	$(BIN)/python -m pytest -q --durations=20 tests
 
 lint: venv
 	$(BIN)/snakemake --lint

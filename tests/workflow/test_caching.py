@@ -22,12 +22,11 @@ WEIGHTS = ["0", "1e-08"]  # the tiny station's energy weights, as in file names
 
 
 @pytest.fixture(scope="module")
-def done(tmp_path_factory):
-    """The tiny station, run to the end once."""
-    d = copy_project(tmp_path_factory.mktemp("done"))
-    ran = plan(d, execute=True)
-    assert counts(ran)["solve_ocp"] == len(SEGMENTS) * len(WEIGHTS)
-    return d
+def done(tiny_copy):
+    """The tiny station, run to the end once (the session's run, conftest.py; this module's copy)."""
+    optimised = sorted((tiny_copy / "results" / "tiny" / "base" / "solve_ocp").glob("seg*/ce*_summary.parquet"))
+    assert len(optimised) == len(SEGMENTS) * len(WEIGHTS)
+    return tiny_copy
 
 
 @pytest.fixture

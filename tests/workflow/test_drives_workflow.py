@@ -1,8 +1,8 @@
 """The drive model and the electrical objective through the workflow, on the tiny station.
 
 Two runs in temporary copies of the project. ``zero``: the tiny station gives zero rotor inertia and
-zero friction in robot.motors, scenarios ``base`` (the drive model off, as today) and ``zero`` (the
-drive model on, with those zeros): the same tables, timings apart. ``el``: the tiny station as it is
+zero friction in robot.motors, scenario ``zero`` (the drive model on, with those zeros): the same tables,
+timings apart, as the session's run of the tiny station as it is (the drive model off, as today). ``el``: the tiny station as it is
 (the built-in estimates of the IRB 6640's drives), the drive model on and objective electrical.
 """
 
@@ -32,8 +32,7 @@ def zero(tmp_path_factory):
     raw = yaml.safe_load(tiny.read_text())
     raw["robot"]["motors"] = ZERO
     tiny.write_text(yaml.safe_dump(raw, sort_keys=False))
-    overlay = write_overlay(d, "zero", {"scenarios": {"base": {}, "zero": {"drives": DRIVES}},
-                                        "run_scenarios": ["base", "zero"]})
+    overlay = write_overlay(d, "zero", {"scenarios": {"zero": {"drives": DRIVES}}, "run_scenarios": ["zero"]})
     plan(d, (TEST_CONFIG, overlay), execute=True)
     return d
 
@@ -46,12 +45,13 @@ def el(tmp_path_factory):
     return d
 
 
-def test_zero_drive_parameters_give_todays_tables(zero):
-    """Every table of the run (plans, trajectories, summaries, reports) equal, timing columns apart."""
-    assert assert_same_tables(zero / "results" / "tiny" / "base", zero / "results" / "tiny" / "zero") > 20
+def test_zero_drive_parameters_give_todays_tables(zero, tiny_run):
+    """Every table of the run (plans, trajectories, summaries, reports) equal to those of the tiny station
+    as it is with the drive model off (the session's run), timing columns apart."""
+    assert assert_same_tables(tiny_run / "results" / "tiny" / "base", zero / "results" / "tiny" / "zero") > 20
 
 
-def test_electrical_objective_end_to_end(el, zero):
+def test_electrical_objective_end_to_end(el, tiny_run):
     res = el / "results" / "tiny" / "el"
     st = load_station(el / "stations" / "tiny", EL)
     r = st.robot
@@ -82,7 +82,7 @@ def test_electrical_objective_end_to_end(el, zero):
     summary = pd.read_parquet(el / "results" / "summary.parquet")
     assert len(summary) == len(C_EL) and set(summary["objective"]) == {"electrical"}
     assert np.all(np.isfinite(summary["saving_mwh_per_year"]))
-    # the drive model changes the motion: the tuned cycle is slower than without it (run zero's base)
-    base = pd.read_parquet(zero / "results" / "tiny" / "base" / "report" / "station.parquet")
+    # the drive model changes the motion: the tuned cycle is slower than without it (the session's run)
+    base = pd.read_parquet(tiny_run / "results" / "tiny" / "base" / "report" / "station.parquet")
     t = lambda df: df[(df["c_e"] == 0) & (df["method"] == "velocity_tuned")]["cycle_travel_time_s"].iloc[0]  # noqa: E731
     assert t(station) > t(base)

@@ -1,7 +1,6 @@
 """The station reports end to end on the tiny station, in a temporary copy of the project:
 tables against the trajectories, figures, the MCAP export against its Parquet twin, `--report`."""
 
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -25,14 +24,8 @@ def smk(cwd, *args):
 
 
 @pytest.fixture(scope="module")
-def project(tmp_path_factory):
-    d = tmp_path_factory.mktemp("report")
-    for item in ("Snakefile", "workflow", "config"):
-        src = ROOT / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, d / item)
-    shutil.copytree(ROOT / "stations" / "tiny", d / "stations" / "tiny")
-    smk(d, "--cores", "2")
-    return d
+def project(tiny_copy):
+    return tiny_copy  # the session's run of the tiny station (conftest.py), this module's copy
 
 
 def test_tables_agree_with_the_trajectories(project):

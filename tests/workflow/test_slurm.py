@@ -21,7 +21,6 @@ from runs import TEST_CONFIG, assert_same_tables, copy_project
 pytestmark = pytest.mark.slow
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]  # the venv's interpreter; the plugin reuses it in the jobs
-LOCAL = ["--profile", "profiles/local", "--cores", "2", "--configfile", TEST_CONFIG]
 # --slurm-init-seconds-before-status-checks: poll every few seconds instead of the default 40 s,
 # since the tiny station's jobs take seconds.
 SLURM = ["--executor", "slurm", "--profile", "profiles/slurm", "--configfile", TEST_CONFIG,
@@ -64,9 +63,8 @@ def run(cwd, args, timeout):
     return out, time.monotonic() - t
 
 
-def test_slurm_run_gives_the_local_tables(slurm, tmp_path):
-    local = copy_project(tmp_path / "local")
-    run(local, LOCAL, timeout=600)
+def test_slurm_run_gives_the_local_tables(slurm, tiny_run, tmp_path):
+    local = tiny_run  # the session's local run of the tiny station (conftest.py)
 
     remote = copy_project(tmp_path / "slurm")
     out, seconds = run(remote, SLURM, timeout=900)

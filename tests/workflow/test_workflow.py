@@ -37,10 +37,8 @@ def jobs_planned(cwd) -> dict[str, int]:
 
 
 @pytest.fixture(scope="module")
-def project(tmp_path_factory):
-    d = copy_project(tmp_path_factory.mktemp("wf"))
-    smk(d, "--cores", "2")
-    return d
+def project(tiny_copy):
+    return tiny_copy  # the session's run of the tiny station (conftest.py), this module's copy
 
 
 def test_outputs_are_there_and_valid(project):

@@ -110,6 +110,10 @@ class OcpSolver:
         self.method = method
         base = IPOPT_OPTIONS if method == "ipopt" else SQP_OPTIONS
         self.options = {**base, **(options or {})}
+        if method == "sqp" and self.options["qpsol"] != base["qpsol"] and "qpsol_options" not in (options or {}):
+            self.options["qpsol_options"] = {"error_on_fail": False,  # the defaults are OSQP's
+                                             **({"print_iter": False, "print_header": False, "print_info": False}
+                                                if self.options["qpsol"] == "qrqp" else {})}
         pb = problem
         self.n, self.P, self.N, self.M = pb.n, pb.P, pb.N, pb.M
         self._off, self._poff, self._roff = offsets(pb), param_offsets(pb), row_offsets(pb)

@@ -1,0 +1,27 @@
+"""One run of the tiny station for the whole session: the workflow tests that only read a finished run
+(outputs, reports, caching decisions, SLURM against local) share it instead of running it again each."""
+
+import subprocess
+import sys
+
+import pytest
+
+from runs import TEST_CONFIG, clone_run, copy_project
+
+
+@pytest.fixture(scope="session")
+def tiny_run(tmp_path_factory):
+    """A temporary project copy in which `snakemake --cores 2 --configfile config/test/config.yaml` ran to
+    the end (the README's command on the tiny station). Read it; a test that changes files works on
+    :func:`tiny_copy`."""
+    d = copy_project(tmp_path_factory.mktemp("tiny_run"))
+    r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--configfile", TEST_CONFIG], cwd=d,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return d
+
+
+@pytest.fixture(scope="module")
+def tiny_copy(tiny_run, tmp_path_factory):
+    """A module's own copy of :func:`tiny_run` (results, Snakemake's records, mtimes kept)."""
+    return clone_run(tiny_run, tmp_path_factory.mktemp("tiny_copy") / "p")
