@@ -130,7 +130,10 @@ def test_reaches_what_a_long_run_of_the_papers_sensitivity_constraint_reaches(tw
     than 0.5 % below the geometric trust region's result: the new iteration reaches what the paper's does
     (here it goes further: the paper's ball is zero at a node on the clearance boundary, so its nodes
     cannot slide along the wall)."""
-    paper = OcpSettings(trust_region="paper", max_iterations=600, max_rejections=30, rel_tol=1e-7)
+    # 100 accepted steps: measured on this case, the paper's run changes J by less than 1e-8 % after its
+    # 50th step and never meets its stopping rule (its ball stays active at the wall node); 600 steps
+    # (5.5 min) ended 4.5e-11 relative below the 100th, far inside the 0.5 % compared below.
+    paper = OcpSettings(trust_region="paper", max_iterations=100, max_rejections=30, rel_tol=1e-7)
     st, cm, r, _, start, solver, obj = (two_dof_station,) + setup(two_dof_station, 0, 0.0, cache, paper)
     long = optimize(solver, cm, start, obj, paper)
     assert long.iterations > 20  # the paper's steps are small: it needed the long budget
