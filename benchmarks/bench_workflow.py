@@ -38,13 +38,14 @@ ROOT = Path(__file__).resolve().parents[1]
 # The Snakemake process, with its own CPU time written at exit (its threads only, not its jobs).
 SELF_CPU = """import json, resource, sys, time
 t0 = time.perf_counter()
+out = sys.argv[1]
 try:
     from snakemake.cli import main
     sys.argv = ["snakemake"] + sys.argv[2:]
     main()
 finally:
     r = resource.getrusage(resource.RUSAGE_SELF)
-    json.dump({"cpu_s": r.ru_utime + r.ru_stime, "wall_s": time.perf_counter() - t0}, open(sys.argv[1], "w"))
+    json.dump({"cpu_s": r.ru_utime + r.ru_stime, "wall_s": time.perf_counter() - t0}, open(out, "w"))
 """
 SOLVE_COLUMNS = {"plan_path": ("stats", ("planning_time_s", "simplify_time_s")),
                  "tune_velocity": ("summary", ("solve_time_s",)), "solve_ocp": ("summary", ("solve_time_s",))}
