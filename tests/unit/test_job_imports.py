@@ -2,7 +2,7 @@
 
 The libraries a job does not need cost it start-up time (casadi, OMPL, pandas, matplotlib each
 0.1 to 0.8 s on this machine): a planning job loads no casadi, a tuning job no OMPL or casadi, a
-segment job no pandas, a report job no solver. The Snakemake master, reading prepared stations
+planning or optimisation job no scipy, a segment job no pandas, a report job no solver. The Snakemake master, reading prepared stations
 from the cache, loads no robot library at all.
 """
 
@@ -22,9 +22,9 @@ SOLVERS = {"casadi", "ompl", "clarabel"}
 # rule -> libraries its job must not load
 FORBIDDEN = {
     "prepare_station": SOLVERS | {"pandas", "matplotlib"},
-    "plan_path": {"casadi", "clarabel", "pandas", "matplotlib", "jsonschema"},
+    "plan_path": {"casadi", "clarabel", "pandas", "matplotlib", "jsonschema", "scipy"},
     "tune_velocity": {"casadi", "ompl", "pandas", "matplotlib", "jsonschema"},
-    "solve_ocp": {"ompl", "clarabel", "pandas", "matplotlib", "jsonschema"},
+    "solve_ocp": {"ompl", "clarabel", "pandas", "matplotlib", "jsonschema", "scipy"},
     "collect_tables": SOLVERS | {"pandas", "pinocchio", "coal", "matplotlib"},
     "report_station": SOLVERS | {"matplotlib", "coal"},
     "summarize_stations": SOLVERS | {"matplotlib", "pinocchio", "coal"},

@@ -24,7 +24,6 @@ from dataclasses import dataclass
 import coal
 import numpy as np
 import pinocchio as pin
-from scipy.spatial import ConvexHull, QhullError
 
 from . import store
 
@@ -55,7 +54,10 @@ def mesh_arrays(bvh: coal.BVHModelBase) -> tuple[np.ndarray, np.ndarray]:
     return v, f
 
 
-def _hull(points: np.ndarray) -> ConvexHull | None:
+def _hull(points: np.ndarray):
+    """scipy's ConvexHull of the points, or None where they are flat or too few."""
+    from scipy.spatial import ConvexHull, QhullError  # here: a job that reads cached hulls needs no qhull (0.15 s)
+
     try:
         return ConvexHull(points)
     except (QhullError, ValueError):  # flat or too few points

@@ -35,8 +35,6 @@ from dataclasses import dataclass, field
 import coal
 import numpy as np
 import pinocchio as pin
-from scipy.optimize import minimize
-from scipy.stats import qmc
 
 from . import store
 from .robot import TOOL_LINK, Robot
@@ -270,6 +268,8 @@ def _derive(robot: Robot, d_c: float, s: Settings, key: str) -> SelfCollisionMat
                 sampled[(a, b)] = [(ik[:, 0], ik[:, 1]), math.inf, -math.inf, None, False, []]
                 # bodies, min, max (a lower bound where skipped), q at min, seen apart, successive minima
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    from scipy.stats import qmc  # here, not at the top: a segment job never samples (0.2 s of imports)
+
     sobol = qmc.Sobol(d=model.nq, scramble=True, seed=s.seed)
     n2 = 1 << max(0, math.ceil(math.log2(max(1, s.samples))))
     Q = lo + (hi - lo) * sobol.random(n2)[: s.samples]
@@ -335,6 +335,8 @@ def _refine(P: _Pairs, bodies, starts, dmin: float, qmin, ja: int, jb: int, thre
             q0 = qmin.copy()
             q0[free] = grid[i]
             starts.insert(0, q0)
+    from scipy.optimize import minimize  # here, not at the top (as qmc above)
+
     for q0 in starts:
         if best <= threshold:
             break
