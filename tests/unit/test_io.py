@@ -85,3 +85,37 @@ def test_a_failed_write_leaves_nothing_behind(tmp_path):
     with atomic_output(f) as tmp:
         open(tmp, "w").write("whole")
     assert f.read_text() == "whole" and oct(f.stat().st_mode & 0o777) == "0o644"
+
+
+def test_columns_read_without_pandas_equal_pyarrows_numpy(tmp_path):
+    """read_columns takes numbers from the Parquet buffers: the same values and dtypes as pyarrow's
+    to_numpy (which imports pandas) for numbers, numbers with nulls, sliced chunks, flags and text."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    t = pa.table({"f": [0.5, -1.25, 3e-9], "i": pa.array([3, -4, 5], pa.int64()), "u": pa.array([1, 2, 3], pa.uint8()),
+                  "n": [1.0, None, 2.0], "k": pa.array([1, None, 7], pa.int32()), "b": [True, False, True],
+                  "s": ["ok", "failed", ""]})
+    f = tmp_path / "c.parquet"
+    pq.write_table(pa.concat_tables([t.slice(0, 1), t.slice(1)]), f, row_group_size=1)
+    got = read_columns(f)
+    for name in t.column_names:
+        want = t.column(name).to_numpy()
+        assert got[name].dtype == want.dtype, name
+        assert np.array_equal(got[name], want, equal_nan=want.dtype.kind == "f"), name
+
+
+def test_a_segment_job_reads_its_inputs_without_pandas(tmp_path):
+    """Reading a trajectory and a table at run time, not only importing io, leaves pandas unloaded."""
+    import json
+    import subprocess
+    import sys
+
+    tr = trajectory()
+    write_trajectory(tr, tmp_path / "t.parquet", "ok", tr.N)
+    write_rows(columns.PLAN_STATS, [columns.PLAN_STATS.row(segment=0, status="ok")], tmp_path / "s.parquet")
+    code = (f"from ecomotion.io import read_trajectory, read_columns\nread_trajectory({str(tmp_path / 't.parquet')!r})\n"
+            f"read_columns({str(tmp_path / 's.parquet')!r})\nimport sys, json\nprint(json.dumps(sorted(sys.modules)))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert not {m for m in json.loads(r.stdout) if m.split(".")[0] == "pandas"}

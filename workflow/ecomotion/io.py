@@ -82,7 +82,7 @@ def write_records(records: list[dict], path: str | Path, meta: dict | None = Non
 def concat_tables(paths: list[str | Path], path: str | Path, order: tuple[str, ...] = ()) -> None:
     """The rows of several tables of one schema, one after the other, stably sorted by the ``order``
     columns they have, as one table."""
-    t = pa.concat_tables([pq.read_table(f).replace_schema_metadata(None) for f in paths])
+    t = pa.concat_tables([pq.ParquetFile(f).read().replace_schema_metadata(None) for f in paths])
     keys = [(k, "ascending") for k in order if k in t.column_names]
     _write_arrow(t.sort_by(keys) if keys else t, path, None)
 
@@ -95,9 +95,26 @@ def read_table(path: str | Path):
 
 
 def read_columns(path: str | Path) -> dict[str, np.ndarray]:
-    """A Parquet table as numpy columns, without pandas."""
-    t = pq.read_table(path)
-    return {name: t.column(name).to_numpy() for name in t.column_names}
+    """A Parquet table as numpy columns, without pandas: ``pq.read_table`` imports pyarrow.dataset and
+    pyarrow's ``to_numpy`` pandas (0.3 s of a segment job), so the numbers are taken from their buffers."""
+    t = pq.ParquetFile(path).read()
+    return {name: _numpy(t.column(name)) for name in t.column_names}
+
+
+def _numpy(column: pa.ChunkedArray) -> np.ndarray:
+    """One column as numpy, as ``to_numpy`` gives it (nulls of numbers as nan; text as objects)."""
+    a = column.combine_chunks()
+    kind = "f" if pa.types.is_floating(a.type) else "i" if pa.types.is_signed_integer(a.type) else \
+        "u" if pa.types.is_unsigned_integer(a.type) else None
+    if kind is not None and a.null_count == 0:
+        dtype = np.dtype(f"{kind}{a.type.bit_width // 8}")
+        return np.frombuffer(a.buffers()[1], dtype=dtype, count=len(a), offset=a.offset * dtype.itemsize).copy()
+    values = a.to_pylist()
+    if kind is not None:
+        return np.array([np.nan if v is None else v for v in values], float)
+    if pa.types.is_boolean(a.type) and a.null_count == 0:
+        return np.array(values, bool)
+    return np.array(values, dtype=object)
 
 
 def read_meta(path: str | Path) -> dict:
