@@ -289,6 +289,25 @@ def test_figures_are_written(tmp_path, tiny_station, tiny_motion, two_dof_statio
         figures.clearance_grid(tiny_station)
 
 
+def test_segment_figures_drawn_on_one_grid_equal_each_drawn_alone(tmp_path, tiny_station, tiny_motion):
+    """segment_figures draws every segment on one reused grid of axes: each image equals the segment's
+    figure drawn on its own (nothing of the segment before it is left on the axes)."""
+    from matplotlib.image import imread
+
+    st, motion = tiny_station, tiny_motion
+    meta = {"status": "converged"}
+    names = [("a", "b")] * len(motion)
+    out = figures.segment_figures(st.robot, names, [(tr, meta) for tr in motion],
+                                  [(tr, meta) for tr in motion[::-1]], "tiny", 1e-8, tmp_path / "all")
+    assert sorted(p.name for p in out) == sorted(f"seg{k:02d}.{e}" for k in range(len(motion)) for e in ("png", "svg"))
+    for k in (1, len(motion) - 1):
+        trajs = {"velocity_tuned": motion[k], "optimized": motion[::-1][k]}
+        notes = {m: f"T = {tr.duration:.3f} s" for m, tr in trajs.items()}
+        alone = figures.joint_figure(st.robot, trajs, f"tiny seg{k:02d}: a \u2192 b, c_e = 1e-8", tmp_path / "alone",
+                                     notes)
+        assert np.array_equal(imread(alone[0]), imread(tmp_path / "all" / f"seg{k:02d}.png")), k
+
+
 def test_body_wireframes(tiny_station):
     table = tiny_station.environment[0]  # box 0.8 x 1.4 x 0.6 centred at (1.7, 0, 0.3)
     lines = figures.body_lines(table)
