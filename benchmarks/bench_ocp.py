@@ -35,21 +35,11 @@ from ecomotion.io import read_trajectory  # noqa: E402
 from ecomotion.jobs.layout import ce_label, station_path  # noqa: E402
 from ecomotion.ocp import OcpSettings, cached_solver, optimize  # noqa: E402
 from ecomotion.ocp.trust_region import problem_for, regularized, solver_options  # noqa: E402
+from ecomotion.report.tables import direction_reversals, joint_travel  # noqa: E402
 from ecomotion.station import load_station, segments  # noqa: E402
 from ecomotion.trajectory import Objective, evaluate  # noqa: E402
 
 WRIST = (3, 4, 5)
-
-
-def reversals(qd: np.ndarray, qd_max: float) -> int:
-    """Direction changes of one joint's velocity (sign changes; zero-speed samples skipped)."""
-    s = np.sign(qd)
-    s = s[s != 0]
-    return int(np.sum(s[1:] != s[:-1]))
-
-
-def travel(q: np.ndarray) -> float:
-    return float(np.abs(np.diff(q)).sum())
 
 
 def main():
@@ -129,7 +119,7 @@ def main():
                 ps = cached_solver(r.model, problem_for(r, start.n_phases, start.N, plain), cache_dir=a.cache,
                                    method=a.method, options=options)
                 pol = optimize(ps, cm, res.trajectory, obj, plain)
-                extra["polish"].append((k, ce, J, pol.objective, pol.status))
+                extra["polish"].append((k, ce, J, pol.objective, pol.status, start, pol.trajectory))
         tt = sum(x[1].duration for x in rows), sum(x[2].trajectory.duration for x in rows)
         ee = sum(evaluate(x[1], obj).energy_nm2s for x in rows), sum(evaluate(x[2].trajectory, obj).energy_nm2s
                                                                     for x in rows)
@@ -140,10 +130,12 @@ def main():
         print(f"c_e = {ce:g}: travel {tt[0]:.3f} s -> {tt[1]:.3f} s ({100 * (tt[1] / tt[0] - 1):+.1f} %), "
               f"energy {100 * ee[1] / ee[0]:.1f} % of velocity tuned; statuses {stat}")
         for j in WRIST:
-            rv = [(reversals(s.qd[:, j], r.qd_max[j]), reversals(x.trajectory.qd[:, j], r.qd_max[j])) for _, s, x in rows]
-            tv = [(travel(s.q[:, j]), travel(x.trajectory.q[:, j])) for _, s, x in rows]
+            rv = [(direction_reversals(s, r.qd_max)[j], direction_reversals(x.trajectory, r.qd_max)[j])
+                  for _, s, x in rows]
+            tv = [(joint_travel(s)[j], joint_travel(x.trajectory)[j]) for _, s, x in rows]
+            t0, t1 = sum(v[0] for v in tv), sum(v[1] for v in tv)
             print(f"  joint {j + 1}: reversals {sum(v[0] for v in rv)} -> {sum(v[1] for v in rv)}, "
-                  f"travel {sum(v[0] for v in tv):.2f} -> {sum(v[1] for v in tv):.2f} rad")
+                  f"travel {t0:.2f} -> {t1:.2f} rad ({100 * (t1 / t0 - 1):+.1f} %)  (the report's measures)")
         print()
     if extra["reference"]:
         print("long reference run (10x the budget of accepted steps, rel_tol 1e-7) from the same start:")
@@ -157,12 +149,18 @@ def main():
                   + (f"  diff {100 * (J / Jf - 1):7.3f}%" if ok else ""))
     if extra["polish"]:
         print("the regularisation's effect: the same iteration without it, from the result:")
-        for k, ce, J, Jp, s in extra["polish"]:
+        for k, ce, J, Jp, s, _, _ in extra["polish"]:
             print(f"{k:4d} {ce:7.0e} J {J:9.5f} -> {Jp:9.5f} ({100 * (J / Jp - 1):+.3f} % above J alone's optimum) {s}")
         for ce in a.ce:
-            tot = [(J, Jp) for k, c, J, Jp, s in extra["polish"] if c == ce]
-            print(f"c_e = {ce:g}: sum J {sum(t[0] for t in tot):.5f}, without regularisation "
-                  f"{sum(t[1] for t in tot):.5f} ({100 * (sum(t[0] for t in tot) / sum(t[1] for t in tot) - 1):+.3f} %)")
+            tot = [x for x in extra["polish"] if x[1] == ce]
+            J, Jp = sum(x[2] for x in tot), sum(x[3] for x in tot)
+            print(f"c_e = {ce:g}: sum J {J:.5f}, without regularisation {Jp:.5f} ({100 * (J / Jp - 1):+.3f} %)")
+            for j in WRIST:
+                t0, t1 = sum(joint_travel(x[5])[j] for x in tot), sum(joint_travel(x[6])[j] for x in tot)
+                print(f"  without regularisation, joint {j + 1}: reversals "
+                      f"{sum(direction_reversals(x[5], r.qd_max)[j] for x in tot)} -> "
+                      f"{sum(direction_reversals(x[6], r.qd_max)[j] for x in tot)}, travel {t0:.2f} -> {t1:.2f} rad "
+                      f"({100 * (t1 / t0 - 1):+.1f} %)")
 
 
 if __name__ == "__main__":

@@ -226,7 +226,9 @@ def test_a_free_wrist_stays_smooth(free_wrist, cache, c_e):
     """The wrist's torques hardly enter the objective, so its motion is nearly free: with the
     regularisation it moves monotonically or with one swing (at most two reversals per joint, no
     node-to-node alternation of the velocity), travels far less than without it, and J stays within
-    1.5 % of what J alone reaches here (the optimum of u^T u uses the wrist to unload the main axes)."""
+    2 % of what J alone reaches here (the optimum of u^T u uses the wrist to unload the main axes; measured
+    1.7 % at c_e = 1e-8 with the default velocity weight 3e-2; below 1.5 % with 1e-2, which let joint 4 of
+    stud_welding travel 13.7 % further than velocity tuned)."""
     st = free_wrist
     cm, r = st.collision_model(), st.robot
     obj = Objective(c_e)
@@ -246,4 +248,4 @@ def test_a_free_wrist_stays_smooth(free_wrist, cache, c_e):
         assert reversals(tr.qd[:, j]) <= 2, j
     wrist = lambda t: np.abs(np.diff(t.q[:, 3:], axis=0)).sum()  # noqa: E731
     assert wrist(tr) < 0.6 * wrist(out["none"].trajectory)
-    assert out["default"].objective <= out["none"].objective * 1.015
+    assert out["default"].objective <= out["none"].objective * 1.02
