@@ -17,6 +17,9 @@ The kernels live in one folder per user (:func:`kernel_folder`:
 ``~/.cache/ecomotion/kernels``), so every project copy, test run and scenario
 on a machine (and every node of a cluster that shares the home folder) compiles
 a kernel once; where that folder cannot be written, the solver cache's own.
+casadi writes a loaded kernel's binary to a temporary file before opening it;
+those files go to the system's temporary folder (:data:`JIT_DIRECTORY`), not
+to the working directory, which is the project folder of every workflow job.
 """
 
 from __future__ import annotations
@@ -34,6 +37,9 @@ import casadi as ca
 FLAGS = ("-O2",)
 #: kernels smaller than this (SX instructions) are not worth a compile
 MIN_INSTRUCTIONS = 2000
+#: where casadi puts the temporary shared objects of a compiled or loaded kernel (its default: the
+#: working directory, where a killed job left ``tmp_casadi_compiler_shell*.so`` files behind)
+JIT_DIRECTORY = os.path.join(tempfile.gettempdir(), "")
 
 
 def kernel_folder(fallback: str | pathlib.Path) -> pathlib.Path:
@@ -65,7 +71,8 @@ def compiled(F: ca.Function, cache_dir: str | pathlib.Path | None) -> ca.Functio
     cc = compiler()
     if cc is None:
         return F
-    key = hashlib.sha256("\n".join([F.serialize(), " ".join(FLAGS), cc, ca.__version__]).encode()).hexdigest()
+    key = hashlib.sha256("\n".join([F.serialize(), " ".join(FLAGS), cc, ca.__version__, JIT_DIRECTORY]).encode()
+                         ).hexdigest()
     path = pathlib.Path(cache_dir) / f"kernel_{F.name()}_{key[:24]}.casadi"
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path.with_suffix(".lock"), "w") as lock:  # jobs started together compile a kernel once
@@ -89,7 +96,8 @@ def _compile(F: ca.Function, path: pathlib.Path, cc: str) -> ca.Function:
     args = F.sx_in()
     G = ca.Function(F.name(), args, F.call(args), F.name_in(), F.name_out(),
                     {"jit": True, "compiler": "shell", "jit_serialize": "embed", "jit_temp_suffix": True,
-                     "jit_options": {"compiler": cc, "flags": list(FLAGS), "verbose": False}})
+                     "jit_options": {"compiler": cc, "flags": list(FLAGS), "verbose": False,
+                                     "directory": JIT_DIRECTORY}})
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
