@@ -57,8 +57,10 @@ def pareto_figure(pareto: pd.DataFrame, title: str, stem: str | Path, longer: fl
     """Cycle travel time against energy over the c_e sweep (paper Fig. 5), both measures, both methods."""
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), constrained_layout=True)
     wname = "c_el" if "objective" in pareto and (pareto["objective"] == "electrical").any() else "c_e"
-    for ax, col, scale, ylabel in ((axes[0], "energy_nm2s", 1e-6, r"energy $\int u^T u\,dt$ [$10^6$ N$^2$m$^2$s]"),
-                                   (axes[1], "electrical_energy_j", 1e-3, "electrical energy estimate [kJ]")):
+    for ax, col, scale, ylabel, panel in (
+            (axes[0], "energy_nm2s", 1e-6, r"energy $\int u^T u\,dt$ [$10^6$ N$^2$m$^2$s]", "paper's measure (Fig. 5)"),
+            (axes[1], "electrical_energy_j", 1e-3, "electrical energy estimate [kJ]",
+             "motor model (copper losses, braking)")):
         for m in ("velocity_tuned", "optimized"):
             g = pareto[pareto["method"] == m].sort_values("cycle_travel_time_s")
             style = STYLE[m]
@@ -85,16 +87,14 @@ def pareto_figure(pareto: pd.DataFrame, title: str, stem: str | Path, longer: fl
         if tr is not None:
             ax.plot([tr["time_s"]], [tr["energy"] * scale], "x", color="k", ms=9, mew=2,
                     label=f"optimised front at fastest + {tr['longer_pct']:.0f}% travel time")
-        ax.text(0.98, 0.97, tradeoff_text(tr, longer).replace(" saves", "\nsaves"), transform=ax.transAxes,
-                ha="right", va="top", fontsize=8, bbox={"boxstyle": "round", "fc": "w", "ec": "0.7"})
+        # the trade-off under the panel's title, not in the axes, where it covered points and labels
+        ax.set_title(panel + "\n" + tradeoff_text(tr, longer).replace(" saves", "\nsaves"), fontsize=9)
         ax.margins(x=0.15, y=0.08)
         ax.set_xlabel("cycle travel time [s]")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=9)
-    axes[0].set_title("paper's measure (Fig. 5)")
-    axes[1].set_title("motor model (copper losses, braking)")
     what = "the electrical weight c_el of T + c_el E_el" if wname == "c_el" else "the energy weight c_e"
     fig.suptitle(f"{title}: Pareto front over {what} (grey arrows: velocity tuned -> optimised)")
     return save(fig, stem)
