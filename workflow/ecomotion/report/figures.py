@@ -129,7 +129,7 @@ def joint_figure(robot, trajectories: dict[str, MidpointTrajectory | None], titl
 class _JointAxes:
     """One 3 x n grid of axes (q, qd, u per joint) with a fixed layout, drawn again for each segment:
     creating the axes and their ticks, and a constrained layout that measured every tick label at each
-    save, were most of a figure's time (3.8 s -> about 1 s per segment, PNG and SVG)."""
+    save, were most of a figure's time (six segments, PNG and SVG: 11.0-11.3 s -> 3.3-3.7 s)."""
 
     def __init__(self, robot):
         self.robot = robot
@@ -183,8 +183,7 @@ class _JointAxes:
                                                   transform=ax.transAxes, fontsize=7, color=LIMIT["color"]))
                 else:
                     ax.set_ylim(1.12 * lo, 1.12 * hi)
-                if data:
-                    ax.set_xlim(0.0, 1.02 * max(d["t"][-1] for d in data.values()))
+                ax.set_xlim(0.0, 1.02 * max(d["t"][-1] for d in data.values()) if data else 1.0)
         handles = [plt.Line2D([], [], color=STYLE[m]["color"], ls=STYLE[m]["ls"],
                               label=STYLE[m]["label"] + (f" ({notes[m]})" if notes and m in notes else ""))
                    for m in trajectories]
