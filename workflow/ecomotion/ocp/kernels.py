@@ -38,8 +38,10 @@ FLAGS = ("-O2",)
 #: kernels smaller than this (SX instructions) are not worth a compile
 MIN_INSTRUCTIONS = 2000
 #: where casadi puts the temporary shared objects of a compiled or loaded kernel (its default: the
-#: working directory, where a killed job left ``tmp_casadi_compiler_shell*.so`` files behind)
-JIT_DIRECTORY = os.path.join(tempfile.gettempdir(), "")
+#: working directory, where a killed job left ``tmp_casadi_compiler_shell*.so`` files behind). A fixed
+#: folder, not $TMPDIR: the folder is stored in the kernel and is part of its key, and a cluster may give
+#: every job its own $TMPDIR (every job would compile its kernels again)
+JIT_DIRECTORY = "/tmp/" if os.path.isdir("/tmp") else os.path.join(tempfile.gettempdir(), "")
 
 
 def kernel_folder(fallback: str | pathlib.Path) -> pathlib.Path:
