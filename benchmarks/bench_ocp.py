@@ -42,6 +42,16 @@ from ecomotion.trajectory import Objective, evaluate  # noqa: E402
 WRIST = (3, 4, 5)
 
 
+def print_wrist(pairs, qd_max: np.ndarray, prefix: str = "") -> None:
+    """Wrist travel and reversals summed over (start, result) trajectory pairs, with the report's measures."""
+    travel = [sum(joint_travel(tr) for tr in side) for side in zip(*pairs)]
+    revs = [sum(direction_reversals(tr, qd_max) for tr in side) for side in zip(*pairs)]
+    for j in WRIST:
+        t0, t1 = travel[0][j], travel[1][j]
+        print(f"  {prefix}joint {j + 1}: reversals {revs[0][j]} -> {revs[1][j]}, "
+              f"travel {t0:.2f} -> {t1:.2f} rad ({100 * (t1 / t0 - 1):+.1f} %)  (the report's measures)")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--station", default="stud_welding")
@@ -129,13 +139,7 @@ def main():
             stat[res.status] = stat.get(res.status, 0) + 1
         print(f"c_e = {ce:g}: travel {tt[0]:.3f} s -> {tt[1]:.3f} s ({100 * (tt[1] / tt[0] - 1):+.1f} %), "
               f"energy {100 * ee[1] / ee[0]:.1f} % of velocity tuned; statuses {stat}")
-        for j in WRIST:
-            rv = [(direction_reversals(s, r.qd_max)[j], direction_reversals(x.trajectory, r.qd_max)[j])
-                  for _, s, x in rows]
-            tv = [(joint_travel(s)[j], joint_travel(x.trajectory)[j]) for _, s, x in rows]
-            t0, t1 = sum(v[0] for v in tv), sum(v[1] for v in tv)
-            print(f"  joint {j + 1}: reversals {sum(v[0] for v in rv)} -> {sum(v[1] for v in rv)}, "
-                  f"travel {t0:.2f} -> {t1:.2f} rad ({100 * (t1 / t0 - 1):+.1f} %)  (the report's measures)")
+        print_wrist([(st0, x.trajectory) for _, st0, x in rows], r.qd_max)
         print()
     if extra["reference"]:
         print("long reference run (10x the budget of accepted steps, rel_tol 1e-7) from the same start:")
@@ -155,13 +159,7 @@ def main():
             tot = [x for x in extra["polish"] if x[1] == ce]
             J, Jp = sum(x[2] for x in tot), sum(x[3] for x in tot)
             print(f"c_e = {ce:g}: sum J {J:.5f}, without regularisation {Jp:.5f} ({100 * (J / Jp - 1):+.3f} %)")
-            for j in WRIST:
-                t0, t1 = sum(joint_travel(x[5])[j] for x in tot), sum(joint_travel(x[6])[j] for x in tot)
-                print(f"  without regularisation, joint {j + 1}: reversals "
-                      f"{sum(direction_reversals(x[5], r.qd_max)[j] for x in tot)} -> "
-                      f"{sum(direction_reversals(x[6], r.qd_max)[j] for x in tot)}, travel {t0:.2f} -> {t1:.2f} rad "
-                      f"({100 * (t1 / t0 - 1):+.1f} %)")
-
+            print_wrist([(x[5], x[6]) for x in tot], r.qd_max, "without regularisation, ")
 
 if __name__ == "__main__":
     main()

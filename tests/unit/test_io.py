@@ -104,18 +104,3 @@ def test_columns_read_without_pandas_equal_pyarrows_numpy(tmp_path):
         assert got[name].dtype == want.dtype, name
         assert np.array_equal(got[name], want, equal_nan=want.dtype.kind == "f"), name
 
-
-def test_a_segment_job_reads_its_inputs_without_pandas(tmp_path):
-    """Reading a trajectory and a table at run time, not only importing io, leaves pandas unloaded."""
-    import json
-    import subprocess
-    import sys
-
-    tr = trajectory()
-    write_trajectory(tr, tmp_path / "t.parquet", "ok", tr.N)
-    write_rows(columns.PLAN_STATS, [columns.PLAN_STATS.row(segment=0, status="ok")], tmp_path / "s.parquet")
-    code = (f"from ecomotion.io import read_trajectory, read_columns\nread_trajectory({str(tmp_path / 't.parquet')!r})\n"
-            f"read_columns({str(tmp_path / 's.parquet')!r})\nimport sys, json\nprint(json.dumps(sorted(sys.modules)))")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr[-2000:]
-    assert not {m for m in json.loads(r.stdout) if m.split(".")[0] == "pandas"}

@@ -2,8 +2,8 @@
 
 The libraries a job does not need cost it start-up time (casadi, OMPL, pandas, matplotlib each
 0.1 to 0.8 s on this machine): a planning job loads no casadi, a tuning job no OMPL or casadi, a
-planning or optimisation job no scipy, a segment job no pandas, a report job no solver. The Snakemake master, reading prepared stations
-from the cache, loads no robot library at all.
+planning or optimisation job no scipy, a segment job no pandas, a report job no solver. The
+Snakemake master, reading prepared stations from the cache, loads no robot library at all.
 """
 
 from __future__ import annotations
@@ -75,6 +75,22 @@ def test_loading_a_cell_record_solves_nothing(tmp_path):
     p = prepared_station(ROOT / "stations" / "tiny", {}, tmp_path)
     mods = loaded_by(f"from ecomotion.build import load_cell\nload_cell({p.geometry_digest!r}, 0.01, {str(tmp_path)!r})")
     assert {"pinocchio", "coal"} <= mods and not mods & (SOLVERS | {"jsonschema", "pandas"})
+
+
+def test_reading_a_segment_jobs_inputs_loads_no_pandas(tmp_path):
+    """Reading a trajectory and a table at run time, not only importing io, leaves pandas unloaded."""
+    import numpy as np
+
+    from ecomotion import columns
+    from ecomotion.io import write_rows, write_trajectory
+    from ecomotion.trajectory import MidpointTrajectory
+
+    z = np.zeros((4, 2))
+    write_trajectory(MidpointTrajectory(np.array([0.1]), 3, z, z, z[:3], z[:3]), tmp_path / "t.parquet", "ok", 3)
+    write_rows(columns.PLAN_STATS, [columns.PLAN_STATS.row(segment=0, status="ok")], tmp_path / "s.parquet")
+    mods = loaded_by(f"from ecomotion.io import read_columns, read_trajectory\n"
+                     f"read_trajectory({str(tmp_path / 't.parquet')!r})\nread_columns({str(tmp_path / 's.parquet')!r})")
+    assert "pandas" not in mods
 
 
 def test_the_master_reads_cached_stations_without_robot_libraries(tmp_path):
