@@ -30,6 +30,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "workflow"))
 
+from ecomotion.build import load_prepared  # noqa: E402
 from ecomotion.certificate import certify_trajectory  # noqa: E402
 from ecomotion.io import read_trajectory  # noqa: E402
 from ecomotion.jobs.layout import ce_label, station_path  # noqa: E402
@@ -37,7 +38,7 @@ from ecomotion.ocp import OcpSettings, cached_solver, optimize  # noqa: E402
 from ecomotion.ocp.trust_region import problem_for, regularized, solver_options  # noqa: E402
 from ecomotion.report.tables import direction_reversals, joint_travel  # noqa: E402
 from ecomotion.station import load_station, segments  # noqa: E402
-from ecomotion.trajectory import Objective, evaluate  # noqa: E402
+from ecomotion.trajectory import evaluate  # noqa: E402
 
 WRIST = (3, 4, 5)
 
@@ -69,8 +70,9 @@ def main():
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                     help="OcpSettings overrides, e.g. max_rejections=2 rel_tol=1e-5")
     a = ap.parse_args()
-    st = load_station(station_path(ROOT / "stations", a.station))
     res_dir = Path(a.results) if a.results else ROOT / "results" / a.station / a.scenario
+    prepared = res_dir / "prepare_station" / "station.json"  # the scenario's settings (drives, objective)
+    st = load_prepared(prepared) if prepared.is_file() else load_station(station_path(ROOT / "stations", a.station))
     cm, r = st.collision_model(), st.robot
     over = {}
     for kv in a.set:
@@ -89,7 +91,7 @@ def main():
     extra = {"reference": [], "free": [], "polish": []}
     totals = {}
     for ce in a.ce:
-        obj = Objective(c_e=ce)
+        obj = st.objective(ce)
         print(head)
         rows = []
         for k in segs:
@@ -97,7 +99,7 @@ def main():
             if start is None:
                 print(f"{k:4d} {ce:7.0e}  (no verified velocity-tuned trajectory)")
                 continue
-            solver = cached_solver(r.model, problem_for(r, start.n_phases, start.N, settings), cache_dir=a.cache,
+            solver = cached_solver(r.model, problem_for(r, start.n_phases, start.N, settings, obj), cache_dir=a.cache,
                                    method=a.method, options=options)
             t0 = time.perf_counter()
             res = optimize(solver, cm, start, obj, settings)
@@ -125,8 +127,8 @@ def main():
                                       ok))
             if a.polish:
                 plain = replace(settings, regularization=0.0, velocity_regularization=0.0,
-                                acceleration_regularization=0.0)
-                ps = cached_solver(r.model, problem_for(r, start.n_phases, start.N, plain), cache_dir=a.cache,
+                                acceleration_regularization=0.0, travel_regularization=0.0)
+                ps = cached_solver(r.model, problem_for(r, start.n_phases, start.N, plain, obj), cache_dir=a.cache,
                                    method=a.method, options=options)
                 pol = optimize(ps, cm, res.trajectory, obj, plain)
                 extra["polish"].append((k, ce, J, pol.objective, pol.status, start, pol.trajectory))

@@ -109,8 +109,9 @@ COPPER = np.array([3.2e-6, 1.5e-5])
 
 
 @pytest.mark.parametrize("kw", [dict(), dict(P=2, state_cost=True, acceleration_cost=True, end_torques=True, collision_slots=2),
-                                dict(P=3, l1_trust_region=True, end_torques=True),
-                                dict(P=2, end_torques=True, friction=FRICTION, electrical=True, copper=COPPER),
+                                dict(P=3, l1_trust_region=True, end_torques=True, travel_cost=True),
+                                dict(P=2, end_torques=True, friction=FRICTION, electrical=True, copper=COPPER,
+                                     travel_cost=True, collision_slots=1),
                                 dict(P=1, end_torques=True, electrical=True, copper=COPPER, recovery=0.6,
                                      l1_trust_region=True, acceleration_cost=True),
                                 dict(P=2, friction=FRICTION, electrical=True, copper=COPPER, recovery=1.0)])
@@ -317,6 +318,32 @@ def test_state_cost_parameter(model, f_id, one_phase, line):
     assert c.converged
     assert c.objective == pytest.approx(evaluate(c.trajectory, Objective(C_E, Q=Q)).objective, rel=1e-9)
     assert c.objective > a.objective
+
+
+def test_travel_term_leaves_monotone_motions_alone(model, f_id, one_phase, line):
+    """The 1-norm travel term sum_j V_j sum_i |q_{i+1,j} - q_ij| is a constant V . |q_end - q_start| for joints
+    that move monotonically: same motion as without it, objective higher by exactly that constant; a joint
+    made to turn back pays for its extra travel."""
+    q_lb, q_ub = ends_fixed(model, line)
+    plain = one_phase.solve(line, q_lb, q_ub, Objective(C_E))
+    assert np.all(np.diff(plain.trajectory.q, axis=0) * (QB - QA) >= -1e-12)  # both joints move monotonically
+    V = np.array([0.05, 0.2])  # [s/rad]
+    tv = OcpSolver(problem(model, travel_cost=True), f_id)
+    sol = tv.solve(line, q_lb, q_ub, Objective(C_E), travel_weights=V)
+    check_solution(model, sol, line)
+    np.testing.assert_allclose(sol.trajectory.q, plain.trajectory.q, atol=1e-6)
+    assert sol.objective == pytest.approx(plain.objective + V @ np.abs(QB - QA), rel=1e-7)  # slacks at |dq| to tol
+    # a box that makes joint 2 go past its end value and come back: the travel slacks count the way back
+    lb, ub = q_lb.copy(), q_ub.copy()
+    mid = len(line.q) // 2
+    lb[mid, 1] = ub[mid, 1] = QB[1] - 0.2
+    a = one_phase.solve(line, lb, ub, Objective(C_E))
+    b = tv.solve(line, lb, ub, Objective(C_E), travel_weights=V)
+    assert a.converged and b.converged
+    travel = np.abs(np.diff(b.trajectory.q, axis=0)).sum(axis=0)
+    assert travel[1] >= np.abs(QB[1] - QA[1]) + 0.4 - 1e-9
+    assert b.objective == pytest.approx(evaluate(b.trajectory, Objective(C_E)).objective + V @ travel, rel=1e-7)
+    assert b.objective >= a.objective + V @ travel - 1e-7
 
 
 def test_bad_inputs_raise(model, one_phase, line):

@@ -22,7 +22,8 @@ def offsets(pb: OcpProblem) -> dict:
     o["h"] = o["tf"] + P
     o["s"] = o["h"] + P
     o["e"] = o["s"] + (n * (M + 1) if pb.l1_trust_region else 0)
-    o["nx"] = o["e"] + (n * M if pb.electrical else 0)
+    o["d"] = o["e"] + (n * M if pb.electrical else 0)
+    o["nx"] = o["d"] + (n * M if pb.travel_cost else 0)
     return o
 
 
@@ -33,7 +34,8 @@ def param_offsets(pb: OcpProblem) -> dict:
     o["Q"] = n * n
     o["Wa"] = o["Q"] + (4 * n * n if pb.state_cost else 0)
     o["cel"] = o["Wa"] + (n if pb.acceleration_cost else 0)
-    o["A"] = o["cel"] + (1 if pb.electrical else 0)
+    o["Wt"] = o["cel"] + (1 if pb.electrical else 0)
+    o["A"] = o["Wt"] + (n if pb.travel_cost else 0)
     o["W1"] = o["A"] + (M + 1) * K * n
     o["np"] = o["W1"] + ((M + 1) * n if pb.l1_trust_region else 0)
     return o
@@ -48,7 +50,8 @@ def row_offsets(pb: OcpProblem) -> dict:
     o["col"] = o["ends"] + (2 * n * M if pb.end_torques else 0)
     o["l1"] = o["col"] + (M + 1) * K
     o["el"] = o["l1"] + ((2 * n + 1) * (M + 1) if pb.l1_trust_region else 0)
-    o["ng"] = o["el"] + (electrical_rows(pb) * n * M if pb.electrical else 0)
+    o["tv"] = o["el"] + (electrical_rows(pb) * n * M if pb.electrical else 0)
+    o["ng"] = o["tv"] + (2 * n * M if pb.travel_cost else 0)
     return o
 
 

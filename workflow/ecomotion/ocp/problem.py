@@ -39,6 +39,10 @@ with x_i the midpoint state; R (n x n) and Q (2n x 2n) are parameters of
 every solve, so one solver serves every energy weight; the Q term exists
 only with ``state_cost``. With ``acceleration_cost`` the running cost also has
 sum_j W_j qdd_ij^2 (weights W per solve), a regularisation of the flat directions.
+With ``travel_cost`` the objective also has the joints' travel sum_i sum_j V_j |q_{i+1,j} - q_ij|
+(weights V per solve), written with one slack d_ij >= |q_{i+1,j} - q_ij| per interval and joint:
+for a joint that moves monotonically it is V_j |q_end,j - q_start,j|, a constant, so it moves the
+optimum only where a joint turns back.
 
 The drive model (issue 12):
 
@@ -91,6 +95,7 @@ class OcpProblem:
     h_max: float = 10.0  # [s]
     state_cost: bool = False
     acceleration_cost: bool = False
+    travel_cost: bool = False
     end_torques: bool = False
     end_torque_curvature: bool = True
     collision_slots: int = 0
@@ -145,8 +150,8 @@ class OcpProblem:
                 "collision_slots": self.collision_slots, "l1_trust_region": self.l1_trust_region} | self._drive_key()
 
     def _drive_key(self) -> dict:
-        """The drive model's part of the key (empty without it, so older keys are unchanged)."""
-        out = {}
+        """The drive model's and the travel term's part of the key (empty without them, so older keys are unchanged)."""
+        out = {"travel_cost": True} if self.travel_cost else {}
         if self.friction is not None:
             out["friction"] = self.friction.key() | {"smoothing": COULOMB_SMOOTHING_RAD_S}
         if self.electrical:

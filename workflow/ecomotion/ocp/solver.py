@@ -160,6 +160,9 @@ class OcpSolver:
         if pb.electrical:  # energy slacks: e >= 0 when braking power is lost, else free (rows e >= eta P)
             self._put(lbx, "e", np.full((M, n), 0.0 if pb.recovery == 0.0 else -np.inf))
             self._put(ubx, "e", np.full((M, n), np.inf))
+        if pb.travel_cost:
+            self._put(lbx, "d", np.zeros((M, n)))
+            self._put(ubx, "d", np.full((M, n), np.inf))
         self._lbx, self._ubx = lbx, ubx
 
     def _put(self, x: np.ndarray, key: str, rows: np.ndarray):
@@ -172,8 +175,9 @@ class OcpSolver:
         return x[o:o + nrows * self.n].reshape(nrows, self.n)
 
     def parameters(self, objective: Objective, collision_rows: np.ndarray | None = None,
-                   l1_weights: np.ndarray | None = None, qdd_weights: np.ndarray | None = None) -> np.ndarray:
-        """p = [vec(R); vec(Q); Wa; c_el; A; W1] of a solve."""
+                   l1_weights: np.ndarray | None = None, qdd_weights: np.ndarray | None = None,
+                   travel_weights: np.ndarray | None = None) -> np.ndarray:
+        """p = [vec(R); vec(Q); Wa; c_el; Wt; A; W1] of a solve."""
         pb, n, M = self.problem, self.n, self.M
         p = np.zeros(self.np)
         po = self._poff
@@ -195,6 +199,8 @@ class OcpSolver:
             p[po["cel"]] = float(objective.c_el)
         elif objective.electrical:
             raise ValueError("objective has an electrical term (c_el > 0) but this problem has electrical=False")
+        if pb.travel_cost and travel_weights is not None:
+            p[po["Wt"]:po["Wt"] + n] = np.asarray(travel_weights, float).reshape(n)
         K = pb.collision_slots
         if K and collision_rows is not None:
             A = np.asarray(collision_rows, float)
@@ -227,6 +233,8 @@ class OcpSolver:
             _, vm = init.midpoint_state()
             P = (init.u * vm + pb.copper * init.u**2) / (pb.u_max * pb.qd_max)
             self._put(x, "e", np.maximum(P, pb.recovery * P))
+        if pb.travel_cost:  # the travel slacks at their values |q_{i+1} - q_i|
+            self._put(x, "d", np.abs(np.diff(init.q, axis=0)))
         return x
 
     def bounds(self, q_lb, q_ub, torque_lb=None, torque_ub=None) -> tuple[np.ndarray, np.ndarray]:
@@ -284,7 +292,9 @@ class OcpSolver:
             lbg[ro["l1"]:ro["el"]] = np.hstack([-c, c, np.full((M + 1, 1), -np.inf)]).ravel()
             ubg[ro["l1"]:ro["el"]] = np.hstack([np.full((M + 1, 2 * n), np.inf), r[:, None]]).ravel()
         if pb.electrical:  # e - eta P / P_max >= 0
-            ubg[ro["el"]:] = np.inf
+            ubg[ro["el"]:ro["tv"]] = np.inf
+        if pb.travel_cost:  # d -/+ (q_{i+1} - q_i) >= 0
+            ubg[ro["tv"]:ro["ng"]] = np.inf
         return lbg, ubg
 
     def l1_radius_rows(self) -> np.ndarray:
@@ -311,14 +321,14 @@ class OcpSolver:
     def solve(self, init: MidpointTrajectory, q_lb, q_ub, objective: Objective = Objective(),
               warm: WarmStart | None = None, *, torque_lb=None, torque_ub=None, collision_rows=None,
               collision_lb=None, end_lb=None, end_ub=None, l1_weights=None, l1_center=None,
-              l1_radius=None, qdd_weights=None) -> OcpSolution:
+              l1_radius=None, qdd_weights=None, travel_weights=None) -> OcpSolution:
         """Solve with per-node position boxes q_lb, q_ub ((M + 1, n) [rad]) and the optional rows
         (see :meth:`bounds`, :meth:`constraint_bounds`, :meth:`parameters`).
 
         init: initial guess (also the source of x0's times); with ``warm`` the primal-dual
         point comes from it and the warm-start options are used.
         """
-        p = self.parameters(objective, collision_rows, l1_weights, qdd_weights)
+        p = self.parameters(objective, collision_rows, l1_weights, qdd_weights, travel_weights)
         x0 = self.initial_point(init)
         if self.problem.l1_trust_region and l1_center is not None:
             self._put(x0, "s", np.abs(init.q - np.asarray(l1_center, float)))

@@ -2,10 +2,11 @@
 
 Variable vector x (in this order): q (M+1, n), qd (M+1, n), qdd (M, n),
 w (M, n), t_s (P), t_f (P), h (P), with the 1-norm trust region the
-slacks s (M+1, n), with the electrical objective the energy slacks e (M, n);
-node- (or midpoint-) major, joint fastest. Parameter vector p: vec(R),
-[vec(Q)], [acceleration weights (n)], [c_el], [collision rows A ((M+1) K n)],
-[1-norm weights ((M+1) n)]. Constraint vector g, in blocks::
+slacks s (M+1, n), with the electrical objective the energy slacks e (M, n),
+with the travel term the travel slacks d (M, n); node- (or midpoint-) major,
+joint fastest. Parameter vector p: vec(R), [vec(Q)], [acceleration weights (n)],
+[c_el], [travel weights (n)], [collision rows A ((M+1) K n)], [1-norm weights
+((M+1) n)]. Constraint vector g, in blocks::
 
     dynamics   (3n per interval)  q_{i+1} - q_i - h vm,  qd_{i+1} - qd_i - h a,  f_ID(qm, vm, a)/u_max - w   = 0
     time       (2P - 1)           t_f - t_s - N h,  t_s,p+1 - t_f,p                                       = 0
@@ -13,6 +14,7 @@ node- (or midpoint-) major, joint fastest. Parameter vector p: vec(R),
     collision  (K per node)       A_k q_k                                                              >= b_k
     l1         (2n+1 per node)    s - q >= -qbar,  s + q >= qbar,  w . s <= m
     electrical (n or 2n per int.) e - P(vm, u)/P_max,  [e - eta P(vm, u)/P_max]                         >= 0
+    travel     (2n per interval)  d_i - (q_{i+1} - q_i),  d_i + (q_{i+1} - q_i)                          >= 0
 
 with f_ID including the drive model's friction where the problem has one
 (:mod:`.problem`).
@@ -177,6 +179,17 @@ def _blocks(pb: OcpProblem, f_id: ca.Function) -> list[Block]:
 
         blocks.append(Block("el", gidx, zy, zw, 3 * n + 1, electrical_rows(pb) * n, ro["el"], (),
                             power_rows, energy_cost))
+
+    # -- the joints' travel: instance per interval, z = y = [q_i, q_{i+1}, d_i]; linear rows
+    #    d -/+ (q_{i+1} - q_i) >= 0 and the running cost sum_j V_j d_j (no curvature)
+    if pb.travel_cost:
+        gidx = np.vstack([o["q"] + n * i + j, o["q"] + n * (i + 1) + j, o["d"] + n * i + j])
+        glin = []
+        for r in range(n):
+            glin += [(r, 2 * n + r, 1.0), (r, n + r, -1.0), (r, r, 1.0)]
+            glin += [(n + r, 2 * n + r, 1.0), (n + r, n + r, 1.0), (n + r, r, -1.0)]
+        blocks.append(Block("tv", gidx, np.arange(3 * n), np.ones(3 * n), 3 * n, 2 * n, ro["tv"], tuple(glin),
+                            None, lambda y, p: ca.dot(p[po["Wt"]:po["Wt"] + n], y[2 * n:])))
     return blocks
 
 

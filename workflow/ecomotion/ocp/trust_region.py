@@ -41,12 +41,16 @@ lower the main axes' inertia), and the midpoint rule leaves one more free mode,
 node velocities that alternate in sign from node to node while the positions
 stand still (their midpoint average is zero). The solved objective therefore adds
 
-    sum_i h_i ( eps_u ||u_i/u_max||^2 + eps_v ||qd_i/qd_max||^2 + eps_a ||tau_a qdd_i/qd_max||^2 )
+    sum_i [ h_i ( eps_u ||u_i/u_max||^2 + eps_v ||qd_i/qd_max||^2 + eps_a ||tau_a qdd_i/qd_max||^2 )
+            + eps_t sum_j |q_{i+1,j} - q_ij| / qd_max,j ]
 
-(``regularization``, ``velocity_regularization``, ``acceleration_regularization``;
-qd at the interval midpoints, tau_a = 0.1 s): the acceleration term removes the
-alternating mode, the velocity and acceleration terms keep free joints on short,
-monotone motions. J as the user defined it is what is reported and compared.
+(``regularization``, ``velocity_regularization``, ``acceleration_regularization``,
+``travel_regularization``; qd at the interval midpoints, tau_a = 0.1 s): the
+acceleration term removes the alternating mode, the velocity, acceleration and
+travel terms keep free joints on short, monotone motions. The travel term (the
+time each joint's travel takes at its speed limit) is a constant for a joint that
+moves monotonically, so it moves the optimum only where a joint turns back. J as
+the user defined it is what is reported and compared.
 """
 
 from __future__ import annotations
@@ -93,6 +97,7 @@ class OcpSettings:
     regularization: float = 1e-3  # weight of sum h ||u/u_max||^2 in the solved objective
     velocity_regularization: float = 3e-2  # weight of sum h ||qd/qd_max||^2 in the solved objective (README: why 3e-2)
     acceleration_regularization: float = 1e-2  # weight of sum h ||tau_a qdd/qd_max||^2 (tau_a = 0.1 s)
+    travel_regularization: float = 0.0  # weight of sum_j |travel_j| / qd_max_j [s] in the solved objective
     end_torques: bool = True  # torque limits also at both ends of every interval (else midpoints only, as the paper)
     ipopt_tol: float = 1e-8
 
@@ -144,6 +149,7 @@ def problem_for(robot, n_phases: int, N: int, settings: OcpSettings, objective: 
                       collision_slots=settings.collision_slots if geometric else 0,
                       l1_trust_region=not geometric, state_cost=settings.velocity_regularization > 0,
                       acceleration_cost=settings.acceleration_regularization > 0,
+                      travel_cost=settings.travel_regularization > 0,
                       friction=getattr(robot, "friction", None),
                       electrical=electrical, copper=motors.copper_coefficient() if electrical else None,
                       recovery=motors.recovered_fraction() if electrical else 0.0)
@@ -173,6 +179,8 @@ def regularized(objective: Objective, pb: OcpProblem, settings: OcpSettings) -> 
     :meth:`OcpSolver.solve` it needs (the acceleration weights)."""
     obj = solve_objective(objective, pb.u_max, settings.regularization, pb.qd_max, settings.velocity_regularization)
     kw = {"qdd_weights": settings.acceleration_regularization * (0.1 / pb.qd_max) ** 2} if pb.acceleration_cost else {}
+    if pb.travel_cost:
+        kw["travel_weights"] = settings.travel_regularization / pb.qd_max
     return obj, kw
 
 
@@ -235,13 +243,15 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
     pb = solver.problem
     u_max = pb.u_max
     obj_solve, reg_kw = regularized(objective, pb, settings)
-    qdd_w = reg_kw.get("qdd_weights")
+    qdd_w, travel_w = reg_kw.get("qdd_weights"), reg_kw.get("travel_weights")
 
     def solved(traj: MidpointTrajectory) -> float:
         """The objective the subproblems minimise, at traj (the user's J plus the regularisation)."""
         v = evaluate(traj, obj_solve).objective
         if qdd_w is not None:
             v += float(np.sum(traj.interval_h[:, None] * qdd_w * traj.qdd ** 2))
+        if travel_w is not None:
+            v += float(np.sum(travel_w * np.abs(np.diff(traj.q, axis=0))))
         return v
 
     paper = settings.trust_region == "paper"
