@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= 2
 
-.PHONY: venv run test lint report lock clean
+.PHONY: venv run line test lint report lock clean
 
 venv: $(VENV)/.installed
 
@@ -19,6 +19,10 @@ $(VENV)/.installed: pyproject.toml requirements.lock
 run: venv
 	$(BIN)/snakemake --cores $(CORES)
 	$(BIN)/snakemake --report results/report.html
+
+line: venv
+	$(BIN)/snakemake --cores $(CORES) --configfile config/line/config.yaml
+	$(BIN)/snakemake --report results/lines/report.html --configfile config/line/config.yaml
 
 test: venv
 	$(BIN)/python -m pytest -q --durations=20 tests

@@ -19,6 +19,7 @@ include: "workflow/rules/approach.smk"
 include: "workflow/rules/timing.smk"
 include: "workflow/rules/ocp.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/line.smk"
 
 
 rule all:
@@ -28,6 +29,7 @@ rule all:
             for station, scenario in STATIONS
         ],
         report_targets(),
+        [PATHS["report_line"][k].format(line=name) for name in LINES for k in ("table", "text", "png")],
     default_target: True
 
 

@@ -9,3 +9,6 @@ scenarios:
   base: {}
 run_scenarios:
   - base
+# Lines (lines/<name>.yaml): their stations join the run; results/lines/<name>/ gets the line table
+# (the built-in line: make line, i.e. --configfile config/line/config.yaml).
+lines: []

@@ -242,4 +242,6 @@ settings:
   approach_mm: 50
   energy_weights: [0.0, 1.0e-09, 1.0e-08, 1.0e-07]
   planner: {algorithm: RRTConnect, time_limit_s: 20.0, seed: 1, simplify: true}
-
+  # stud welding takes about 0.5-1 s per stud; part transfer in and out with the clamps 12 s; the takt of
+  # the body line it stands in (lines/body_line.yaml): 45 s, 80 jobs an hour
+  process: {weld_time_s: 0.8, fixed_time_s: 12.0, takt_s: 45.0}

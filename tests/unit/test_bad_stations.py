@@ -324,3 +324,28 @@ def test_gravity_message_names_joint_and_units(tmp_path, capfd):
     e = refused(tmp_path, capfd, edit(lambda d: d["robot"].update(limits={"joint_2": {"torque_nm": 100}})),
                 "home.joints_deg", "Nm on joint_2, above its limit of 100 Nm")
     assert np.isfinite(float(str(e).split("needs ")[1].split(" ")[0]))
+
+
+# -- process and takt times -------------------------------------------------------------------
+@pytest.mark.parametrize("fn,field,words", [
+    (lambda d: d["settings"].update(process={"weld_time_s": -0.5}), "settings.process.weld_time_s", ["zero or positive"]),
+    (lambda d: d["settings"].update(process={"fixed_time_s": -1}), "settings.process.fixed_time_s", ["zero or positive"]),
+    (lambda d: d["settings"].update(process={"takt_s": 0}), "settings.process.takt_s", ["must be positive"]),
+    (lambda d: d["welds"][1].update(process_time_s=-0.1), "welds[1].process_time_s", ["zero or positive"]),
+    (lambda d: d["settings"].update(process={"takt_s": "60 s"}), "settings.process.takt_s", []),
+    (lambda d: d["settings"].update(process={"weld_time": 1}), "settings.process.weld_time", ["did you mean 'weld_time_s'"]),
+], ids=["weld_time", "fixed_time", "takt_zero", "weld_override", "takt_text", "unknown_key"])
+def test_process_and_takt_times(tmp_path, capfd, fn, field, words):
+    refused(tmp_path, capfd, edit(fn), field, *words)
+
+
+def test_process_times_per_weld(tmp_path):
+    """The station's weld time for every weld, a weld's own process_time_s where it has one; no takt by default."""
+    d = edit(lambda d: d["settings"].update(process={"weld_time_s": 0.7, "fixed_time_s": 4.0, "takt_s": 30}))
+    d["welds"][0]["process_time_s"] = 1.2
+    (tmp_path / "station.yaml").write_text(yaml.safe_dump(d))
+    pr = load_station(tmp_path / "station.yaml").settings.process
+    assert pr == {"weld_times_s": [1.2] + [0.7] * (len(d["welds"]) - 1), "fixed_time_s": 4.0, "takt_s": 30.0}
+    (tmp_path / "station.yaml").write_text(yaml.safe_dump(TINY))
+    pr = load_station(tmp_path / "station.yaml").settings.process
+    assert pr == {"weld_times_s": [0.0] * len(TINY["welds"]), "fixed_time_s": 0.0, "takt_s": None}

@@ -28,6 +28,7 @@ FORBIDDEN = {
     "collect_tables": SOLVERS | {"pandas", "pinocchio", "coal", "matplotlib"},
     "report_station": SOLVERS | {"matplotlib", "coal"},
     "summarize_stations": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "report_line": SOLVERS,
     "plot_pareto": SOLVERS,
     "plot_segments": SOLVERS,
     "plot_tcp": SOLVERS,

@@ -199,6 +199,45 @@ def test_cycle_splits_into_travel_and_approach_depart(tiny_station, tiny_motion)
     assert (none["approach_depart_time_s"] == 0).all() and (none["cycle_time_s"] == none["cycle_travel_time_s"]).all()
 
 
+def test_cycle_time_adds_process_and_fixed_times_against_the_takt(tiny_station, tiny_motion):
+    """cycle_time_s = travel + approach/depart + every weld's process time + the fixed time; the shares of the
+    four parts sum to 100 %, the takt margin is takt - cycle time (negative: missed, said in the text); the
+    summary carries both methods' cycle times and margins."""
+    from ecomotion.report.cycle_time import format_cycle
+
+    seg, _ = summaries(tiny_station, tiny_motion)
+    moves = pd.DataFrame({"weld": ["left", "left", "right", "right"], "move": ["approach", "depart"] * 2,
+                          "status": "ok", "travel_time_s": [0.08, 0.081, 0.079, 0.0795]})
+    vt_travel = seg[seg["method"] == "velocity_tuned"]["travel_time_s"].sum()
+    op_travel = seg[seg["method"] == "optimized"]["travel_time_s"].sum()
+    takt = 0.3195 + 0.7 + 0.5 + (vt_travel + op_travel) / 2  # between the two methods' cycle times
+    process = {"weld_times_s": [0.3, 0.4], "fixed_time_s": 0.5, "takt_s": takt}
+    st = tables.station_table(seg, moves=moves, process=process)
+    assert list(st.columns) == columns.STATION.names
+    for _, r in st.iterrows():
+        travel = vt_travel if r["method"] == "velocity_tuned" else op_travel
+        assert r["process_time_s"] == pytest.approx(0.7) and r["fixed_time_s"] == 0.5
+        assert r["cycle_time_s"] == pytest.approx(travel + 0.3195 + 0.7 + 0.5)
+        assert r["takt_margin_s"] == pytest.approx(takt - r["cycle_time_s"])
+        shares = [r[f"{k}_share_pct"] for k in ("travel", "approach_depart", "process", "fixed")]
+        assert sum(shares) == pytest.approx(100.0)
+        assert r["process_share_pct"] == pytest.approx(100 * 0.7 / r["cycle_time_s"])
+    vt, op = st.iloc[0], st.iloc[1]
+    assert vt["takt_margin_s"] < 0 < op["takt_margin_s"]  # the optimised motion makes the takt here
+    text = format_cycle(st)
+    assert f"takt of {takt:.2f} s" in text
+    assert [("misses the takt" in line) for line in text.splitlines()[2:]] == [True, False]
+    summ = tables.summary_table({("tiny", "base"): st})
+    assert list(summ.columns) == columns.SUMMARY.names
+    assert summ["optimized_cycle_time_s"].iloc[0] == pytest.approx(op["cycle_time_s"])
+    assert summ["velocity_tuned_takt_margin_s"].iloc[0] == pytest.approx(vt["takt_margin_s"])
+    # no takt: no margin; no process given: the cycle is the motions alone
+    plain = tables.station_table(seg, moves=moves)
+    assert plain["takt_margin_s"].isna().all() and (plain["process_time_s"] == 0).all()
+    assert plain["cycle_time_s"].to_numpy() == pytest.approx((plain["cycle_travel_time_s"] + 0.3195).to_numpy())
+    assert "no takt given" in format_cycle(plain)
+
+
 def test_failed_segment_is_flagged(tiny_station, tiny_motion):
     seg, _ = summaries(tiny_station, tiny_motion, fail_segment=1)
     bad = seg[(seg["method"] == "optimized") & (seg["segment"] == 1)].iloc[0]

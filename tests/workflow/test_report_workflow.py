@@ -1,6 +1,7 @@
 """The station reports end to end on the tiny station, in a temporary copy of the project:
 tables against the trajectories, figures, the MCAP export against its Parquet twin, `--report`."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -104,3 +105,35 @@ def test_report_html(project):
     assert len(html) > 500_000
     for name in ("pareto.png", "tcp.png", "seg00.png", "station.html", "summary.html"):
         assert name in html, name
+
+
+def test_a_line_reuses_the_station_run_and_puts_it_against_the_takt(project):
+    """A line of the tiny station: only the line's own job runs (the station's jobs are the cached ones of the
+    station run), and line.parquet carries the station table's cycle times against the line's takt."""
+    from ecomotion.columns import LINE
+
+    (project / "lines").mkdir(exist_ok=True)
+    (project / "lines" / "tiny_line.yaml").write_text("takt_s: 1.0\nstations:\n  - station: tiny\n")
+    r = smk(project, "--cores", "2", "--config", "lines=[tiny_line]", "--", "results/lines/tiny_line/line.parquet")
+    stats = r.stdout + r.stderr
+    ran = dict(re.findall(r"^(\w+)\s+(\d+)$", stats.split("Job stats:")[1].split("\n\n")[0], re.M))
+    assert set(ran) == {"report_line", "total"}, stats[-2000:]
+    line = pd.read_parquet(project / "results" / "lines" / "tiny_line" / "line.parquet")
+    station = pd.read_parquet(project / "results" / "tiny" / "base" / "report" / "station.parquet")
+    assert list(line.columns) == LINE.names and len(line) == len(station)
+    for _, a in line.iterrows():
+        b = station[(station["c_e"] == a["c_e"]) & (station["method"] == a["method"])].iloc[0]
+        assert a["cycle_time_s"] == pytest.approx(b["cycle_time_s"])
+        assert a["takt_margin_s"] == pytest.approx(1.0 - b["cycle_time_s"]) and a["bottleneck"]
+    assert (project / "results" / "lines" / "tiny_line" / "takt.png").stat().st_size > 10_000
+    assert "line tiny_line: takt 1.00 s" in (project / "results" / "lines" / "tiny_line" / "line.txt").read_text()
+    # a bad line file: one line naming the file and the field, no job
+    (project / "lines" / "bad.yaml").write_text("takt_s: 1.0\nstations:\n  - station: tiny\n  - station: tiny\n")
+    bad = subprocess.run(SNAKEMAKE + ["--configfile", "config/test/config.yaml", "--cores", "2", "--config",
+                                      "lines=[bad]"], cwd=project, capture_output=True, text=True)
+    out = bad.stdout + bad.stderr
+    assert bad.returncode != 0
+    assert [x for x in out.splitlines() if "ecomotion" in x] == [
+        "ecomotion: bad line: lines/bad.yaml: stations[1].station: station 'tiny' is listed twice (also stations[0]) "
+        "(a station is one place in the flow; give the second one its own station file)"], out[-2000:]
+    assert "Job stats" not in out

@@ -4,6 +4,7 @@ printed (urdfdom's multi-line "Error:" blocks)."""
 
 from __future__ import annotations
 
+import difflib
 import os
 import sys
 import tempfile
@@ -16,6 +17,23 @@ def field_name(path) -> str:
     for p in path:
         out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
     return out or "(top level)"
+
+
+def schema_problem(e) -> tuple[str, str, str | None]:
+    """(field, reason, hint) of the first jsonschema error of a file: an unknown key with the nearest allowed
+    one, a missing required key, or the validator's message (with the expected type)."""
+    if e.validator == "additionalProperties":
+        allowed = list(e.schema.get("properties", {}).keys())
+        extra = [k for k in e.instance if k not in allowed]
+        if extra:
+            close = difflib.get_close_matches(extra[0], allowed, n=1)
+            return (field_name(list(e.absolute_path) + [extra[0]]), f"unknown key '{extra[0]}'",
+                    f"did you mean '{close[0]}'?" if close else f"allowed keys: {', '.join(allowed)}")
+    if e.validator == "required":
+        missing = e.message.split("'")[1] if "'" in e.message else e.message
+        return field_name(list(e.absolute_path) + [missing]), "required key is missing", None
+    return (field_name(e.absolute_path), one_line(e.message)[:200],
+            f"expected {e.validator_value}" if e.validator == "type" else None)
 
 
 def one_line(text, limit: int = 300) -> str:

@@ -13,7 +13,6 @@ reason, in one line.
 
 from __future__ import annotations
 
-import difflib
 import json
 import math
 from pathlib import Path
@@ -22,9 +21,9 @@ import yaml
 
 from .bodies import UNIT_FACTOR, Body, build_environment, check_sizes, make_body, se3_from  # noqa: F401
 from .errors import StationError
-from .messages import field_name, one_line
+from .messages import field_name, schema_problem
 from .robot import BUILTIN_ROBOTS, TOOL_LINK, Robot, build_robot, chain_bound, joint_kind  # noqa: F401
-from .yamlfile import load_yaml
+from .yamlfile import load_mapping
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 SCHEMA_PATH = PACKAGE_DIR.parent / "schemas" / "station.schema.yaml"
@@ -93,11 +92,7 @@ def read_station_file(path: str | Path) -> dict:
     path = Path(path)
     if path.is_dir():
         path = path / "station.yaml"
-    if not path.is_file():
-        raise StationError(path, "(file)", "station file not found")
-    raw = load_yaml(path)
-    if not isinstance(raw, dict):
-        raise StationError(path, "(top level)", f"expected a mapping of keys, got {type(raw).__name__}")
+    raw = load_mapping(path, "station")
     _check_counts(path, raw)
     import jsonschema
 
@@ -105,23 +100,7 @@ def read_station_file(path: str | Path) -> dict:
     validator = _fill_defaults(jsonschema.Draft202012Validator)(schema)
     errors = sorted(validator.iter_errors(raw), key=lambda e: (len(e.path), list(map(str, e.path))))
     if errors:
-        e = errors[0]
-        field = field_name(e.absolute_path)
-        hint = None
-        if e.validator == "additionalProperties":
-            extra = [k for k in e.instance if k not in e.schema.get("properties", {})]
-            allowed = list(e.schema.get("properties", {}).keys())
-            if extra:
-                field = field_name(list(e.absolute_path) + [extra[0]])
-                close = difflib.get_close_matches(extra[0], allowed, n=1)
-                hint = f"did you mean '{close[0]}'?" if close else f"allowed keys: {', '.join(allowed)}"
-                raise StationError(path, field, f"unknown key '{extra[0]}'", hint)
-        if e.validator == "required":
-            missing = e.message.split("'")[1] if "'" in e.message else e.message
-            raise StationError(path, field_name(list(e.absolute_path) + [missing]), "required key is missing")
-        if e.validator == "type":
-            hint = f"expected {e.validator_value}"
-        raise StationError(path, field, one_line(e.message)[:200], hint)
+        raise StationError(path, *schema_problem(errors[0]))
     _check_finite(path, raw)
     raw.setdefault("name", path.parent.name if path.name == "station.yaml" else path.stem)
     raw["_file"] = str(path)

@@ -112,7 +112,7 @@ class PreparedStation:
     description: str
     overrides: dict
     definition: dict
-    settings: dict  # N, clearance_m, energy_weights, planner, objective, electrical_weights, drives, plant
+    settings: dict  # N, clearance_m, energy_weights, planner, objective, electrical_weights, drives, plant, process
     joint_names: tuple[str, ...]
     home: tuple[float, ...]
     weld_names: tuple[str, ...]
@@ -208,7 +208,7 @@ def from_station(station, key: str, overrides: dict | None = None) -> PreparedSt
                   "planner": dict(settings.planner), "objective": settings.objective,
                   "electrical_weights": list(settings.electrical_weights), "drives": dict(settings.drives),
                   "plant": dict(settings.plant), "approach_m": settings.approach_m,
-                  "allow_zero_approach": settings.allow_zero_approach},
+                  "allow_zero_approach": settings.allow_zero_approach, "process": dict(settings.process)},
         joint_names=tuple(station.robot.joint_names), home=tuple(float(x) for x in station.home),
         weld_names=tuple(station.weld_names), welds=tuple(tuple(float(x) for x in q) for q in station.welds),
         digests=digests, files=files, motors=motors, qd_max=tuple(float(v) for v in station.robot.qd_max),

@@ -56,6 +56,8 @@ class Settings:
         return "c_el" if self.objective == "electrical" else "c_e"
     approach_m: float = DEFAULT_APPROACH_M  # approach and depart distance along the tool axis [m]
     allow_zero_approach: bool = False
+    # the cycle besides the motions: weld_times_s (per weld, in weld order), fixed_time_s, takt_s (None: no takt)
+    process: dict = field(default_factory=lambda: {"weld_times_s": [], "fixed_time_s": 0.0, "takt_s": None})
 
 
 @dataclass(frozen=True)
@@ -123,7 +125,25 @@ def _settings(raw: dict) -> Settings:
     approach = _approach_m(file, "settings.approach_mm", s.get("approach_mm"), float(dc), zero_ok)
     return Settings(int(s["N"]), float(dc), tuple(float(c) for c in s["energy_weights"]), dict(p), s["objective"],
                     tuple(float(c) for c in s["electrical_weights"]), dict(s["drives"]), dict(plant), approach,
-                    zero_ok)
+                    zero_ok, _process(file, s["process"], raw.get("welds") or []))
+
+
+def _process(file, pr: dict, welds: list) -> dict:
+    """settings.process checked, with every weld's process time (its own or the station's) in weld order."""
+    for key in ("weld_time_s", "fixed_time_s"):
+        if not (math.isfinite(pr[key]) and pr[key] >= 0):
+            raise StationError(file, f"settings.process.{key}", f"must be zero or positive [s], got {pr[key]}")
+    takt = pr.get("takt_s")
+    if takt is not None and not (math.isfinite(takt) and takt > 0):
+        raise StationError(file, "settings.process.takt_s", f"must be positive [s] (or null: no takt), got {takt}")
+    times = []
+    for i, w in enumerate(welds):
+        t = w.get("process_time_s", pr["weld_time_s"])
+        if not (math.isfinite(t) and t >= 0):
+            raise StationError(file, f"welds[{i}].process_time_s", f"must be zero or positive [s], got {t}")
+        times.append(float(t))
+    return {"weld_times_s": times, "fixed_time_s": float(pr["fixed_time_s"]),
+            "takt_s": None if takt is None else float(takt)}
 
 
 def _approach_m(file, field, mm, d_c: float, zero_ok: bool) -> float:

@@ -39,6 +39,17 @@ _KINDS = {"tag:yaml.org,2002:bool": "a boolean", "tag:yaml.org,2002:int": "a num
           "tag:yaml.org,2002:timestamp": "a date"}
 
 
+def load_mapping(path: Path, what: str, error=StationError) -> dict:
+    """The mapping at the top of a YAML file (:func:`load_yaml`), or ``error`` (file, field, reason) if the file
+    is missing or holds something else; ``what``: "station", "line", ... for the message."""
+    if not path.is_file():
+        raise error(path, "(file)", f"{what} file not found")
+    raw = load_yaml(path)
+    if not isinstance(raw, dict):
+        raise error(path, "(top level)", f"expected a mapping of keys, got {type(raw).__name__}")
+    return raw
+
+
 def load_yaml(path: Path):
     """The document of a YAML file, or StationError (file, where, reason) if it is not acceptable."""
     text = _read_text(path)

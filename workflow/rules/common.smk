@@ -10,6 +10,7 @@ from snakemake.utils import validate
 from ecomotion.errors import EcomotionError
 from ecomotion.jobs import layout
 from ecomotion.jobs import params as job_params
+from ecomotion.line import line_path, load_line
 from ecomotion.prepared import CheckFailed, prepared_stations
 
 validate(config, "../schemas/config.schema.yaml", set_default=True)
@@ -17,6 +18,7 @@ validate(config, "../schemas/config.schema.yaml", set_default=True)
 
 wildcard_constraints:
     station=r"[A-Za-z0-9_]+",
+    line=r"[A-Za-z0-9_]+",
     scenario=r"[A-Za-z0-9_]+",
     segment=r"seg\d\d",
     ce=r"[0-9.e+-]+",
@@ -25,14 +27,28 @@ wildcard_constraints:
 PATHS = layout.PATHS
 
 
+def _lines():
+    """Every line of the run, checked; a bad line file ends the run here, before any job, with one line."""
+    try:
+        return {name: load_line(line_path(config["lines_dir"], name), config["stations_dir"], config["scenarios"])
+                for name in config["lines"]}
+    except EcomotionError as e:
+        sys.exit(f"ecomotion: bad line: {' '.join(str(e).split())}")
+
+
+LINES = _lines()
+
+
 def _prepared():
-    """Every (station, scenario) of the run, checked (or found in the cache); a bad one ends the run
-    here, before any job, with one line."""
+    """Every (station, scenario) of the run and of its lines, checked (or found in the cache); a bad one
+    ends the run here, before any job, with one line."""
     unknown = [sc for sc in config["run_scenarios"] if sc not in config["scenarios"]]
     if unknown:
         sys.exit(f"ecomotion: config: run_scenarios: unknown scenario '{unknown[0]}'")
+    keys = [(name, sc) for name in config["stations"] for sc in config["run_scenarios"]]
+    keys += [k for ln in LINES.values() for k in ((s.station, s.scenario) for s in ln.stations) if k not in keys]
     pairs = [((name, sc), (layout.station_path(config["stations_dir"], name), config["scenarios"][sc]))
-             for name in config["stations"] for sc in config["run_scenarios"]]
+             for name, sc in dict.fromkeys(keys)]
     try:
         return prepared_stations(pairs, layout.CACHE_DIR)
     except EcomotionError as e:

@@ -51,3 +51,15 @@ def report_targets():
         if PREPARED[(station, scenario)].nq == 2:
             out.append(PATHS["plot_cspace"]["png"].format(**wc))
     return out
+
+
+# -- lines (line.smk)
+def line_station_tables(wc):
+    return [PATHS["report_station"]["station"].format(station=s.station, scenario=s.scenario)
+            for s in LINES[wc.line].stations]
+
+
+def line_record(wc):
+    ln = LINES[wc.line]
+    return {"name": ln.name, "file": ln.file, "takt_s": ln.takt_s, "cycles_per_year": ln.cycles_per_year,
+            "stations": [[s.station, s.scenario] for s in ln.stations]}

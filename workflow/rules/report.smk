@@ -28,6 +28,7 @@ rule report_station:
         motors=lambda wc: prepared_of(wc).motors,
         trajectory_keys=trajectory_keys,
         plant=lambda wc: prepared_of(wc).settings["plant"],
+        process=lambda wc: prepared_of(wc).settings.get("process"),
         objective=lambda wc: prepared_of(wc).settings["objective"],
         qd_max=lambda wc: list(prepared_of(wc).qd_max),
     log:

@@ -47,6 +47,14 @@ properties:
             rotor_inertia: {type: boolean}
             friction: {type: boolean}
             braking_recovery: {type: boolean}
+        process:
+          type: object
+          description: Process, fixed and takt times, merged key by key into the station's.
+          additionalProperties: false
+          properties:
+            weld_time_s: {type: number, minimum: 0}
+            fixed_time_s: {type: number, minimum: 0}
+            takt_s: {type: [number, "null"], exclusiveMinimum: 0}
         plant:
           type: object
           description: What the plant pays, merged key by key into the station's.
@@ -73,6 +81,17 @@ properties:
     minItems: 1
     description: Which scenarios to run.
     default: [base]
+  lines_dir:
+    type: string
+    description: Folder holding the line definitions (lines/<name>.yaml, workflow/schemas/line.schema.yaml).
+    default: lines
+  lines:
+    type: array
+    items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
+    description: >-
+      Lines to run: each line's stations (at the scenario each names) join the run's stations, and
+      results/lines/<name>/ gets the line table, its text and the takt figure.
+    default: []
   allow_incomplete:
     type: boolean
     description: >-

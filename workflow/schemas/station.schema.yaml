@@ -291,6 +291,7 @@ properties:
         joints_deg: {$ref: "#/$defs/configuration"}
         tcp: {$ref: "#/$defs/tcp_pose"}
         approach_mm: {type: number, description: "This weld's approach and depart distance [mm], overriding settings.approach_mm."}
+        process_time_s: {type: number, description: "This weld's process time [s] (the robot stands at the weld), overriding settings.process.weld_time_s."}
   settings:
     type: object
     description: Discretisation, clearance, energy weights and planner settings.
@@ -357,6 +358,27 @@ properties:
           braking_recovery:
             type: boolean
             description: "If given, overrides robot.motors.braking_recovery (whether braking power is recovered)."
+      process:
+        type: object
+        description: >
+          The station's cycle besides the motions (station.parquet, summary, comparison.txt): the cycle time is
+          travel between the welds + approach/depart moves + the welds' process times + fixed times, compared
+          with the takt.
+        additionalProperties: false
+        default: {}
+        properties:
+          weld_time_s:
+            type: number
+            description: "Process time of every weld [s] (stud welding about 0.5-1 s); welds[].process_time_s overrides it. 0: not modelled."
+            default: 0.0
+          fixed_time_s:
+            type: number
+            description: "Fixed time of every cycle [s]: part transfer in and out, clamping, anything the robot waits for. 0: not modelled."
+            default: 0.0
+          takt_s:
+            type: [number, "null"]
+            description: "Takt time of the station [s]: the cycle time it must meet (the line's rate); null: no takt, no margin reported."
+            default: null
       plant:
         type: object
         description: What the plant pays for the robot's motions (station.parquet, summary); the motion only, welding excluded.

@@ -9,6 +9,7 @@ from ecomotion.energy import Motors
 from ecomotion.io import read_table, read_trajectory, write_table, write_text
 from ecomotion.jobs.log import start_log
 from ecomotion.report import tables
+from ecomotion.report.cycle_time import format_cycle
 
 
 def main(input, output, params, log):
@@ -18,14 +19,14 @@ def main(input, output, params, log):
     segments = tables.segments_table(read_table(input.plans), read_table(input.tuned), read_table(input.optimized),
                                      params.names, tables.trajectory_table(trajs, motors, params.qd_max))
     moves = read_table(input.moves)
-    totals = tables.station_table(segments, params.plant, params.objective, moves)
+    totals = tables.station_table(segments, params.plant, params.objective, moves, params.process)
     pareto = tables.pareto_table(totals)
     write_table(segments, output.segments)
     write_table(totals, output.station)
     write_table(pareto, output.pareto)
     notes = [tables.tradeoff_text(tables.tradeoff(pareto, energy=e)) for e in ("energy_nm2s", "electrical_energy_j")]
     write_text(tables.station_html(params.station, params.description, totals, segments, notes, moves), output.html)
-    text = tables.format_comparison(params.station, totals)
+    text = tables.format_comparison(params.station, totals) + "\n\n" + format_cycle(totals)
     write_text(text + "\n", output.comparison)
     print(text)
 

@@ -42,6 +42,9 @@ PATHS = {
                     "log": RES + "/logs/plot_cspace.log"},
     "export_trajectory": {"mcap": RES + "/export/ce{ce}.mcap", "samples": RES + "/export/ce{ce}_samples.parquet",
                           "log": RES + "/logs/export_trajectory_ce{ce}.log"},
+    "report_line": {"table": "results/lines/{line}/line.parquet", "text": "results/lines/{line}/line.txt",
+                    "png": "results/lines/{line}/takt.png", "svg": "results/lines/{line}/takt.svg",
+                    "log": "results/lines/{line}/logs/report_line.log"},
     "summarize_stations": {"table": "results/summary.parquet", "html": "results/summary.html",
                            "log": "results/logs/summarize_stations.log"},
 }

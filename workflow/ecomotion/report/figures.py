@@ -328,3 +328,45 @@ def segment_figures(robot, names: list[tuple[str, str]], tuned: list[tuple[Midpo
         out += axes.draw(trajs, head, Path(folder) / f"seg{k:02d}", notes, close=False)
     plt.close(axes.fig)
     return out
+
+
+# -- a line's stations against its takt ----------------------------------------------------
+PART_COLORS = {"travel": "tab:orange", "approach/depart": "tab:olive", "process": "tab:gray", "fixed": "0.8"}
+
+
+def takt_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
+    """Per weight one panel: every station (flow order) as two stacked bars of cycle time (velocity tuned
+    hatched, optimised plain) split into travel / approach-depart / process / fixed, against the takt line."""
+    from .line import PART_COLUMNS
+
+    weights = sorted(line["c_e"].unique())
+    fig, axes = plt.subplots(1, len(weights), figsize=(3.2 + 2.6 * len(weights), 4.8), sharey=True,
+                             constrained_layout=True, squeeze=False)
+    stations = line.drop_duplicates("position").sort_values("position")["station"].tolist()
+    wname = "c_el" if (line["objective"] == "electrical").any() else "c_e"
+    for ax, ce in zip(axes[0], weights):
+        g = line[line["c_e"] == ce]
+        for k, m in enumerate(("velocity_tuned", "optimized")):
+            rows = g[g["method"] == m].set_index("position").reindex(range(len(stations)))
+            x = np.arange(len(stations)) + (k - 0.5) * 0.38
+            bottom = np.zeros(len(stations))
+            for part, col in PART_COLUMNS.items():
+                v = rows[col].to_numpy(float)
+                ax.bar(x, np.nan_to_num(v), 0.36, bottom=bottom, color=PART_COLORS[part],
+                       hatch="//" if m == "velocity_tuned" else None, edgecolor="k", lw=0.5,
+                       label=part if k == 1 else None)
+                bottom += np.nan_to_num(v)
+            for xi, b, bn in zip(x, bottom, rows["bottleneck"].fillna(False).to_numpy(bool)):
+                ax.annotate(f"{b:.1f}" + ("\nbottleneck" if bn else ""), (xi, b), textcoords="offset points",
+                            xytext=(0, 2), ha="center", va="bottom", fontsize=7)
+        ax.axhline(float(g["takt_s"].iloc[0]), **LIMIT, label="takt")
+        ax.set_xticks(np.arange(len(stations)), stations, rotation=20, ha="right", fontsize=8)
+        ax.set_title(f"{wname} = {_ce_text(ce)}", fontsize=9)
+        ax.grid(alpha=0.3, axis="y")
+        ax.margins(y=0.12)
+    axes[0][0].set_ylabel("cycle time [s]")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=9)
+    fig.suptitle(f"{title}: cycle time per station against the takt (hatched: velocity tuned, plain: optimised)",
+                 fontsize=10)
+    return save(fig, stem)

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from ..columns import MOVES, PARETO, SEGMENTS, STATION, SUMMARY
+from .cycle_time import cycle_columns
 from ..energy import Motors, electrical_energy
 from ..statuses import OPTIMIZED_VALID, TUNED_VALID
 from ..trajectory import MidpointTrajectory
@@ -117,9 +118,10 @@ def _has(s: pd.DataFrame) -> pd.Series:
 
 
 def station_table(seg: pd.DataFrame, plant: dict | None = None, objective: str = "paper",
-                  moves: pd.DataFrame | None = None) -> pd.DataFrame:
+                  moves: pd.DataFrame | None = None, process: dict | None = None) -> pd.DataFrame:
     """One row per energy weight and method: cycle sums and the optimised change against velocity tuned;
-    what the plant pays at ``plant`` (settings.plant: cycles per year, price, emission factor).
+    what the plant pays at ``plant`` (settings.plant: cycles per year, price, emission factor); the cycle
+    time with the process and fixed times of ``process`` (settings.process as prepared) against its takt.
 
     The changes are taken over the segments that both methods have (all of them unless one failed).
     ``moves``: the approach/depart table (:data:`~ecomotion.columns.MOVES`); without it the
@@ -145,8 +147,8 @@ def station_table(seg: pd.DataFrame, plant: dict | None = None, objective: str =
             r = {"c_e": ce, "method": m, "segments": len(s), "complete": failed == 0 and move_failed == 0,
                  "failed": failed, "fallbacks": int(s["fallback"].sum())}
             r |= {k: float(s[c].sum(min_count=1)) for k, c in zip(sums, cols)}
-            r |= {"approach_depart_time_s": move_time, "approach_depart_failed": move_failed,
-                  "cycle_time_s": r["cycle_travel_time_s"] + move_time}
+            r |= {"approach_depart_time_s": move_time, "approach_depart_failed": move_failed}
+            r |= cycle_columns(r["cycle_travel_time_s"], move_time, process)
             r |= {"travel_time_change_pct": np.nan, "energy_change_pct": np.nan, "electrical_energy_change_pct": np.nan}
             r |= {"objective": objective} | plant_costs(r["electrical_energy_j"], plant)
             r |= {k: float(s[k].sum(min_count=1)) if k in s else np.nan for k in ("wrist_travel_rad", "wrist_reversals")}
@@ -321,6 +323,10 @@ def summary_table(stations: dict[tuple[str, str], pd.DataFrame]) -> pd.DataFrame
                 r[f"optimized_{short}"] = float(op[k])
             for k in ("travel_time_change_pct", "energy_change_pct", "electrical_energy_change_pct"):
                 r[k] = float(op[k])
+            r["takt_s"] = float(vt.get("takt_s", np.nan))
+            for k in ("cycle_time_s", "takt_margin_s"):
+                r[f"velocity_tuned_{k}"] = float(vt.get(k, np.nan))
+                r[f"optimized_{k}"] = float(op.get(k, np.nan))
             r["objective"] = vt.get("objective", "paper")
             for k in ("electrical_energy_kj", "energy_mwh_per_year"):
                 r[f"velocity_tuned_{k}"] = float(vt.get(k, np.nan))

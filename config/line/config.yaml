@@ -1,0 +1,7 @@
+# The built-in line (lines/body_line.yaml): stud_welding and rear_floor as station runs, then the line
+# table, its text and the takt figure in results/lines/body_line/ (make line):
+#   snakemake --cores 2 --configfile config/line/config.yaml
+stations:
+  - stud_welding
+lines:
+  - body_line

@@ -1,0 +1,24 @@
+"""A line's table, its text and the takt figure, from its stations' tables (issue 13)."""
+
+from pathlib import Path
+
+from ecomotion.io import read_table, write_table, write_text
+from ecomotion.jobs.log import start_log
+from ecomotion.report.figures import takt_figure
+from ecomotion.report.line import format_line, line_table
+
+
+def main(input, output, params, log):
+    start_log(log)
+    line = params.line
+    stations = [(s, sc, read_table(f)) for (s, sc), f in zip(line["stations"], input.stations)]
+    df = line_table(line, stations)
+    write_table(df, output.table)
+    text = format_line(line, df)
+    write_text(text + "\n", output.text)
+    takt_figure(df, f"line {line['name']}", Path(output.png).with_suffix(""))
+    print(text)
+
+
+if "snakemake" in globals():
+    main(snakemake.input, snakemake.output, snakemake.params, snakemake.log[0])  # noqa: F821
