@@ -16,7 +16,8 @@ import pytest
 from ecomotion.dynamics import Friction, inverse_dynamics
 from ecomotion.ocp import INCONSISTENT_BOUNDS, OcpProblem, OcpSolver, cached_solver
 from ecomotion.ocp.kernels import compiled, compiler
-from ecomotion.ocp.transcription import transcribe, transcribe_sx
+from ecomotion.ocp.reference import transcribe_sx
+from ecomotion.ocp.transcription import transcribe
 from ecomotion.timing import TimingSettings, tune_velocity
 from ecomotion.trajectory import Objective, evaluate
 

@@ -84,14 +84,15 @@ def build_station(p: PreparedStation):
     a file read by the station (URDF, mesh) that changed since it was prepared is refused."""
     import numpy as np
 
-    from .station import Settings, Station
+    from .station import NO_PROCESS, Settings, Station
 
     raw, robot, env = _build(p.definition, p.files, p.file, float(p.settings["clearance_m"]))
     s = p.settings
     settings = Settings(int(s["N"]), float(s["clearance_m"]), tuple(float(c) for c in s["energy_weights"]),
                         dict(s["planner"]), s.get("objective", "paper"),
                         tuple(float(c) for c in s.get("electrical_weights", ())), dict(s.get("drives", {})),
-                        dict(s.get("plant", {})), float(s.get("approach_m", 0.0)), bool(s.get("allow_zero_approach")))
+                        dict(s.get("plant", {})), float(s.get("approach_m", 0.0)), bool(s.get("allow_zero_approach")),
+                        dict(s.get("process") or NO_PROCESS))
     from .approach import WeldApproach
 
     approaches = tuple(WeldApproach(float(a["distance_m"]), np.array(a["q"], float), np.array(a["T_weld"], float),

@@ -35,6 +35,10 @@ SEED_MAX = 2**32 - 1  # OMPL's seed is an unsigned 32-bit integer
 MAX_ENERGY_WEIGHTS = 50  # each weight is a job per segment and step
 
 
+#: settings.process of a station that gives none: no process or fixed time, no takt
+NO_PROCESS = {"weld_times_s": [], "fixed_time_s": 0.0, "takt_s": None}
+
+
 @dataclass(frozen=True)
 class Settings:
     N: int
@@ -57,7 +61,7 @@ class Settings:
     approach_m: float = DEFAULT_APPROACH_M  # approach and depart distance along the tool axis [m]
     allow_zero_approach: bool = False
     # the cycle besides the motions: weld_times_s (per weld, in weld order), fixed_time_s, takt_s (None: no takt)
-    process: dict = field(default_factory=lambda: {"weld_times_s": [], "fixed_time_s": 0.0, "takt_s": None})
+    process: dict = field(default_factory=lambda: dict(NO_PROCESS))
 
 
 @dataclass(frozen=True)

@@ -356,10 +356,11 @@ def takt_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
                        hatch="//" if m == "velocity_tuned" else None, edgecolor="k", lw=0.5,
                        label=part if k == 1 else None)
                 bottom += np.nan_to_num(v)
-            for xi, b, bn in zip(x, bottom, rows["bottleneck"].fillna(False).to_numpy(bool)):
-                ax.annotate(f"{b:.1f}" + ("\nbottleneck" if bn else ""), (xi, b), textcoords="offset points",
-                            xytext=(0, 2), ha="center", va="bottom", fontsize=7)
-        ax.axhline(float(g["takt_s"].iloc[0]), **LIMIT, label="takt")
+            ran = rows["cycle_time_s"].notna().to_numpy()
+            for xi, b, bn, r in zip(x, bottom, rows["bottleneck"].fillna(False).to_numpy(bool), ran):
+                ax.annotate((f"{b:.1f}" + ("\nbottleneck" if bn else "")) if r else "not run\nat this\nweight",
+                            (xi, b), textcoords="offset points", xytext=(0, 2), ha="center", va="bottom", fontsize=7)
+        ax.axhline(float(g["takt_s"].iloc[0]), **LIMIT, label=f"takt {float(g['takt_s'].iloc[0]):g} s")
         ax.set_xticks(np.arange(len(stations)), stations, rotation=20, ha="right", fontsize=8)
         ax.set_title(f"{wname} = {_ce_text(ce)}", fontsize=9)
         ax.grid(alpha=0.3, axis="y")
