@@ -15,10 +15,10 @@ import numpy as np
 import pandas as pd
 
 from ..columns import MOVES, PARETO, SEGMENTS, STATION, SUMMARY
-from .cycle_time import cycle_columns
 from ..energy import Motors, electrical_energy
 from ..statuses import OPTIMIZED_VALID, TUNED_VALID
 from ..trajectory import MidpointTrajectory
+from .cycle_time import cycle_columns
 
 METHODS = ("velocity_tuned", "optimized")
 VALID = {"velocity_tuned": TUNED_VALID, "optimized": OPTIMIZED_VALID}
