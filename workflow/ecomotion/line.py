@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 
 from .errors import StationError
+from .jobs.layout import station_path
 from .messages import schema_problem
 from .yamlfile import load_mapping
 
@@ -60,8 +61,8 @@ def load_line(path: str | Path, stations_dir: str | Path, scenarios) -> Line:
     stations = []
     for i, s in enumerate(raw["stations"]):
         name, scenario = s["station"], s.get("scenario", "base")
-        d = Path(stations_dir)
-        if not ((d / name / "station.yaml").is_file() or (d / f"{name}.yaml").is_file()):
+        d, found = Path(stations_dir), station_path(stations_dir, name)
+        if not (found / "station.yaml" if found.is_dir() else found).is_file():
             known = sorted(p.name if p.is_dir() else p.stem for p in d.iterdir()
                            if (p / "station.yaml").is_file() or p.suffix == ".yaml") if d.is_dir() else []
             close = difflib.get_close_matches(name, known, n=1)

@@ -147,10 +147,10 @@ class OcpProblem:
                 "h_max": num(self.h_max), "state_cost": self.state_cost,
                 "acceleration_cost": self.acceleration_cost, "end_torques": self.end_torques,
                 "end_torque_curvature": self.end_torque_curvature,
-                "collision_slots": self.collision_slots, "l1_trust_region": self.l1_trust_region} | self._drive_key()
+                "collision_slots": self.collision_slots, "l1_trust_region": self.l1_trust_region} | self._optional_key()
 
-    def _drive_key(self) -> dict:
-        """The drive model's and the travel term's part of the key (empty without them, so older keys are unchanged)."""
+    def _optional_key(self) -> dict:
+        """The travel term's and the drive model's part of the key (empty without them, so older keys are unchanged)."""
         out = {"travel_cost": True} if self.travel_cost else {}
         if self.friction is not None:
             out["friction"] = self.friction.key() | {"smoothing": COULOMB_SMOOTHING_RAD_S}

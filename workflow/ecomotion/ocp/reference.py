@@ -24,7 +24,8 @@ def transcribe_sx(pb: OcpProblem, f_id: ca.Function) -> ca.Function:
     g_time = ca.vertcat(tf - ts - N * hv, ts[1:] - tf[:-1]) if P > 1 else tf - ts - N * hv
     f = tf[P - 1] - ts[0]
     parts = {}
-    for b in _blocks(pb, f_id):
+    blocks = _blocks(pb, f_id)
+    for b in blocks:
         m_z, cnt = b.gidx.shape
         T = ca.DM.triplet(b.zy.tolist(), list(range(m_z)), b.zw.tolist(), b.m_y, m_z)
         Glin = ca.DM.triplet([r for r, _, _ in b.glin], [c for _, c, _ in b.glin], [v for _, _, v in b.glin],
@@ -39,6 +40,5 @@ def transcribe_sx(pb: OcpProblem, f_id: ca.Function) -> ca.Function:
             if b.ell is not None:
                 f = f + b.ell(y, Pm)
         parts[b.name] = ca.vertcat(*cols)
-    names = [b.name for b in _blocks(pb, f_id)]
-    g = ca.vertcat(parts["dyn"], g_time, *[parts[nm] for nm in names if nm != "dyn"])
+    g = ca.vertcat(parts["dyn"], g_time, *[parts[b.name] for b in blocks if b.name != "dyn"])
     return ca.Function("nlp_sx", [X, Pm], [f, g], ["x", "p"], ["f", "g"])

@@ -11,7 +11,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-PARTS = ("travel", "approach_depart", "process", "fixed")
+#: the parts of a cycle and the station-table column of each (its share column: ``<part>_share_pct``)
+PARTS = {"travel": "cycle_travel_time_s", "approach_depart": "approach_depart_time_s",
+         "process": "process_time_s", "fixed": "fixed_time_s"}
 
 
 def process_totals(process: dict | None) -> tuple[float, float, float]:
@@ -25,12 +27,12 @@ def process_totals(process: dict | None) -> tuple[float, float, float]:
 def cycle_columns(travel_s: float, approach_depart_s: float, process: dict | None) -> dict:
     """The cycle-time columns of one station row (:data:`~ecomotion.columns.STATION`)."""
     weld, fixed, takt = process_totals(process)
-    parts = {"travel": travel_s, "approach_depart": approach_depart_s, "process": weld, "fixed": fixed}
+    parts = dict(zip(PARTS, (travel_s, approach_depart_s, weld, fixed)))
     cycle = float(sum(parts.values()))
     out = {"process_time_s": weld, "fixed_time_s": fixed, "cycle_time_s": cycle, "takt_s": takt,
            "takt_margin_s": takt - cycle}
-    for k in PARTS:
-        out[f"{k}_share_pct"] = 100.0 * parts[k] / cycle if cycle > 0 else float("nan")
+    for k, v in parts.items():
+        out[f"{k}_share_pct"] = 100.0 * v / cycle if cycle > 0 else float("nan")
     return out
 
 
@@ -44,8 +46,8 @@ def format_cycle(totals: pd.DataFrame) -> str:
     out = [head, f"{'weight':>8}  {'method':<15} {'cycle':>9} {'travel':>14} {'appr/dep':>14} {'process':>14} "
                  f"{'fixed':>14} {'takt margin':>12}"]
     for _, r in totals.iterrows():
-        cells = [f"{r[k + '_time_s'] if k != 'travel' else r['cycle_travel_time_s']:7.2f} s "
-                 f"({r[k + '_share_pct']:3.0f}%)" if np.isfinite(r[k + "_share_pct"]) else "-" for k in PARTS]
+        cells = [f"{r[col]:7.2f} s ({r[k + '_share_pct']:3.0f}%)" if np.isfinite(r[k + "_share_pct"]) else "-"
+                 for k, col in PARTS.items()]
         margin = f"{r['takt_margin_s']:+.2f} s" if np.isfinite(r["takt_margin_s"]) else "-"
         late = "  misses the takt" if np.isfinite(r["takt_margin_s"]) and r["takt_margin_s"] < 0 else ""
         out.append(f"{r['c_e']:>8.0e}  {r['method']:<15} {r['cycle_time_s']:7.2f} s "

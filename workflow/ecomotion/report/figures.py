@@ -331,13 +331,13 @@ def segment_figures(robot, names: list[tuple[str, str]], tuned: list[tuple[Midpo
 
 
 # -- a line's stations against its takt ----------------------------------------------------
-PART_COLORS = {"travel": "tab:orange", "approach/depart": "tab:olive", "process": "tab:gray", "fixed": "0.8"}
+PART_COLORS = {"travel": "tab:orange", "approach_depart": "tab:olive", "process": "tab:gray", "fixed": "0.8"}
 
 
 def takt_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
     """Per weight one panel: every station (flow order) as two stacked bars of cycle time (velocity tuned
     hatched, optimised plain) split into travel / approach-depart / process / fixed, against the takt line."""
-    from .line import PART_COLUMNS
+    from .cycle_time import PARTS
 
     weights = sorted(line["c_e"].unique())
     fig, axes = plt.subplots(1, len(weights), figsize=(3.2 + 2.6 * len(weights), 4.8), sharey=True,
@@ -350,11 +350,11 @@ def takt_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
             rows = g[g["method"] == m].set_index("position").reindex(range(len(stations)))
             x = np.arange(len(stations)) + (k - 0.5) * 0.38
             bottom = np.zeros(len(stations))
-            for part, col in PART_COLUMNS.items():
+            for part, col in PARTS.items():
                 v = rows[col].to_numpy(float)
                 ax.bar(x, np.nan_to_num(v), 0.36, bottom=bottom, color=PART_COLORS[part],
                        hatch="//" if m == "velocity_tuned" else None, edgecolor="k", lw=0.5,
-                       label=part if k == 1 else None)
+                       label=part.replace("_", "/") if k == 1 else None)
                 bottom += np.nan_to_num(v)
             ran = rows["cycle_time_s"].notna().to_numpy()
             for xi, b, bn, r in zip(x, bottom, rows["bottleneck"].fillna(False).to_numpy(bool), ran):

@@ -11,9 +11,7 @@ import numpy as np
 import pandas as pd
 
 from ..columns import LINE
-
-PART_COLUMNS = {"travel": "cycle_travel_time_s", "approach/depart": "approach_depart_time_s",
-                "process": "process_time_s", "fixed": "fixed_time_s"}
+from .cycle_time import PARTS
 
 
 def line_table(line: dict, stations: list[tuple[str, str, pd.DataFrame]]) -> pd.DataFrame:
@@ -27,7 +25,7 @@ def line_table(line: dict, stations: list[tuple[str, str, pd.DataFrame]]) -> pd.
             rows.append({"line": line["name"], "position": pos, "station": name, "scenario": scenario,
                          "c_e": float(r["c_e"]), "objective": r["objective"], "method": r["method"],
                          "complete": bool(r["complete"]),
-                         **{c: float(r[c]) for c in PART_COLUMNS.values()},
+                         **{c: float(r[c]) for c in PARTS.values()},
                          "cycle_time_s": float(r["cycle_time_s"]), "takt_s": takt,
                          "takt_margin_s": takt - float(r["cycle_time_s"]),
                          "meets_takt": bool(float(r["cycle_time_s"]) <= takt),
