@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= 2
 
-.PHONY: venv run line test lint report lock clean
+.PHONY: venv run line sequence test lint report lock clean
 
 venv: $(VENV)/.installed
 
@@ -23,6 +23,10 @@ run: venv
 line: venv
 	$(BIN)/snakemake --cores $(CORES) --configfile config/line/config.yaml
 	$(BIN)/snakemake --report results/lines/report.html --configfile config/line/config.yaml
+
+sequence: venv
+	$(BIN)/snakemake --cores $(CORES) --configfile config/sequence/config.yaml
+	$(BIN)/snakemake --report results/sequence_report.html --configfile config/sequence/config.yaml
 
 test: venv
 	$(BIN)/python -m pytest -q --durations=20 tests

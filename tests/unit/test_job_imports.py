@@ -35,6 +35,9 @@ FORBIDDEN = {
     "plot_cspace": SOLVERS,
     "export_trajectory": SOLVERS | {"matplotlib"},
     "approach_moves": {"casadi", "ompl", "matplotlib", "jsonschema"},
+    "sweep_pair": {"casadi", "pandas", "matplotlib", "jsonschema"},
+    "order_welds": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "order_path": SOLVERS | {"matplotlib", "pinocchio", "coal"},
 }
 
 

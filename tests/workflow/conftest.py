@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from runs import TEST_CONFIG, clone_run, copy_project
+from runs import SEQUENCE_CONFIG, TEST_CONFIG, clone_run, copy_project
 
 
 @pytest.fixture(scope="session")
@@ -25,3 +25,14 @@ def tiny_run(tmp_path_factory):
 def tiny_copy(tiny_run, tmp_path_factory):
     """A module's own copy of :func:`tiny_run` (results, Snakemake's records, mtimes kept)."""
     return clone_run(tiny_run, tmp_path_factory.mktemp("tiny_copy") / "p")
+
+
+@pytest.fixture(scope="session")
+def sequence_run(tmp_path_factory):
+    """A project copy in which the weld-sequencing station ran to the end (`snakemake --cores 2
+    --configfile config/sequence_test/config.yaml`): its 12 pair jobs, the order, steps (i)-(iii) on it."""
+    d = copy_project(tmp_path_factory.mktemp("sequence_run"), stations=("tiny_sequence",))
+    r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--configfile", SEQUENCE_CONFIG], cwd=d,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return d

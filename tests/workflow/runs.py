@@ -21,6 +21,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from compare_results import differences  # noqa: E402  (the README's comparison of two results trees)
 
 TEST_CONFIG = "config/test/config.yaml"
+SEQUENCE_CONFIG = "config/sequence_test/config.yaml"  # the weld-sequencing station tiny_sequence
 PER_SEGMENT = ("plan_path", "tune_velocity", "solve_ocp")
 
 
@@ -58,6 +59,8 @@ class Job:
     scenario: str
     segment: str | None = None
     ce: str | None = None
+    origin: str | None = None  # a weld pair's ends (sweep_pair)
+    target: str | None = None
 
 
 def _template_regex(template: str) -> re.Pattern:
@@ -81,7 +84,8 @@ def job_of(path: str) -> Job:
         m = rx.search(path)
         if m:
             g = m.groupdict()  # no station: a summary over all stations
-            return Job(rule, g.get("station", ""), g.get("scenario", ""), g.get("segment"), g.get("ce"))
+            return Job(rule, g.get("station", ""), g.get("scenario", ""), g.get("segment"), g.get("ce"),
+                       g.get("origin"), g.get("target"))
     m = _STATION_DIR.search(path)  # an output of a rule not (yet) in PATHS: a station-level aggregate
     if m:
         return Job(f"other:{Path(path).name}", m["station"], m["scenario"])

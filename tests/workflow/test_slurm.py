@@ -7,6 +7,7 @@ copies of the project below /tmp, which the SLURM jobs see (the node is this mac
 The commands are the README's ("Running on a cluster").
 """
 
+import json
 import os
 import re
 import shutil
@@ -14,17 +15,18 @@ import subprocess
 import sys
 import time
 
+import pandas as pd
 import pytest
 
-from runs import TEST_CONFIG, assert_same_tables, copy_project
+from runs import SEQUENCE_CONFIG, TEST_CONFIG, assert_same_tables, copy_project
 
 pytestmark = pytest.mark.slow
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]  # the venv's interpreter; the plugin reuses it in the jobs
 # --slurm-init-seconds-before-status-checks: poll every few seconds instead of the default 40 s,
 # since the tiny station's jobs take seconds.
-SLURM = ["--executor", "slurm", "--profile", "profiles/slurm", "--configfile", TEST_CONFIG,
-         "--slurm-init-seconds-before-status-checks", "2"]
+PROFILE = ["--executor", "slurm", "--profile", "profiles/slurm", "--slurm-init-seconds-before-status-checks", "2"]
+SLURM = PROFILE + ["--configfile", TEST_CONFIG]
 
 
 def slurm_unavailable() -> str | None:
@@ -89,3 +91,21 @@ def test_slurm_run_gives_the_local_tables(slurm, tiny_run, tmp_path):
     for f in logs:
         assert "threads: OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1" in f.read_text(), f
     print(f"SLURM run: {len(ids)} jobs in {seconds:.0f} s")
+
+
+def test_slurm_runs_the_pair_sweep_and_the_order(slurm, sequence_run, tmp_path):
+    """sequence.order optimise through the SLURM profile: every pair is its own SLURM job, and the
+    pairs' costs and the order are those of the local run."""
+    local = sequence_run  # the session's local run of tiny_sequence (conftest.py)
+    remote = copy_project(tmp_path / "slurm", stations=("tiny_sequence",))
+    target = "results/tiny_sequence/base/sequence/order.json"
+    out, seconds = run(remote, PROFILE + ["--configfile", SEQUENCE_CONFIG, "--", target], timeout=900)
+    ids = re.findall(r"submitted with SLURM jobid (\d+)", out)
+    assert len(ids) == 12 + 1, out[-3000:]  # 4 x 3 ordered pairs (home included) and the order
+    res = "results/tiny_sequence/base/sequence"
+    a, b = (pd.read_parquet(d / res / "pairs.parquet") for d in (local, remote))
+    keep = ["origin", "target", "status", "travel_time_s", "energy_nm2s", "cost_s", "length_rad"]
+    pd.testing.assert_frame_equal(a[keep], b[keep])
+    la, lb = (json.loads((d / res / "order.json").read_text()) for d in (local, remote))
+    assert la["order"] == lb["order"] and la["cost_s"] == lb["cost_s"]
+    print(f"SLURM pair sweep: {len(ids)} jobs in {seconds:.0f} s")

@@ -92,7 +92,7 @@ def build_station(p: PreparedStation):
                         dict(s["planner"]), s.get("objective", "paper"),
                         tuple(float(c) for c in s.get("electrical_weights", ())), dict(s.get("drives", {})),
                         dict(s.get("plant", {})), float(s.get("approach_m", 0.0)), bool(s.get("allow_zero_approach")),
-                        dict(s.get("process") or NO_PROCESS))
+                        dict(s.get("process") or NO_PROCESS), p.sequence)
     from .approach import WeldApproach
 
     approaches = tuple(WeldApproach(float(a["distance_m"]), np.array(a["q"], float), np.array(a["T_weld"], float),

@@ -328,5 +328,38 @@ MOVES = _table(
     ("solver_status", "str", "the cone programs' status (optimal, acceptable; not_solved where none ran)"),
 )
 
+# -- weld sequencing (sequence.order optimise: the jobs sweep_pair and order_welds) ----------------
+PAIRS = _table(
+    "sequence/pairs/<from>/<to>_pair.parquet, sequence/pairs.parquet",
+    ("origin", "str", "where the move starts: home or a weld (its approach point)"),
+    ("target", "str", "where it ends: a weld (its approach point) or home"),
+    ("weight", "float", "the weight of the pair costs (sequence.weight: c_e or c_el)"),
+    ("status", "str", "ok (planned and velocity-tuned, both verified) or failed"),
+    ("reason", "str", "why it failed (empty otherwise)"),
+    ("travel_time_s", "float", "duration of the velocity-tuned move [s]"),
+    ("energy_nm2s", "float", "integral of u^T u dt of the move [N^2 m^2 s]"),
+    ("cost_s", "float", "the move's cost in the order: the velocity-tuned objective J at the weight [s]"),
+    ("length_rad", "float", "length of the planned path in joint space [rad]"),
+    ("straight", "bool", "the straight line is the path"),
+    ("planning_time_s", "float", "wall time of the planner and simplification [s]"),
+    ("tuning_time_s", "float", "wall time of the velocity tuning [s]"),
+    ("job_time_s", "float", "wall time of the pair's work in its job, loading the cell included [s]"),
+)
+ORDERS = _table(
+    "sequence/orders.parquet",
+    ("order", "str", "given (the station file's) or optimised"),
+    ("welds", "str", "the welds in visiting order (space separated)"),
+    ("tour", "str", "closed (back home after the last weld) or open"),
+    ("admissible", "bool", "the order keeps the precedence, first and last, and every move has a motion"),
+    ("travel_time_s", "float", "travel between the welds, velocity-tuned pair motions summed [s]"),
+    ("energy_nm2s", "float", "integral of u^T u dt of those motions [N^2 m^2 s]"),
+    ("cost_s", "float", "the order's cost: the pairs' costs summed [s]"),
+    ("saving_s", "float", "the given order's cost minus this one's [s]"),
+    ("status", "str", "optimal (proved by the exact solve), best_found (routing search) or given"),
+    ("solver", "str", "what found the order: ortools_gls or exact_dp (given: none)"),
+    ("time_limited", "bool", "the routing search stopped at its wall-time cap (time_limit_s)"),
+    ("solve_time_s", "float", "wall time of the ordering [s]"),
+)
+
 TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, LINE, SAMPLES,
-          MOVES)
+          MOVES, PAIRS, ORDERS)

@@ -31,8 +31,10 @@ def segment_id(index: int) -> str:
     return f"seg{index:02d}"
 
 
-def cycle_segments(home, weld_names, welds) -> list[Segment]:
-    """home -> weld 1 -> ... -> weld n -> home, as n + 1 independent rest-to-rest moves."""
+def cycle_segments(home, weld_names, welds, closed: bool = True) -> list[Segment]:
+    """home -> weld 1 -> ... -> weld n -> home, as n + 1 independent rest-to-rest moves (n without the move
+    home when the tour is open)."""
     home = np.asarray(home, float)
-    pts = [("home", home)] + [(n, np.asarray(q, float)) for n, q in zip(weld_names, welds)] + [("home", home)]
+    pts = [("home", home)] + [(n, np.asarray(q, float)) for n, q in zip(weld_names, welds)] + \
+        ([("home", home)] if closed else [])
     return [Segment(i, a[0], b[0], a[1], b[1]) for i, (a, b) in enumerate(zip(pts[:-1], pts[1:]))]

@@ -39,7 +39,7 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 # tests/unit/test_prepared.py checks that it covers every ecomotion module load_station imports.
 CHECK_CODE = ("approach.py", "bodies.py", "builtin_robots.py", "certificate.py", "collision.py", "cycle.py",
               "drives.py", "energy.py", "errors.py", "friction.py", "kinematics.py", "limits.py",
-              "messages.py", "model.py", "prepared.py", "robot.py", "station.py", "tool.py", "trajectory.py",
+              "messages.py", "model.py", "prepared.py", "robot.py", "sequencing.py", "station.py", "tool.py", "trajectory.py",
               "yamlfile.py", "hulls.py", "selfcollision.py", "store.py", "urdf.py", "__init__.py", "robots",
               "../schemas/station.schema.yaml")
 CHECK_LIBRARIES = ("pin", "coal", "numpy", "PyYAML", "jsonschema", "trimesh")
@@ -144,10 +144,20 @@ class PreparedStation:
     def geometry_digest(self) -> str:
         return self.digests["geometry"]
 
+    def segment_ends(self) -> list:
+        """Every weld's end of a segment: its approach (= depart) point, or the weld without approaches."""
+        return [a["q"] for a in self.approaches] if self.approaches else list(self.welds)
+
     def segments(self) -> list[Segment]:
-        """The cycle's segments; a weld's end of a segment is its approach (= depart) point."""
-        ends = [a["q"] for a in self.approaches] if self.approaches else self.welds
-        return cycle_segments(self.home, self.weld_names, ends)
+        """The cycle's segments in the file's order; a weld's end of a segment is its approach point."""
+        return cycle_segments(self.home, self.weld_names, self.segment_ends(), self.sequence["tour"] == "closed")
+
+    @property
+    def sequence(self) -> dict:
+        """settings.sequence as checked (the file's order, closed, for a record without one)."""
+        from .sequencing import GIVEN
+
+        return {**GIVEN, **self.settings.get("sequence", {})}
 
     def to_json(self) -> str:
         return json.dumps({"format": FORMAT, **asdict(self)}, indent=1, sort_keys=True) + "\n"
@@ -208,7 +218,8 @@ def from_station(station, key: str, overrides: dict | None = None) -> PreparedSt
                   "planner": dict(settings.planner), "objective": settings.objective,
                   "electrical_weights": list(settings.electrical_weights), "drives": dict(settings.drives),
                   "plant": dict(settings.plant), "approach_m": settings.approach_m,
-                  "allow_zero_approach": settings.allow_zero_approach, "process": dict(settings.process)},
+                  "allow_zero_approach": settings.allow_zero_approach, "process": dict(settings.process),
+                  "sequence": dict(settings.sequence)},
         joint_names=tuple(station.robot.joint_names), home=tuple(float(x) for x in station.home),
         weld_names=tuple(station.weld_names), welds=tuple(tuple(float(x) for x in q) for q in station.welds),
         digests=digests, files=files, motors=motors, qd_max=tuple(float(v) for v in station.robot.qd_max),

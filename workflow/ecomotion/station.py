@@ -25,6 +25,7 @@ from .collision import CollisionModel
 from .cycle import Segment, cycle_segments
 from .errors import StationError
 from .kinematics import solve_ik, tcp_pose, tcp_target
+from .sequencing import GIVEN, checked_settings
 from .model import UNIT_FACTOR, Body, Robot, build_environment, build_robot, check_sizes, read_station_file, se3_from
 from .trajectory import Objective
 
@@ -62,6 +63,12 @@ class Settings:
     allow_zero_approach: bool = False
     # the cycle besides the motions: weld_times_s (per weld, in weld order), fixed_time_s, takt_s (None: no takt)
     process: dict = field(default_factory=lambda: dict(NO_PROCESS))
+    sequence: dict = field(default_factory=lambda: dict(GIVEN))  # the weld order (ecomotion.sequencing)
+
+    @property
+    def closed(self) -> bool:
+        """The cycle returns home after the last weld (sequence.tour closed)."""
+        return self.sequence.get("tour", "closed") == "closed"
 
 
 @dataclass(frozen=True)
@@ -129,7 +136,8 @@ def _settings(raw: dict) -> Settings:
     approach = _approach_m(file, "settings.approach_mm", s.get("approach_mm"), float(dc), zero_ok)
     return Settings(int(s["N"]), float(dc), tuple(float(c) for c in s["energy_weights"]), dict(p), s["objective"],
                     tuple(float(c) for c in s["electrical_weights"]), dict(s["drives"]), dict(plant), approach,
-                    zero_ok, _process(file, s["process"], raw.get("welds") or []))
+                    zero_ok, _process(file, s["process"], raw.get("welds") or []),
+                    checked_settings(file, s["sequence"], [w["name"] for w in raw.get("welds") or []]))
 
 
 def _process(file, pr: dict, welds: list) -> dict:
@@ -309,4 +317,4 @@ def segments(station: Station) -> list[Segment]:
     A weld's end of a segment is its approach (= depart) point; the short moves between that point
     and the weld itself are the weld's approach and depart moves (:mod:`ecomotion.weld_moves`)."""
     ends = [a.q for a in station.approaches] if station.approaches else list(station.welds)
-    return cycle_segments(station.home, station.weld_names, ends)
+    return cycle_segments(station.home, station.weld_names, ends, station.settings.closed)

@@ -12,6 +12,8 @@ from ecomotion.jobs import layout
 from ecomotion.jobs import params as job_params
 from ecomotion.line import line_path, load_line
 from ecomotion.prepared import CheckFailed, prepared_stations
+from ecomotion.sequencing import NAME_PATTERN, pairs as sequence_pairs
+from ecomotion.weld_order import ordered_segment, read_order
 
 validate(config, "../schemas/config.schema.yaml", set_default=True)
 
@@ -22,6 +24,8 @@ wildcard_constraints:
     scenario=r"[A-Za-z0-9_]+",
     segment=r"seg\d\d",
     ce=r"[0-9.e+-]+",
+    origin=NAME_PATTERN,
+    target=NAME_PATTERN,
 
 
 PATHS = layout.PATHS
@@ -85,8 +89,54 @@ def prepare_params(wc):
     return job_params.prepare_params(prepared_of(wc))
 
 
+def sequenced(station, scenario):
+    """The station's weld order is optimised (sequence.order optimise): its segments follow the order job."""
+    return PREPARED[(station, scenario)].sequence["order"] == "optimise"
+
+
+def order_file(wc, key="order"):
+    return PATHS["order_welds"][key].format(station=wc.station, scenario=wc.scenario)
+
+
+def order_inputs(wc):
+    """[the weld order, its table] for the jobs that name or report the segments of a sequenced station."""
+    return [order_file(wc), order_file(wc, "orders")] if sequenced(wc.station, wc.scenario) else []
+
+
 def plan_params(wc):
     return job_params.plan_params(prepared_of(wc), segment_of(wc))
+
+
+def tune_inputs(wc):
+    """Step (ii)'s input: the segment's planned path, or for a sequenced station its pair's (order_path)."""
+    templates = layout.inputs("tune_velocity", sequenced(wc.station, wc.scenario))
+    return {k: v.format(**dict(wc.items())) for k, v in templates.items()}
+
+
+def plan_stats(wc):
+    """Every segment's planning statistics, in cycle order (a sequenced station's: its pairs', order_path)."""
+    step = "order_path" if sequenced(wc.station, wc.scenario) else "plan_path"
+    return per_segment(PATHS[step]["stats"], wc.station, wc.scenario)
+
+
+def order_path_inputs(wc):
+    """The pair job's path and statistics of a segment of the optimised order (the order is a checkpoint:
+    a segment reruns when its pair changes, or the order gives it another pair)."""
+    record = read_order(checkpoints.order_welds.get(station=wc.station, scenario=wc.scenario).output.order)
+    origin, target = ordered_segment(record, int(wc.segment[3:]))
+    return {k: PATHS["sweep_pair"][k].format(station=wc.station, scenario=wc.scenario, origin=origin, target=target)
+            for k in ("path", "stats")}
+
+
+def pair_params(wc):
+    return job_params.pair_params(prepared_of(wc), wc.origin, wc.target)
+
+
+def pair_files(wc):
+    """Every pair job's cost row of a sequenced station (the pairs an admissible order can use)."""
+    p = prepared_of(wc)
+    return [PATHS["sweep_pair"]["pair"].format(station=wc.station, scenario=wc.scenario, origin=a, target=b)
+            for a, b in sequence_pairs(p.sequence, p.weld_names)]
 
 
 def timing_params(wc):

@@ -25,7 +25,7 @@ rule collect_plans:
     message:
         "Collecting the planning statistics of {wildcards.station}/{wildcards.scenario}"
     input:
-        stats=lambda wc: per_segment(PATHS["plan_path"]["stats"], wc.station, wc.scenario),
+        stats=plan_stats,
     output:
         table=PATHS["collect_plans"]["table"],
     log:

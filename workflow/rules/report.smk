@@ -14,6 +14,7 @@ rule report_station:
         optimized=PATHS["collect_ocp"]["table"],
         moves=PATHS["approach_moves"]["table"],
         trajectories=trajectory_files,
+        sequence=order_inputs,
     output:
         segments=PATHS["report_station"]["segments"],
         station=PATHS["report_station"]["station"],
@@ -73,6 +74,7 @@ rule plot_segments:
         station=PREPARED_STATION,
         tuned=cycle_files("velocity_tuned"),
         optimized=cycle_files("optimized"),
+        sequence=order_inputs,
     output:
         figures=report(directory(PATHS["plot_segments"]["figures"]), patterns=["{segment}.png"],
                        caption="../report/segment.rst", category=REPORT_CATEGORY, subcategory=ce_subcategory,

@@ -5,7 +5,7 @@ rule tune_velocity:
     message:
         "Velocity tuning {wildcards.station}/{wildcards.scenario} {wildcards.segment} c_e={wildcards.ce}"
     input:
-        **segment_inputs("tune_velocity"),
+        unpack(tune_inputs),
     output:
         trajectory=PATHS["tune_velocity"]["trajectory"],
         summary=PATHS["tune_velocity"]["summary"],

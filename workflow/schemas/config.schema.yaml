@@ -55,6 +55,20 @@ properties:
             weld_time_s: {type: number, minimum: 0}
             fixed_time_s: {type: number, minimum: 0}
             takt_s: {type: [number, "null"], exclusiveMinimum: 0}
+        sequence:
+          type: object
+          description: The weld order (given or optimise), merged key by key into the station's.
+          additionalProperties: false
+          properties:
+            order: {enum: [given, optimise]}
+            tour: {enum: [closed, open]}
+            weight: {type: number, minimum: 0}
+            time_limit_s: {type: number, exclusiveMinimum: 0}
+            solution_limit: {type: integer, minimum: 1}
+            seed: {type: integer, minimum: 0}
+            precedence: {type: array, items: {type: array, items: {type: string}, minItems: 2, maxItems: 2}}
+            first: {type: [string, "null"]}
+            last: {type: [string, "null"]}
         plant:
           type: object
           description: What the plant pays, merged key by key into the station's.

@@ -379,6 +379,48 @@ properties:
             type: [number, "null"]
             description: "Takt time of the station [s]: the cycle time it must meet (the line's rate); null: no takt, no margin reported."
             default: null
+      sequence:
+        type: object
+        description: >
+          The weld order. given: the welds in the file's order. optimise: every ordered pair of welds (home
+          included) is planned and velocity-tuned as its own job, the order is the travelling-salesman tour
+          of least cost over those pairs (OR-Tools' routing solver, proved optimal by an exact solve up to
+          13 welds), and steps (i)-(iii) run on that order. The weld configurations are the file order's
+          (inverse kinematics seeded weld by weld along it) in both cases.
+        additionalProperties: false
+        default: {}
+        properties:
+          order:
+            enum: [given, optimise]
+            description: "given (the file's order) or optimise."
+            default: given
+          tour:
+            enum: [closed, open]
+            description: "closed: the cycle returns home after the last weld; open: it ends at the last weld (the move home is not part of the cycle and is not planned)."
+            default: closed
+          weight:
+            type: number
+            description: "The weight (c_e or c_el, as the objective) of the pair costs: the velocity-tuned objective J of every pair at this weight [s]; 0: the time-optimal travel time."
+            default: 0.0
+          time_limit_s:
+            type: number
+            description: "Wall-time cap of the routing search [s]; the search normally stops earlier, at solution_limit (deterministic); the order table says when the cap stopped it."
+            default: 60.0
+          solution_limit:
+            type: integer
+            description: "Solutions of the routing search's guided local search before it stops (the deterministic limit)."
+            default: 1000
+          seed:
+            type: integer
+            description: "Relabels the welds before the routing search (0: the file's labels); another seed is another deterministic search."
+            default: 0
+          precedence:
+            type: array
+            description: "Pairs [a, b] of weld names: weld a before weld b."
+            default: []
+            items: {type: array, items: {type: string}, minItems: 2, maxItems: 2}
+          first: {type: [string, "null"], description: "The weld that comes first (null: any).", default: null}
+          last: {type: [string, "null"], description: "The weld that comes last (null: any).", default: null}
       plant:
         type: object
         description: What the plant pays for the robot's motions (station.parquet, summary); the motion only, welding excluded.

@@ -4,6 +4,7 @@ from ecomotion.io import read_trajectory
 from ecomotion.jobs.log import start_log
 from ecomotion.build import load_prepared
 from ecomotion.report.figures import segment_figures
+from ecomotion.weld_order import cycle_names
 
 
 def main(input, output, params, log):
@@ -11,7 +12,8 @@ def main(input, output, params, log):
     robot = load_prepared(input.station, params.geometry).robot
     tuned = [read_trajectory(f) for f in input.tuned]
     optimized = [read_trajectory(f) for f in input.optimized]
-    segment_figures(robot, params.names, tuned, optimized, params.title, params.c_e, output.figures)
+    names = cycle_names(input.sequence, params.names)
+    segment_figures(robot, names, tuned, optimized, params.title, params.c_e, output.figures)
 
 
 if "snakemake" in globals():

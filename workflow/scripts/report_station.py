@@ -10,6 +10,7 @@ from ecomotion.io import read_table, read_trajectory, write_table, write_text
 from ecomotion.jobs.log import start_log
 from ecomotion.report import tables
 from ecomotion.report.cycle_time import format_cycle
+from ecomotion.weld_order import cycle_names, format_orders, read_order
 
 
 def main(input, output, params, log):
@@ -17,7 +18,8 @@ def main(input, output, params, log):
     motors = Motors(**params.motors) if params.motors else None
     trajs = {tuple(k): read_trajectory(f)[0] for k, f in zip(params.trajectory_keys, input.trajectories)}
     segments = tables.segments_table(read_table(input.plans), read_table(input.tuned), read_table(input.optimized),
-                                     params.names, tables.trajectory_table(trajs, motors, params.qd_max))
+                                     cycle_names(input.sequence, params.names),
+                                     tables.trajectory_table(trajs, motors, params.qd_max))
     moves = read_table(input.moves)
     totals = tables.station_table(segments, params.plant, params.objective, moves, params.process)
     pareto = tables.pareto_table(totals)
@@ -27,6 +29,9 @@ def main(input, output, params, log):
     notes = [tables.tradeoff_text(tables.tradeoff(pareto, energy=e)) for e in ("energy_nm2s", "electrical_energy_j")]
     write_text(tables.station_html(params.station, params.description, totals, segments, notes, moves), output.html)
     text = tables.format_comparison(params.station, totals) + "\n\n" + format_cycle(totals)
+    if input.sequence:  # sequence.order optimise: the given order against the optimised one
+        text += "\n\n" + format_orders(params.station, read_table(input.sequence[1]).to_dict("records"),
+                                       read_order(input.sequence[0]))
     write_text(text + "\n", output.comparison)
     print(text)
 

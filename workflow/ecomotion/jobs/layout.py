@@ -3,7 +3,8 @@
 One table for the rules (``workflow/rules/*.smk``), the scripts run by hand
 (:mod:`ecomotion.jobs.standalone`), the end-of-run summary and the tests, which find the job
 that wrote a file from these templates. Wildcards: ``station``, ``scenario``, ``segment``
-(seg00, seg01, ...), ``ce`` (an energy weight as :func:`ce_label` writes it).
+(seg00, seg01, ...), ``ce`` (an energy weight as :func:`ce_label` writes it), ``origin`` and
+``target`` (a pair's ends: home or weld names, sequence.order optimise).
 """
 
 from __future__ import annotations
@@ -17,6 +18,16 @@ PATHS = {
     "prepare_station": {"station": RES + "/prepare_station/station.json", "log": RES + "/logs/prepare_station.log"},
     "plan_path": {"path": RES + "/plan_path/{segment}.parquet", "stats": RES + "/plan_path/{segment}_stats.parquet",
                   "log": RES + "/logs/plan_path/{segment}.log"},
+    "sweep_pair": {"path": RES + "/sequence/pairs/{origin}/{target}.parquet",
+                   "stats": RES + "/sequence/pairs/{origin}/{target}_stats.parquet",
+                   "pair": RES + "/sequence/pairs/{origin}/{target}_pair.parquet",
+                   "log": RES + "/logs/sweep_pair/{origin}_{target}.log"},
+    "order_welds": {"order": RES + "/sequence/order.json", "pairs": RES + "/sequence/pairs.parquet",
+                    "orders": RES + "/sequence/orders.parquet", "text": RES + "/sequence/order.txt",
+                    "log": RES + "/logs/order_welds.log"},
+    "order_path": {"path": RES + "/sequence/segments/{segment}.parquet",
+                   "stats": RES + "/sequence/segments/{segment}_stats.parquet",
+                   "log": RES + "/logs/order_path/{segment}.log"},
     "collect_plans": {"table": RES + "/plan_summary.parquet", "log": RES + "/logs/collect_plans.log"},
     "tune_velocity": {"trajectory": RES + "/tune_velocity/{segment}/ce{ce}.parquet",
                       "summary": RES + "/tune_velocity/{segment}/ce{ce}_summary.parquet",
@@ -64,9 +75,13 @@ def outputs(rule: str) -> dict[str, str]:
     return {k: v for k, v in PATHS[rule].items() if k != "log"}
 
 
-def inputs(rule: str) -> dict[str, str]:
-    """The input templates of a per-segment rule, by input name."""
-    return {name: PATHS[r][key] for name, (r, key) in SEGMENT_INPUTS[rule].items()}
+# A sequenced station's (sequence.order optimise) segments take their paths from their pairs (order_path).
+SEQUENCED_INPUTS = {**SEGMENT_INPUTS, "tune_velocity": {"path": ("order_path", "path")}}
+
+
+def inputs(rule: str, sequenced: bool = False) -> dict[str, str]:
+    """The input templates of a per-segment rule, by input name (of a sequenced station's segments)."""
+    return {name: PATHS[r][key] for name, (r, key) in (SEQUENCED_INPUTS if sequenced else SEGMENT_INPUTS)[rule].items()}
 
 
 def ce_label(c: float) -> str:

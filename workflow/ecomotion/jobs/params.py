@@ -39,6 +39,18 @@ def timing_params(p: PreparedStation, sg: Segment, c_e: float) -> dict:
     return out
 
 
+def pair_params(p: PreparedStation, origin: str, target: str) -> dict:
+    """A weld pair's whole definition (sequence.order optimise): its ends as a segment would have them,
+    planning as plan_params, tuning at the sequence's weight as timing_params."""
+    ends = dict(zip(("home", *p.weld_names), (p.home, *p.segment_ends())))
+    sg = Segment(0, origin, target, ends[origin], ends[target])
+    plan = plan_params(p, sg)
+    plan.pop("index")
+    timing = timing_params(p, sg, p.sequence["weight"])
+    timing.pop("segment")
+    return {"origin": origin, "target": target, **plan, **timing, "weight": timing.pop("c_e")}
+
+
 def approach_params(p: PreparedStation) -> dict:
     """The approach/depart moves' whole definition: the settings they depend on, every weld's two ends."""
     s = p.settings

@@ -59,7 +59,7 @@ def standalone(rule: str, argv: list[str] | None = None) -> tuple:
         ap.error(f"unknown segment '{a.segment}' ({a.station} has {segment_id(0)} ... {segment_id(len(segs) - 1)})")
     ce = a.ce if a.ce is not None else prepared.weights[0]
     wc = {"station": a.station, "scenario": a.scenario, "segment": a.segment, "ce": ce_label(ce)}
-    ins = {k: v.format(**wc) for k, v in inputs(rule).items()}
+    ins = {k: v.format(**wc) for k, v in inputs(rule, prepared.sequence["order"] == "optimise").items()}
     outs = {k: v.format(**wc) for k, v in outputs(rule).items()}
     params = segment_params(rule, prepared, segs[a.segment], ce)
     return SimpleNamespace(**ins), SimpleNamespace(**outs), SimpleNamespace(**params), PATHS[rule]["log"].format(**wc)

@@ -1,4 +1,5 @@
-"""What each segment job does: :mod:`.plan` (step i), :mod:`.tune` (step ii), :mod:`.optimize` (step iii).
+"""What each segment job does: :mod:`.plan` (step i), :mod:`.tune` (step ii), :mod:`.optimize` (step iii);
+for weld sequencing, :mod:`.pair` (steps i and ii of one pair of welds) and :mod:`.order` (the order).
 
 Each step is a function of the station and the job's params that returns its result and its
 summary row (:mod:`ecomotion.columns`), catching the project's own errors into the row (status
