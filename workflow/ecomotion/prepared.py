@@ -39,8 +39,8 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 # tests/unit/test_prepared.py checks that it covers every ecomotion module load_station imports.
 CHECK_CODE = ("approach.py", "bodies.py", "builtin_robots.py", "certificate.py", "collision.py", "cycle.py",
               "drives.py", "energy.py", "errors.py", "friction.py", "kinematics.py", "limits.py",
-              "messages.py", "model.py", "prepared.py", "robot.py", "sequencing.py", "station.py", "tool.py", "trajectory.py",
-              "yamlfile.py", "hulls.py", "selfcollision.py", "store.py", "urdf.py", "__init__.py", "robots",
+              "messages.py", "model.py", "prepared.py", "robot.py", "sequencing.py", "station.py", "tool.py",
+              "trajectory.py", "yamlfile.py", "hulls.py", "selfcollision.py", "store.py", "urdf.py", "__init__.py", "robots",
               "../schemas/station.schema.yaml")
 CHECK_LIBRARIES = ("pin", "coal", "numpy", "PyYAML", "jsonschema", "trimesh")
 
