@@ -1,7 +1,7 @@
 """Weld sequencing through the workflow (sequence.order optimise) on tiny_sequence: three studs in a row,
 written out of order. Every pair job runs, the order is the exact optimum of the pairs' costs and puts
 the studs in a row, steps (i)-(iii) run on it with the pairs' own paths, the report shows both orders,
-and editing one weld reruns only the pairs that touch it and what follows the order.
+and editing one weld reruns only the pairs that touch it, the order and the segments of the order.
 """
 
 import itertools
