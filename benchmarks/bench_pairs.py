@@ -62,7 +62,7 @@ def main() -> None:
           f"({wall / 60:.1f} min), {a.cores * wall / n:.2f} core-s per pair")
     print(f"  pairs ok: {(pairs.status == 'ok').sum()} of {n}; straight: {int(pairs.straight.sum())}")
     for col, what in (("planning_time_s", "planning + simplification"), ("tuning_time_s", "velocity tuning"),
-                      ("job_time_s", "the pair's work in its job")):
+                      ("job_time_s", "plan, tune and verify in the job")):
         s = pairs[col]
         print(f"  {what:<28} median {s.median():.2f} s, mean {s.mean():.2f} s, max {s.max():.2f} s, "
               f"sum {s.sum():.0f} s")

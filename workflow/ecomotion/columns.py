@@ -342,8 +342,8 @@ PAIRS = _table(
     ("length_rad", "float", "length of the planned path in joint space [rad]"),
     ("straight", "bool", "the straight line is the path"),
     ("planning_time_s", "float", "wall time of the planner and simplification [s]"),
-    ("tuning_time_s", "float", "wall time of the velocity tuning [s]"),
-    ("job_time_s", "float", "wall time of the pair's work in its job, loading the cell included [s]"),
+    ("tuning_time_s", "float", "wall time of the velocity tuning's cone programs [s]"),
+    ("job_time_s", "float", "wall time of the pair's planning, tuning and verification in its job (the cell loaded before) [s]"),
 )
 ORDERS = _table(
     "sequence/orders.parquet",
