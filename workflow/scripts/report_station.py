@@ -5,6 +5,7 @@ files and the robot's motor data (params), so that the tuning and optimisation
 jobs stay as they are and a change of the motor data reruns only this job.
 """
 
+from ecomotion.columns import MOVES, ORDERS
 from ecomotion.energy import Motors
 from ecomotion.io import read_table, read_trajectory, write_table, write_text
 from ecomotion.jobs.log import start_log
@@ -27,11 +28,13 @@ def main(input, output, params, log):
     write_table(totals, output.station)
     write_table(pareto, output.pareto)
     notes = [tables.tradeoff_text(tables.tradeoff(pareto, energy=e)) for e in ("energy_nm2s", "electrical_energy_j")]
-    write_text(tables.station_html(params.station, params.description, totals, segments, notes, moves), output.html)
+    extra = [(moves.assign(valid=moves["status"].eq("ok")), "Approach and depart moves at the welds", MOVES.meanings)]
     text = tables.format_comparison(params.station, totals) + "\n\n" + format_cycle(totals)
     if input.sequence:  # sequence.order optimise: the given order against the optimised one
-        text += "\n\n" + format_orders(params.station, read_table(input.sequence[1]).to_dict("records"),
-                                       read_order(input.sequence[0]))
+        orders = read_table(input.sequence[1])
+        extra.append((orders, "Weld order: the file's and the optimised (velocity-tuned pair costs)", ORDERS.meanings))
+        text += "\n\n" + format_orders(params.station, orders.to_dict("records"), read_order(input.sequence[0]))
+    write_text(tables.station_html(params.station, params.description, totals, segments, notes, extra), output.html)
     write_text(text + "\n", output.comparison)
     print(text)
 

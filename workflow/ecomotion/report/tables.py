@@ -14,7 +14,7 @@ import html
 import numpy as np
 import pandas as pd
 
-from ..columns import MOVES, PARETO, SEGMENTS, STATION, SUMMARY
+from ..columns import PARETO, SEGMENTS, STATION, SUMMARY
 from ..energy import Motors, electrical_energy
 from ..statuses import OPTIMIZED_VALID, TUNED_VALID
 from ..trajectory import MidpointTrajectory
@@ -385,8 +385,9 @@ def html_table(df: pd.DataFrame, caption: str, columns: dict[str, str] | None = 
 
 
 def station_html(title: str, description: str, station: pd.DataFrame, segments: pd.DataFrame,
-                 notes: list[str] = (), moves: pd.DataFrame | None = None) -> str:
-    """The station's tables as one self-contained HTML page (rows in red: failed or incomplete)."""
+                 notes: list[str] = (), extra: tuple = ()) -> str:
+    """The station's tables as one self-contained HTML page (rows in red: failed or incomplete); ``extra``:
+    further (table, caption, column meanings) after the segments (approach moves, the weld orders)."""
     seg_cols = [c for c in SEGMENTS.names if c not in ("reason",)] + ["reason"]
     parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>{_CSS}</head><body>",
              f"<h2>{html.escape(title)}</h2><p>{html.escape(description)}</p>"]
@@ -395,9 +396,7 @@ def station_html(title: str, description: str, station: pd.DataFrame, segments: 
     order = segments.assign(_m=segments["method"].map({m: i for i, m in enumerate(METHODS)}))
     order = order.sort_values(["c_e", "segment", "_m"], kind="stable")
     parts.append(html_table(order[seg_cols], "Segments (velocity tuned, then optimised)", SEGMENTS.meanings))
-    if moves is not None and len(moves):
-        parts.append(html_table(moves.assign(valid=moves["status"].eq("ok")), "Approach and depart moves at the welds",
-                                MOVES.meanings))
+    parts += [html_table(df, caption, meanings) for df, caption, meanings in extra if df is not None and len(df)]
     parts.append("</body></html>")
     return "\n".join(parts)
 
