@@ -4,12 +4,12 @@ joint's kind (degrees for a revolute joint, metres for a prismatic one); part of
 
 from __future__ import annotations
 
-import difflib
 import math
 
 import pinocchio as pin
 
 from .errors import StationError
+from .messages import did_you_mean
 
 # Station-file keys of a joint's limits and locked value, by kind: (position, velocity, effort), lock.
 LIMIT_KEYS = {"revolute": ("position_deg", "velocity_deg_s", "torque_nm"),
@@ -26,9 +26,8 @@ def set_limits(file, r: dict, model: pin.Model, joint_names, prismatic) -> None:
     for jname, lim in r["limits"].items():
         lf = f"robot.limits.{jname}"
         if jname not in joint_names:
-            close = difflib.get_close_matches(jname, joint_names, n=1)
-            hint = f"did you mean '{close[0]}'?" if close else f"the robot's joints: {', '.join(joint_names)}"
-            raise StationError(file, lf, f"the robot has no joint '{jname}'", hint)
+            raise StationError(file, lf, f"the robot has no joint '{jname}'",
+                               did_you_mean(jname, joint_names, "the robot's joints"))
         k = joint_names.index(jname)
         kind, other = ("prismatic", "revolute") if prismatic[k] else ("revolute", "prismatic")
         keys = LIMIT_KEYS[kind]

@@ -7,7 +7,6 @@ scenario one of the config's. Plain data out; the stations themselves are checke
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,7 +14,7 @@ import yaml
 
 from .errors import StationError
 from .jobs.layout import station_path
-from .messages import schema_problem
+from .messages import did_you_mean, schema_problem
 from .yamlfile import load_mapping
 
 SCHEMA_PATH = Path(__file__).resolve().parent.parent / "schemas" / "line.schema.yaml"
@@ -65,9 +64,8 @@ def load_line(path: str | Path, stations_dir: str | Path, scenarios) -> Line:
         if not (found / "station.yaml" if found.is_dir() else found).is_file():
             known = sorted(p.name if p.is_dir() else p.stem for p in d.iterdir()
                            if (p / "station.yaml").is_file() or p.suffix == ".yaml") if d.is_dir() else []
-            close = difflib.get_close_matches(name, known, n=1)
             raise LineError(path, f"stations[{i}].station", f"unknown station '{name}' (no station file in {d})",
-                            f"did you mean '{close[0]}'?" if close else f"stations: {', '.join(known)}")
+                            did_you_mean(name, known, "stations"))
         if scenario not in scenarios:
             raise LineError(path, f"stations[{i}].scenario", f"unknown scenario '{scenario}'",
                             f"the config's scenarios: {', '.join(scenarios)}")

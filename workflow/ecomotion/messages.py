@@ -19,6 +19,16 @@ def field_name(path) -> str:
     return out or "(top level)"
 
 
+def did_you_mean(name: str, known, what: str, limit: int | None = None) -> str:
+    """The hint of an unknown name: the nearest known one, or the known ones (at most ``limit``) after ``what``."""
+    known = list(known)
+    close = difflib.get_close_matches(name, known, n=1)
+    if close:
+        return f"did you mean '{close[0]}'?"
+    shown = known if limit is None else known[:limit]
+    return f"{what}: {', '.join(shown)}{' ...' if len(shown) < len(known) else ''}"
+
+
 def schema_problem(e) -> tuple[str, str, str | None]:
     """(field, reason, hint) of the first jsonschema error of a file: an unknown key with the nearest allowed
     one, a missing required key, or the validator's message (with the expected type)."""
@@ -26,9 +36,8 @@ def schema_problem(e) -> tuple[str, str, str | None]:
         allowed = list(e.schema.get("properties", {}).keys())
         extra = [k for k in e.instance if k not in allowed]
         if extra:
-            close = difflib.get_close_matches(extra[0], allowed, n=1)
             return (field_name(list(e.absolute_path) + [extra[0]]), f"unknown key '{extra[0]}'",
-                    f"did you mean '{close[0]}'?" if close else f"allowed keys: {', '.join(allowed)}")
+                    did_you_mean(extra[0], allowed, "allowed keys"))
     if e.validator == "required":
         missing = e.message.split("'")[1] if "'" in e.message else e.message
         return field_name(list(e.absolute_path) + [missing]), "required key is missing", None

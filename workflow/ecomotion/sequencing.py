@@ -263,6 +263,7 @@ def checked_settings(file, seq: dict, names: list[str]) -> dict:
     import re
 
     from .errors import StationError
+    from .messages import did_you_mean
 
     field = "settings.sequence"
     seq = {**GIVEN, **seq}
@@ -276,12 +277,14 @@ def checked_settings(file, seq: dict, names: list[str]) -> dict:
     for i, pair in enumerate(seq["precedence"]):
         for w in pair:
             if w not in known:
-                raise StationError(file, f"{field}.precedence[{i}]", f"names no weld: '{w}'", _close(w, names))
+                raise StationError(file, f"{field}.precedence[{i}]", f"names no weld: '{w}'",
+                                   did_you_mean(w, names, "the welds", 8))
         if pair[0] == pair[1]:
             raise StationError(file, f"{field}.precedence[{i}]", f"puts '{pair[0]}' before itself")
     for key in ("first", "last"):
         if seq[key] is not None and seq[key] not in known:
-            raise StationError(file, f"{field}.{key}", f"names no weld: '{seq[key]}'", _close(seq[key], names))
+            raise StationError(file, f"{field}.{key}", f"names no weld: '{seq[key]}'",
+                               did_you_mean(seq[key], names, "the welds", 8))
     bad = check_constraints(names, [tuple(p) for p in seq["precedence"]], seq["first"], seq["last"])
     if bad:
         raise StationError(file, f"{field}.{bad[0]}", f"admits no weld order: {bad[1]}")
@@ -301,13 +304,6 @@ def checked_settings(file, seq: dict, names: list[str]) -> dict:
                                "reorder the welds, or set sequence.order: optimise")
     return {**seq, "weight": float(seq["weight"]), "time_limit_s": float(seq["time_limit_s"]),
             "precedence": [list(p) for p in seq["precedence"]]}
-
-
-def _close(w, names) -> str:
-    import difflib
-
-    near = difflib.get_close_matches(w, names, n=1)
-    return f"did you mean '{near[0]}'?" if near else f"the welds are {', '.join(names[:8])}{' ...' if len(names) > 8 else ''}"
 
 
 def _node(name, names) -> int | None:
