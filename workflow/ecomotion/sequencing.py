@@ -55,13 +55,13 @@ class OrderProblem:
             return False
         return math.isfinite(self.tour_cost(order))
 
-    def tour_cost(self, order) -> float:
-        nodes = [0, *order] + ([0] if self.closed else [])
-        return float(sum(self.cost[a, b] for a, b in zip(nodes[:-1], nodes[1:])))
-
     def moves(self, order) -> list[tuple[int, int]]:
+        """The (from, to) nodes of an order's moves: from home, and back home on a closed tour."""
         nodes = [0, *order] + ([0] if self.closed else [])
         return list(zip(nodes[:-1], nodes[1:]))
+
+    def tour_cost(self, order) -> float:
+        return float(sum(self.cost[a, b] for a, b in self.moves(order)))
 
 
 @dataclass(frozen=True)
@@ -144,13 +144,14 @@ def exact_order(p: OrderProblem) -> tuple[tuple[int, ...], float]:
     if p.last is not None:
         ends = np.where(np.arange(n) == p.last - 1, ends, np.inf)
     j = int(np.argmin(ends))
-    if not math.isfinite(ends[j]):
+    cost = float(ends[j])
+    if not math.isfinite(cost):
         raise OrderError("no admissible order: every order needs a move without a motion")
     order, S = [], full
     while j >= 0:
         order.append(j + 1)
         S, j = S & ~(1 << j), int(back[S, j])
-    return tuple(reversed(order)), float(ends[int(np.argmin(ends))])
+    return tuple(reversed(order)), cost
 
 
 def _routing(p: OrderProblem, perm: np.ndarray, initial, time_limit_s: float, solution_limit: int):
@@ -297,8 +298,7 @@ def checked_settings(file, seq: dict, names: list[str]) -> dict:
                                    "with sequence.order optimise, weld names are letters, digits, _ . - "
                                    "and not 'home' (they name the pair jobs' files)")
     else:
-        p = OrderProblem(tuple(names), np.zeros((len(names) + 1,) * 2), seq["tour"] == "closed",
-                         _nodes(seq["precedence"], names), _node(seq["first"], names), _node(seq["last"], names))
+        p = problem(seq, names, np.zeros((len(names) + 1,) * 2))
         if not p.admissible(range(1, len(names) + 1)):
             raise StationError(file, field, "the welds' order in the file breaks its precedence, first or last",
                                "reorder the welds, or set sequence.order: optimise")

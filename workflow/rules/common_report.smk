@@ -36,6 +36,9 @@ def geometry_of(wc):
 
 
 def segment_names(wc):
+    """The segments' (start, end) names; none for a sequenced station (its job reads them from the order)."""
+    if sequenced(wc.station, wc.scenario):
+        return []
     return [(sg.start_name, sg.end_name) for sg in SEGMENTS[(wc.station, wc.scenario)]]
 
 
