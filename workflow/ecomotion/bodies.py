@@ -136,6 +136,10 @@ def build_environment(raw: dict, meshes: dict | None = None) -> list[Body]:
     file = raw["_file"]
     meshes = {} if meshes is None else meshes
     bodies = [make_body(s, i, file, f"environment[{i}]", meshes) for i, s in enumerate(raw["environment"])]
+    if raw.get("parked_robots"):  # other robots standing still in the cell (ecomotion.parked)
+        from .parked import parked_bodies
+
+        bodies += parked_bodies(raw, meshes)
     names = [b.name for b in bodies]
     for i, n in enumerate(names):
         if names.index(n) != i:

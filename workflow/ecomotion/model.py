@@ -21,6 +21,7 @@ import yaml
 
 from .bodies import UNIT_FACTOR, Body, build_environment, check_sizes, make_body, se3_from  # noqa: F401
 from .errors import StationError
+from .cell import cell_field, is_cell, robot_definition, robot_names
 from .messages import field_name, schema_problem
 from .robot import BUILTIN_ROBOTS, TOOL_LINK, Robot, build_robot, chain_bound, joint_kind  # noqa: F401
 from .yamlfile import load_mapping
@@ -81,18 +82,38 @@ def _schema_keys(schema: dict, path) -> list[str]:
 
 def _resolve(root, node):
     while isinstance(node, dict) and "$ref" in node:
-        name = node["$ref"].split("/")[-1]
-        node = root["$defs"][name]
+        target = root
+        for part in node["$ref"].removeprefix("#/").split("/"):  # a JSON pointer into the schema
+            target = target[part]
+        node = target
     return node if isinstance(node, dict) else {}
 
 
-def read_station_file(path: str | Path) -> dict:
+def read_station_file(path: str | Path, robot: str | None = None) -> dict:
     """Parse a station YAML (yamlfile.load_yaml), check its size and validate it against the schema,
-    filling defaults; every number must be finite."""
+    filling defaults; every number must be finite. ``robot``: of a file with several robots
+    (:mod:`ecomotion.cell`), the one whose one-robot station is read (its fields named as the file names them)."""
     path = Path(path)
     if path.is_dir():
         path = path / "station.yaml"
     raw = load_mapping(path, "station")
+    if is_cell(raw):
+        if robot is None:
+            raise StationError(path, "robots", "lists several robots: each is a station of its own, "
+                                               f"<station>.<robot> ({', '.join(robot_names(path, raw))})")
+        cell, raw = raw, robot_definition(path, raw, robot)
+        try:
+            raw = _validated(path, raw)
+        except StationError as e:
+            raise StationError(path, cell_field(path, cell, robot, e.field), e.reason, e.hint) from None
+        raw["_robot"] = robot  # which of the file's robots this station is
+        return raw
+    if robot is not None:
+        raise StationError(path, "robot", f"the station has one robot; it has no robot '{robot}'")
+    return _validated(path, raw)
+
+
+def _validated(path: Path, raw: dict) -> dict:
     _check_counts(path, raw)
     import jsonschema
 

@@ -37,9 +37,9 @@ FORMAT = 1  # of the JSON record; part of the cache key
 PACKAGE_DIR = Path(__file__).resolve().parent
 # Every module and data file whose change can change a station's verdict or its configurations.
 # tests/unit/test_prepared.py checks that it covers every ecomotion module load_station imports.
-CHECK_CODE = ("approach.py", "bodies.py", "builtin_robots.py", "certificate.py", "collision.py", "cycle.py",
+CHECK_CODE = ("approach.py", "bodies.py", "builtin_robots.py", "cell.py", "certificate.py", "collision.py", "cycle.py",
               "drives.py", "energy.py", "errors.py", "friction.py", "kinematics.py", "limits.py",
-              "messages.py", "model.py", "prepared.py", "robot.py", "sequencing.py", "station.py", "tool.py",
+              "messages.py", "model.py", "parked.py", "prepared.py", "robot.py", "sequencing.py", "station.py", "tool.py",
               "trajectory.py", "yamlfile.py", "hulls.py", "selfcollision.py", "store.py", "urdf.py", "__init__.py", "robots",
               "../schemas/station.schema.yaml")
 CHECK_LIBRARIES = ("pin", "coal", "numpy", "PyYAML", "jsonschema", "trimesh")
@@ -86,12 +86,14 @@ def station_file(path: str | Path) -> Path:
     return path / "station.yaml" if path.is_dir() else path
 
 
-def cache_key(path: str | Path, overrides: dict | None = None) -> str:
-    """The content address of a station and scenario: the file's bytes, the overrides, the checking code."""
+def cache_key(path: str | Path, overrides: dict | None = None, robot: str | None = None) -> str:
+    """The content address of a station and scenario: the file's bytes, the overrides, the checking code
+    (and, of a station with several robots, the robot's name)."""
     f = station_file(path)
     if not f.is_file():
         raise StationError(f, "(file)", "station file not found")
-    return digest(FORMAT, file_digest(f), overrides or {}, code_digest())
+    parts = (FORMAT, file_digest(f), overrides or {}, code_digest())
+    return digest(*parts) if robot is None else digest(*parts, robot)
 
 
 @dataclass(frozen=True)
@@ -139,6 +141,11 @@ class PreparedStation:
         """The weights swept: c_e (objective paper) or c_el (objective electrical), as Settings.weights."""
         key = "electrical_weights" if self.settings.get("objective", "paper") == "electrical" else "energy_weights"
         return tuple(float(c) for c in self.settings[key])
+
+    @property
+    def robot(self) -> str | None:
+        """Of one robot of a station with several (:mod:`ecomotion.cell`), its name; else None."""
+        return self.definition.get("_robot")
 
     @property
     def geometry_digest(self) -> str:
@@ -189,12 +196,13 @@ def _files_unchanged(files: dict) -> bool:
     return all(Path(p).is_file() and file_digest(p) == d for p, d in files.items())
 
 
-def prepare(path: str | Path, overrides: dict | None = None) -> PreparedStation:
-    """Check a station (every check, the IK of every TCP weld) and return its prepared form."""
+def prepare(path: str | Path, overrides: dict | None = None, robot: str | None = None) -> PreparedStation:
+    """Check a station (every check, the IK of every TCP weld) and return its prepared form; ``robot``:
+    one robot of a station with several (:mod:`ecomotion.cell`)."""
     from .station import load_station
 
-    station = load_station(path, overrides)
-    return from_station(station, cache_key(path, overrides), overrides)
+    station = load_station(path, overrides, robot)
+    return from_station(station, cache_key(path, overrides, robot), overrides)
 
 
 def from_station(station, key: str, overrides: dict | None = None) -> PreparedStation:
@@ -204,10 +212,17 @@ def from_station(station, key: str, overrides: dict | None = None) -> PreparedSt
     urdf = _where(station.robot.urdf)
     tool_meshes = [_where(here / b["file"]) for b in raw["tool"]["collision"] if b["type"] == "mesh"]
     env_meshes = [_where(here / b["file"]) for b in raw["environment"] if b["type"] == "mesh"]
+    parked = raw.get("parked_robots") or []  # other robots standing still (a station with several robots)
+    for r in parked:
+        env_meshes += [_where(here / b["file"]) for b in r["tool"]["collision"] if b["type"] == "mesh"]
+        if r["robot"].get("urdf"):
+            env_meshes.append(_where(here / r["robot"]["urdf"]))
     files = {p: file_digest(p) for p in [urdf, *tool_meshes, *env_meshes]}
     digests = {"robot": digest(raw["robot"], files[urdf]),
                "tool": digest(raw["tool"], [files[p] for p in tool_meshes]),
                "environment": digest(raw["environment"], [files[p] for p in env_meshes])}
+    if parked:  # (a one-robot station's digest as before)
+        digests["environment"] = digest(digests["environment"], parked)
     digests["geometry"] = digest(digests["robot"], digests["tool"], digests["environment"])
     settings = station.settings
     motors = station.robot.motors.as_dict() if station.robot.motors is not None else None
@@ -244,15 +259,16 @@ def cell_record(p: PreparedStation) -> str:
     """What the segment jobs build the robot and the cell from, keyed by the geometry digest alone:
     the robot, tool and environment sections as checked, and the digests of the files they read."""
     d = p.definition
-    keep = {k: d[k] for k in ("robot", "tool", "environment", "_file", "name")}
+    keep = {k: d[k] for k in ("robot", "tool", "environment", "_file", "name", "parked_robots") if k in d}
     return json.dumps({"format": FORMAT, "geometry": p.geometry_digest, "definition": keep, "files": p.files},
                       indent=1, sort_keys=True) + "\n"
 
 
-def cached(path: str | Path, overrides: dict | None, cache_dir: str | Path) -> PreparedStation | None:
+def cached(path: str | Path, overrides: dict | None, cache_dir: str | Path,
+           robot: str | None = None) -> PreparedStation | None:
     """The cached prepared station, if its entry exists and the files it read are unchanged (its cell
     record is written again if it went missing)."""
-    entry = cache_entry(cache_dir, cache_key(path, overrides))
+    entry = cache_entry(cache_dir, cache_key(path, overrides, robot))
     if not entry.is_file():
         return None
     try:
@@ -277,15 +293,15 @@ def store(p: PreparedStation, cache_dir: str | Path) -> Path:
 
 
 def prepared_station(path: str | Path, overrides: dict | None, cache_dir: str | Path,
-                     write: bool = True) -> PreparedStation:
+                     write: bool = True, robot: str | None = None) -> PreparedStation:
     """The prepared station from the cache, else checked now (and cached, unless ``write`` is False)."""
     import logging
 
-    p = cached(path, overrides, cache_dir)
+    p = cached(path, overrides, cache_dir, robot)
     if p is not None:
         logging.getLogger("ecomotion").info("station %s: prepared record %s from the cache", p.name, p.key)
         return p
-    p = prepare(path, overrides)
+    p = prepare(path, overrides, robot)
     logging.getLogger("ecomotion").info("station %s: checked now (inverse kinematics of its TCP welds)", p.name)
     if write:
         store(p, cache_dir)
@@ -301,18 +317,20 @@ class CheckFailed(Exception):
 
 
 def prepared_stations(pairs, cache_dir: str | Path) -> dict:
-    """``{(station, scenario): PreparedStation}`` for ``pairs`` of ((station, scenario), (path, overrides)).
+    """``{(station, scenario): PreparedStation}`` for ``pairs`` of ((station, scenario), (path, overrides)),
+    or (path, overrides, robot) for one robot of a station with several.
 
     Stations missing from the cache are checked; nothing is written until every station has
     passed, so a run refused for a bad station leaves no file behind. A bad station raises its
     :class:`StationError`; an unexpected error is raised as :class:`CheckFailed`.
     """
     out, fresh = {}, []
-    for key, (path, overrides) in pairs:
+    for key, (path, overrides, *robot) in pairs:
+        robot = robot[0] if robot else None
         try:
-            p = cached(path, overrides, cache_dir)
+            p = cached(path, overrides, cache_dir, robot)
             if p is None:
-                p = prepare(path, overrides)
+                p = prepare(path, overrides, robot)
                 fresh.append(p)
         except EcomotionError:
             raise

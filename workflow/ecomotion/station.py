@@ -22,12 +22,14 @@ from .approach import (DEFAULT_APPROACH_M, TOUCH_TOL_M, WeldApproach, approach_r
                        exempt_models, slack, solve_approach, tip_neighbours, touched_bodies)
 from . import selfcollision
 from .collision import CollisionModel
+from .cell import cell_field
 from .cycle import Segment, cycle_segments
 from .errors import StationError
 from .kinematics import solve_ik, tcp_pose, tcp_target
 from .sequencing import GIVEN, checked_settings
 from .model import UNIT_FACTOR, Body, Robot, build_environment, build_robot, check_sizes, read_station_file, se3_from
 from .trajectory import Objective
+from .yamlfile import load_mapping
 
 N_RANGE = (2, 500)
 CLEARANCE_RANGE = (0.0, 0.5)
@@ -207,9 +209,47 @@ def check_configuration(file: str, field: str, q: np.ndarray, robot: Robot, cm: 
                                         f"above its limit of {robot.u_max[k]:.0f} {unit}")
 
 
-def load_station(path: str | Path, overrides: dict | None = None) -> Station:
-    """Load and check a station; ``overrides`` replace keys of its settings block (a scenario)."""
-    raw = read_station_file(path)
+def load_station(path: str | Path, overrides: dict | None = None, robot: str | None = None) -> Station:
+    """Load and check a station; ``overrides`` replace keys of its settings block (a scenario);
+    ``robot``: of a station with several robots, the one whose station is loaded (:mod:`ecomotion.cell`:
+    its errors name the fields as the file writes them)."""
+    if robot is None:
+        return _load_station(read_station_file(path), overrides)
+    raw = read_station_file(path, robot)
+    try:
+        st = _load_station(raw, overrides)
+    except StationError as e:
+        cell = load_mapping(Path(raw["_file"]), "station")
+        raise StationError(e.file, cell_field(e.file, cell, robot, e.field), e.reason, e.hint) from None
+    _check_homes(st, load_mapping(Path(raw["_file"]), "station"), robot)
+    if st.settings.sequence["order"] != "given":
+        raise StationError(st.file, "settings.sequence.order", "a station with several robots keeps each robot's "
+                                                               "welds in the file's order",
+                           "optimising the orders of coordinated robots is not supported: use order: given")
+    return st
+
+
+def _check_homes(st: Station, cell: dict, robot: str) -> None:
+    """Every robot of a cell starts and ends its cycle at home: at home it must be d_c clear of the others
+    at theirs (the coordination cannot separate two robots that stand still together at the start)."""
+    from .parked import parked_bodies
+
+    others = []
+    for r in cell["robots"]:
+        if r["name"] != robot:
+            d = read_station_file(st.file, r["name"])  # its sections with the schema's defaults
+            others.append({"name": r["name"], "robot": d["robot"], "tool": d["tool"],
+                           "joints_deg": d["home"]["joints_deg"]})
+    bodies = parked_bodies({"_file": st.file, "parked_robots": others})
+    cm = CollisionModel(st.robot, bodies, st.settings.clearance_m)
+    try:
+        check_configuration(st.file, "home.joints_deg", st.home, st.robot, cm)
+    except StationError as e:
+        raise StationError(st.file, cell_field(st.file, cell, robot, "home.joints_deg"),
+                           f"at home, {e.reason} (the other robots at their homes)", e.hint) from None
+
+
+def _load_station(raw: dict, overrides: dict | None) -> Station:
     for key, value in (overrides or {}).items():
         if key not in raw["settings"]:
             raise StationError(raw["_file"], f"scenario override '{key}'", "is not a settings key",

@@ -3,6 +3,10 @@ title: ecomotion station
 description: >
   One robot station: robot, tool, cell geometry, home configuration and weld
   sequence, plus the discretisation, clearance and energy weights to compute.
+  A station with several robots (a cell) lists them under robots: instead,
+  each entry with name, avoid (coordinated or static), robot, tool, home and
+  welds; every robot is then checked against this schema as a one-robot
+  station named <station>.<robot> (ecomotion.cell).
   Lengths in metres, angles in degrees (keys say their unit), masses in kg.
   Poses are given in the station (world) frame unless a key says otherwise.
   The file is UTF-8 text of at most 1 MiB, a mapping may not repeat a key,
@@ -272,6 +276,21 @@ properties:
     description: Static cell geometry (fixtures, parts, pillars, fences), placed in the station frame.
     items: {$ref: "#/$defs/shape"}
     default: []
+  parked_robots:
+    type: array
+    description: >
+      Other robots standing still in the cell, each at one configuration: their links and tools are
+      cell bodies of this station. A station with several robots (robots:) fills this in for a robot
+      with avoid: static (the others at their home); it can also be given by hand.
+    items:
+      type: object
+      additionalProperties: false
+      required: [name, robot, tool, joints_deg]
+      properties:
+        name: {type: string, description: "Name of the parked robot (its bodies are named <name>/<body>)."}
+        robot: {$ref: "#/properties/robot"}
+        tool: {$ref: "#/properties/tool"}
+        joints_deg: {$ref: "#/$defs/configuration"}
   home:
     type: object
     description: The home configuration where the cycle starts and ends.
@@ -379,6 +398,16 @@ properties:
             type: [number, "null"]
             description: "Takt time of the station [s]: the cycle time it must meet (the line's rate); null: no takt, no margin reported."
             default: null
+      coordination:
+        type: object
+        description: >
+          A station with several robots (robots:): how their cycles are kept apart in time. The meetings of
+          every two blocks are certified down to resolution_s (their forbidden start offsets are then up to
+          about twice that too wide); the waits are chosen by CP-SAT within time_limit_s.
+        additionalProperties: false
+        properties:
+          resolution_s: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "Smallest time cell of the meeting search [s] (default 0.01)."}
+          time_limit_s: {type: number, exclusiveMinimum: 0, maximum: 3600, description: "Wall-time cap of the scheduling [s] (default 60)."}
       sequence:
         type: object
         description: >

@@ -14,7 +14,7 @@ from ecomotion.prepared import prepared_station, write_prepared
 def main(input, output, params, log):
     start_log(log)
     p = params.prepare
-    prepared = prepared_station(p["file"], p["overrides"], CACHE_DIR)
+    prepared = prepared_station(p["file"], p["overrides"], CACHE_DIR, robot=p.get("robot"))
     if prepared.key != p["key"]:
         raise StationError(p["file"], "(file)", "changed while the workflow ran", "run the workflow again")
     write_prepared(prepared, output.station)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 RES = "results/{station}/{scenario}"
+CELL_RES = "results/{cell}/{scenario}/cell"  # a station with several robots: its coordination and cell reports
 CACHE_DIR = "results/.cache"  # prepared stations, casadi functions and solvers, all keyed by content
 
 PATHS = {
@@ -56,6 +57,15 @@ PATHS = {
     "report_line": {"table": "results/lines/{line}/line.parquet", "text": "results/lines/{line}/line.txt",
                     "png": "results/lines/{line}/takt.png", "svg": "results/lines/{line}/takt.svg",
                     "log": "results/lines/{line}/logs/report_line.log"},
+    "coordinate_cell": {"schedule": CELL_RES + "/ce{ce}/schedule.parquet", "waits": CELL_RES + "/ce{ce}/waits.parquet",
+                        "meetings": CELL_RES + "/ce{ce}/meetings.parquet", "cell": CELL_RES + "/ce{ce}/cell.parquet",
+                        "text": CELL_RES + "/ce{ce}/coordination.txt",
+                        "mcap": CELL_RES + "/ce{ce}/cell.mcap", "samples": CELL_RES + "/ce{ce}/samples.parquet",
+                        "png": CELL_RES + "/ce{ce}/gantt.png", "svg": CELL_RES + "/ce{ce}/gantt.svg",
+                        "log": "results/{cell}/{scenario}/logs/coordinate_cell_ce{ce}.log"},
+    "report_cell": {"cell": CELL_RES + "/cell.parquet", "segments": CELL_RES + "/segments.parquet",
+                    "station": CELL_RES + "/station.parquet", "text": CELL_RES + "/comparison.txt",
+                    "log": "results/{cell}/{scenario}/logs/report_cell.log"},
     "summarize_stations": {"table": "results/summary.parquet", "html": "results/summary.html",
                            "log": "results/logs/summarize_stations.log"},
 }
@@ -90,6 +100,13 @@ def ce_label(c: float) -> str:
 
 
 def station_path(stations_dir: str | Path, name: str) -> Path:
-    """A station's folder (``<name>/station.yaml``) or file (``<name>.yaml``) in the stations folder."""
+    """A station's folder (``<name>/station.yaml``) or file (``<name>.yaml``) in the stations folder; of one
+    robot of a station with several, ``<station>.<robot>``, the station's."""
     d = Path(stations_dir)
+    name = name.partition(".")[0]
     return d / name if (d / name).is_dir() else d / f"{name}.yaml"
+
+
+def station_robot(name: str) -> str | None:
+    """The robot of a station name ``<station>.<robot>`` (one robot of a station with several), else None."""
+    return name.partition(".")[2] or None

@@ -83,7 +83,8 @@ def ocp_params(p: PreparedStation, sg: Segment, c_e: float) -> dict:
 def prepare_params(p: PreparedStation) -> dict:
     """What the prepared record depends on: the station file, the scenario's overrides, the content key
     and the digests of the other files it read (a changed URDF or mesh prepares it again)."""
-    return {"file": p.file, "overrides": p.overrides, "key": p.key, "files": dict(sorted(p.files.items()))}
+    out = {"file": p.file, "overrides": p.overrides, "key": p.key, "files": dict(sorted(p.files.items()))}
+    return out if p.robot is None else {**out, "robot": p.robot}  # one robot of a station with several
 
 
 SEGMENT_PARAMS = {"plan_path": ("segment", lambda p, sg, ce: plan_params(p, sg)),

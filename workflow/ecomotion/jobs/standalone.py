@@ -18,7 +18,7 @@ from types import SimpleNamespace
 import yaml
 
 from ..cycle import segment_id
-from .layout import CACHE_DIR, PATHS, ce_label, inputs, outputs, station_path
+from .layout import CACHE_DIR, PATHS, ce_label, inputs, outputs, station_path, station_robot
 from .params import segment_params
 
 CONFIG_SCHEMA = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.yaml"
@@ -53,7 +53,8 @@ def standalone(rule: str, argv: list[str] | None = None) -> tuple:
     cfg = read_config(a.config)
     if a.scenario not in cfg["scenarios"]:
         ap.error(f"unknown scenario '{a.scenario}' (the config has {', '.join(cfg['scenarios'])})")
-    prepared = prepared_station(station_path(cfg["stations_dir"], a.station), cfg["scenarios"][a.scenario], CACHE_DIR)
+    prepared = prepared_station(station_path(cfg["stations_dir"], a.station), cfg["scenarios"][a.scenario], CACHE_DIR,
+                                robot=station_robot(a.station))
     segs = {sg.id: sg for sg in prepared.segments()}
     if a.segment not in segs:
         ap.error(f"unknown segment '{a.segment}' ({a.station} has {segment_id(0)} ... {segment_id(len(segs) - 1)})")

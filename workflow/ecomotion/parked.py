@@ -1,0 +1,52 @@
+"""Robots standing still in a cell (``parked_robots``): their links and tools as cell bodies.
+
+A station with several robots parks the others at their home for a robot with ``avoid: static``
+(:mod:`ecomotion.cell`). Each parked robot is built as a station's robot is (model or URDF, base,
+tool), placed at its configuration, and every collision body of its links and tool becomes a cell
+body ``<name>/<body>`` at its placement there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .bodies import Body
+from .errors import StationError
+
+
+def parked_bodies(raw: dict, meshes: dict | None = None) -> list[Body]:
+    """The cell bodies of every parked robot of a station definition (none without ``parked_robots``)."""
+    from .robot import build_robot
+
+    file = raw["_file"]
+    out: list[Body] = []
+    for i, p in enumerate(raw.get("parked_robots") or []):
+        f = f"parked_robots[{i}]"
+        robot = build_robot({"_file": file, "robot": p["robot"], "tool": p["tool"]}, meshes)
+        q = robot_configuration(file, f"{f}.joints_deg", p["joints_deg"], robot)
+        out += placed_bodies(robot, q, p["name"])
+    return out
+
+
+def robot_configuration(file, field, values, robot) -> np.ndarray:
+    """A station-file configuration of ``robot`` (deg, m) in rad and m, with its length and range checked."""
+    if values is None or len(values) != robot.nq:
+        raise StationError(file, field, f"has {0 if values is None else len(values)} values, the robot has "
+                                        f"{robot.nq} joints")
+    q = robot.from_station(values)
+    for k, jn in enumerate(robot.joint_names):
+        if not robot.q_lower[k] - 1e-12 <= q[k] <= robot.q_upper[k] + 1e-12:
+            raise StationError(file, f"{field}[{k}]", f"{values[k]} {robot.unit(k)} is outside {jn}'s range "
+                                                      f"{robot.show_range(k)}")
+    return q
+
+
+def placed_bodies(robot, q: np.ndarray, prefix: str) -> list[Body]:
+    """Every collision body of ``robot`` (links and tool) at configuration q, placed in the station frame."""
+    model, data = robot.model, robot.model.createData()
+    gdata = pin.GeometryData(robot.geometry)
+    pin.forwardKinematics(model, data, np.asarray(q, float))
+    pin.updateGeometryPlacements(model, data, robot.geometry, gdata)
+    return [Body(f"{prefix}/{g.name}", g.geometry, pin.SE3(gdata.oMg[k]))
+            for k, g in enumerate(robot.geometry.geometryObjects)]
