@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= 2
 
-.PHONY: venv run line sequence test lint report lock clean
+.PHONY: venv run line sequence cell test lint report lock clean
 
 venv: $(VENV)/.installed
 
@@ -27,6 +27,9 @@ line: venv
 sequence: venv
 	$(BIN)/snakemake --cores $(CORES) --configfile config/sequence/config.yaml
 	$(BIN)/snakemake --report results/sequence_report.html --configfile config/sequence/config.yaml
+
+cell: venv
+	$(BIN)/snakemake --cores $(CORES) --configfile config/cell/config.yaml
 
 test: venv
 	$(BIN)/python -m pytest -q --durations=20 tests

@@ -21,6 +21,7 @@ include: "workflow/rules/timing.smk"
 include: "workflow/rules/ocp.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/line.smk"
+include: "workflow/rules/cell.smk"
 
 
 rule all:
@@ -31,6 +32,7 @@ rule all:
         ],
         report_targets(),
         [PATHS["report_line"][k].format(line=name) for name in LINES for k in ("table", "text", "png")],
+        cell_targets(),
     default_target: True
 
 

@@ -38,6 +38,8 @@ FORBIDDEN = {
     "sweep_pair": {"casadi", "pandas", "matplotlib", "jsonschema"},
     "order_welds": SOLVERS | {"matplotlib", "pinocchio", "coal"},
     "order_path": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "coordinate_cell": SOLVERS | {"jsonschema", "scipy"},
+    "report_cell": SOLVERS | {"matplotlib", "pinocchio", "coal"},
 }
 
 

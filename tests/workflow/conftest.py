@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from runs import SEQUENCE_CONFIG, TEST_CONFIG, clone_run, copy_project
+from runs import CELL_CONFIG, SEQUENCE_CONFIG, TEST_CONFIG, clone_run, copy_project
 
 
 @pytest.fixture(scope="session")
@@ -33,6 +33,18 @@ def sequence_run(tmp_path_factory):
     --configfile config/sequence_test/config.yaml`): its 12 pair jobs, the order, steps (i)-(iii) on it."""
     d = copy_project(tmp_path_factory.mktemp("sequence_run"), stations=("tiny_sequence",))
     r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--configfile", SEQUENCE_CONFIG], cwd=d,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return d
+
+
+@pytest.fixture(scope="session")
+def cell_run(tmp_path_factory):
+    """A project copy in which the two-robot station ran to the end (`snakemake --cores 2 --configfile
+    config/cell_test/config.yaml`): both robots' steps (i)-(iii) as tiny_cell.left and tiny_cell.right,
+    then the coordination and the cell's tables."""
+    d = copy_project(tmp_path_factory.mktemp("cell_run"), stations=("tiny_cell",))
+    r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--configfile", CELL_CONFIG], cwd=d,
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     return d

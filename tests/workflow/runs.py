@@ -22,6 +22,7 @@ from compare_results import differences  # noqa: E402  (the README's comparison 
 
 TEST_CONFIG = "config/test/config.yaml"
 SEQUENCE_CONFIG = "config/sequence_test/config.yaml"  # the weld-sequencing station tiny_sequence
+CELL_CONFIG = "config/cell_test/config.yaml"  # the two-robot station tiny_cell
 PER_SEGMENT = ("plan_path", "tune_velocity", "solve_ocp")
 
 

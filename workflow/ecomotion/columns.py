@@ -361,5 +361,63 @@ ORDERS = _table(
     ("solve_time_s", "float", "wall time of the ordering [s]"),
 )
 
+# -- a station with several robots (ecomotion.cell, ecomotion.coordination) ------------------------
+CELL_SCHEDULE = _table(
+    "cell/ce<c_e>/schedule.parquet",
+    ("robot", "str", "the robot"),
+    ("block", "int", "the robot's block: segment k's motion and the weld it ends at (-1: the hold after the last)"),
+    ("segment", "str", "the segment of the block (seg00, ...; empty for the final hold)"),
+    ("kind", "str", "wait, move, approach, weld, depart, or done (standing after its last block until the cell's cycle ends)"),
+    ("label", "str", "the move (from -> to) or the weld"),
+    ("start_s", "float", "start in the cell's cycle [s]"),
+    ("end_s", "float", "end [s]"),
+    ("duration_s", "float", "end - start [s]"),
+)
+CELL_WAITS = _table(
+    "cell/ce<c_e>/waits.parquet",
+    ("robot", "str", "the robot that waits"),
+    ("block", "int", "the block it waits before"),
+    ("segment", "str", "the segment it waits before (at its start: home or a weld's approach point)"),
+    ("at", "str", "where it stands while waiting"),
+    ("wait_s", "float", "the wait [s]"),
+    ("needed", "bool", "removing this wait alone (its later blocks start that much earlier) breaks a certified meeting"),
+    ("meets", "str", "what would meet without it: the blocks (robot, segment, move) or standing robot, and the closest bodies"),
+)
+CELL_MEETINGS = _table(
+    "cell/ce<c_e>/meetings.parquet",
+    ("kind", "str", "blocks (two blocks moving), hold (a robot standing against a block) or holds (two standing)"),
+    ("robot_a", "str", "first robot"),
+    ("block_a", "int", "its block (kind hold, holds: the hold index: before block k, or after the last)"),
+    ("robot_b", "str", "second robot"),
+    ("block_b", "int", "its block (kind holds: its hold)"),
+    ("forbidden_s", "str", "the forbidden start offsets s_b - s_a (blocks) or block times of b (hold) [s], rounded outward"),
+    ("closest_m", "float", "smallest distance seen between the two (negative: penetration) [m]"),
+    ("bodies", "str", "the two closest bodies"),
+)
+CELL = _table(
+    "cell/cell.parquet",
+    ("c_e", "float", "the weight of the robots' motions (their optimised motion at it, else the velocity-tuned)"),
+    ("robot", "str", "a robot, or cell for the coordinated cell"),
+    ("status", "str", "cell rows: ok (schedule found and certified), failed (why in reason); robot rows: ok or incomplete"),
+    ("reason", "str", "why it failed (empty otherwise)"),
+    ("blocks", "int", "blocks of the robot (segments), or of all robots"),
+    ("busy_s", "float", "motion, approach/depart and process time of the robot (cell: of the slowest robot) [s]"),
+    ("wait_s", "float", "the robot's waits (cell: all robots') [s]"),
+    ("waits", "int", "waits longer than zero"),
+    ("finish_s", "float", "when the robot is back (cell: the later robot's finish, the coordinated travel cycle) [s]"),
+    ("cycle_time_s", "float", "cell rows: finish_s plus the station's fixed time (part transfer) [s]"),
+    ("takt_s", "float", "the takt (NaN: none given) [s]"),
+    ("takt_margin_s", "float", "takt - cycle time (negative: misses the takt) [s]"),
+    ("uncoordinated_meet", "bool", "cell rows: started together without waits, the robots meet (the certificate fails)"),
+    ("uncoordinated_meet_at_s", "float", "where that certificate first fails [s]"),
+    ("min_clearance_m", "float", "smallest robot-robot distance at the certified checks of the coordinated cycle [m]"),
+    ("certificate_checks", "int", "checks of that certificate (all pairs of robots)"),
+    ("meetings", "int", "certified meetings found between blocks and holds"),
+    ("schedule_status", "str", "optimal (both objectives proved by CP-SAT) or best_found (time limit)"),
+    ("solver", "str", "the scheduling solver and its statuses"),
+    ("solve_time_s", "float", "wall time of the scheduling [s]"),
+    ("meetings_time_s", "float", "wall time of finding the meetings [s]"),
+)
+
 TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, LINE, SAMPLES,
-          MOVES, PAIRS, ORDERS)
+          MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL)

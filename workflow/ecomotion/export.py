@@ -143,17 +143,23 @@ def cycle_samples(robot: Robot, parts: list[tuple[int, str, MidpointTrajectory |
             arrays[key][sel] = s[key]
         cols["segment"][sel] = k
         cols["method"][sel] = m
-    df = pd.DataFrame({"t_s": times, "segment": cols["segment"], "method": cols["method"].astype(str)})
+    df = _with_state(pd.DataFrame({"t_s": times, "segment": cols["segment"], "method": cols["method"].astype(str)}),
+                     arrays, n)
+    meta = {"rate_hz": rate_hz, "duration_s": total, "joint_names": list(robot.joint_names),
+            "segment_start_s": {str(k): float(starts[p]) for p, (k, _, _) in enumerate(present)},
+            "methods": {str(k): m for k, m, _ in present}, "missing_segments": missing}
+    return df, meta
+
+
+def _with_state(df: pd.DataFrame, arrays: dict, n: int) -> pd.DataFrame:
+    """The sample columns q, qd, qdd, u per joint and the TCP pose, from :func:`sample_motion`'s arrays."""
     for name, unit, key in (("q", "rad", "q"), ("qd", "rad_s", "qd"), ("qdd", "rad_s2", "qdd"), ("u", "nm", "u")):
         for j, c in enumerate(joint_cols(name, unit, n)):
             df[c] = arrays[key][:, j]
     tcp = np.hstack([arrays["tcp_position"], arrays["tcp_quaternion"]])
     for j, c in enumerate(TCP_COLS):
         df[c] = tcp[:, j]
-    meta = {"rate_hz": rate_hz, "duration_s": total, "joint_names": list(robot.joint_names),
-            "segment_start_s": {str(k): float(starts[p]) for p, (k, _, _) in enumerate(present)},
-            "methods": {str(k): m for k, m, _ in present}, "missing_segments": missing}
-    return df, meta
+    return df
 
 
 def _stamp(t: float) -> dict:
@@ -210,3 +216,63 @@ def read_mcap(path: str | Path) -> dict[str, list[tuple[int, dict]]]:
         for _, channel, message in make_reader(f).iter_messages(log_time_order=True):
             out.setdefault(channel.topic, []).append((message.log_time, json.loads(message.data)))
     return out
+
+
+def sample_timeline(robot: Robot, motion, times: np.ndarray) -> dict[str, np.ndarray]:
+    """As :func:`sample_motion`, for a robot's motion over a coordinated cell's cycle
+    (:class:`ecomotion.coordination.motion.Motion`: constant acceleration per interval)."""
+    times = np.asarray(times, float)
+    q, qd = motion.sample(times)
+    qdd = motion.a[motion._k(times)]
+    model, data = robot.model, robot.model.createData()
+    u = np.empty_like(q)
+    pos, quat = np.empty((len(times), 3)), np.empty((len(times), 4))
+    for i in range(len(times)):
+        direction = np.sign(qd[i])
+        u[i] = rnea(model, data, q[i], qd[i], qdd[i], robot.friction, direction)
+        pin.framesForwardKinematics(model, data, q[i])
+        M = data.oMf[robot.tcp_frame]
+        pos[i] = M.translation
+        quat[i] = pin.Quaternion(M.rotation).coeffs()
+    return {"q": q, "qd": qd, "qdd": qdd, "u": u, "tcp_position": pos, "tcp_quaternion": quat}
+
+
+def timeline_samples(robot: Robot, motion, rate_hz: float = SAMPLE_RATE_HZ) -> pd.DataFrame:
+    """A robot's coordinated motion sampled from 0 to its end at ``rate_hz``: the columns of
+    :func:`cycle_samples` (``segment`` and ``method`` left out: the schedule says what happens when)."""
+    times = np.arange(int(np.floor(motion.duration * rate_hz + 1e-9)) + 1) / rate_hz
+    s = sample_timeline(robot, motion, times)
+    return _with_state(pd.DataFrame({"t_s": times}), s, robot.nq)
+
+
+def write_cell_mcap(samples: dict[str, pd.DataFrame], joint_names: dict[str, list], path: str | Path,
+                    metadata: dict | None = None) -> None:
+    """Several robots in one MCAP file: per robot ``/<robot>/joint_states`` and ``/<robot>/tcp_pose``,
+    and ``/tf`` with the transform ``station`` -> ``<robot>/tcp`` of each (so a viewer plays the cell)."""
+    from mcap.writer import Writer
+
+    with atomic_output(path) as tmp, open(tmp, "wb") as f:
+        w = Writer(f)
+        w.start(profile="", library="ecomotion")
+        sids = {name: w.register_schema(name=name, encoding="jsonschema", data=json.dumps(SCHEMAS[name]).encode())
+                for name in SCHEMAS}
+        channel = {}
+        for r in samples:
+            for topic, schema in (("joint_states", "foxglove.JointStates"), ("tcp_pose", "foxglove.PoseInFrame")):
+                channel[f"/{r}/{topic}"] = w.register_channel(topic=f"/{r}/{topic}", message_encoding="json",
+                                                              schema_id=sids[schema])
+        channel["/tf"] = w.register_channel(topic="/tf", message_encoding="json", schema_id=sids["foxglove.FrameTransform"])
+        out = []
+        for r, df in samples.items():
+            for topic, ns, msg in messages(df, list(joint_names[r])):
+                if topic == "/tf":
+                    msg = {**msg, "child_frame_id": f"{r}/{TCP_FRAME}"}
+                    out.append(("/tf", ns, msg))
+                else:
+                    out.append((f"/{r}{topic}", ns, msg))
+        out.sort(key=lambda m: m[1])
+        for seq, (topic, ns, msg) in enumerate(out):
+            w.add_message(channel[topic], log_time=ns, data=json.dumps(msg).encode(), publish_time=ns, sequence=seq)
+        if metadata:
+            w.add_metadata("ecomotion", {k: v if isinstance(v, str) else json.dumps(v) for k, v in metadata.items()})
+        w.finish()

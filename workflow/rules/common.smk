@@ -11,7 +11,8 @@ from ecomotion.errors import EcomotionError
 from ecomotion.jobs import layout
 from ecomotion.jobs import params as job_params
 from ecomotion.line import line_path, load_line
-from ecomotion.prepared import CheckFailed, prepared_stations
+from ecomotion.cell import cell_robots, file_is_cell, station_name as cell_station
+from ecomotion.prepared import CheckFailed, prepared_stations, station_file
 from ecomotion.sequencing import NAME_PATTERN, pairs as sequence_pairs
 from ecomotion.weld_order import ordered_segment, read_order
 
@@ -19,7 +20,8 @@ validate(config, "../schemas/config.schema.yaml", set_default=True)
 
 
 wildcard_constraints:
-    station=r"[A-Za-z0-9_]+",
+    station=r"[A-Za-z0-9_]+(?:\.[A-Za-z0-9_]+)?",
+    cell=r"[A-Za-z0-9_]+",
     line=r"[A-Za-z0-9_]+",
     scenario=r"[A-Za-z0-9_]+",
     segment=r"seg\d\d",
@@ -43,15 +45,40 @@ def _lines():
 LINES = _lines()
 
 
+def _cells():
+    """{station: [its robots]} of every station of the run with several robots (ecomotion.cell)."""
+    out = {}
+    try:
+        for name in config["stations"]:
+            f = station_file(layout.station_path(config["stations_dir"], name))
+            if file_is_cell(f):
+                out[name] = [r for r, _ in cell_robots(f)]
+    except EcomotionError as e:
+        sys.exit(f"ecomotion: bad station: {' '.join(str(e).split())}")
+    return out
+
+
+CELL_ROBOTS = _cells()
+
+
+def _robot_stations(names):
+    """The run's stations, each robot of a station with several as its own station <station>.<robot>."""
+    out = []
+    for n in names:
+        out += [cell_station(n, r) for r in CELL_ROBOTS[n]] if n in CELL_ROBOTS else [n]
+    return out
+
+
 def _prepared():
     """Every (station, scenario) of the run and of its lines, checked (or found in the cache); a bad one
     ends the run here, before any job, with one line."""
     unknown = [sc for sc in config["run_scenarios"] if sc not in config["scenarios"]]
     if unknown:
         sys.exit(f"ecomotion: config: run_scenarios: unknown scenario '{unknown[0]}'")
-    keys = [(name, sc) for name in config["stations"] for sc in config["run_scenarios"]]
+    keys = [(name, sc) for name in _robot_stations(config["stations"]) for sc in config["run_scenarios"]]
     keys += [k for ln in LINES.values() for k in ((s.station, s.scenario) for s in ln.stations) if k not in keys]
-    pairs = [((name, sc), (layout.station_path(config["stations_dir"], name), config["scenarios"][sc]))
+    pairs = [((name, sc), (layout.station_path(config["stations_dir"], name), config["scenarios"][sc],
+                           layout.station_robot(name)))
              for name, sc in dict.fromkeys(keys)]
     try:
         return prepared_stations(pairs, layout.CACHE_DIR)
@@ -66,7 +93,10 @@ def _prepared():
 
 
 PREPARED = _prepared()
-STATIONS = list(PREPARED)  # (station, scenario) pairs in the config's order
+STATIONS = list(PREPARED)  # (station, scenario) pairs in the config's order (a cell's robots each their own)
+# (station with several robots, scenario) -> its robots' stations <station>.<robot>
+CELLS = {(c, sc): [cell_station(c, r) for r in robots] for c, robots in CELL_ROBOTS.items()
+         for sc in config["run_scenarios"]}
 PREPARED_STATION = ancient(PATHS["prepare_station"]["station"])  # built without solving; params decide reruns
 SEGMENTS = {key: p.segments() for key, p in PREPARED.items()}
 

@@ -371,3 +371,45 @@ def takt_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
     fig.suptitle(f"{title}: cycle time per station against the takt (hatched: velocity tuned, plain: optimised)",
                  fontsize=10)
     return save(fig, stem)
+
+
+# -- a cell's robots in time ------------------------------------------------------------------
+GANTT_COLORS = {"move": "tab:blue", "approach": "tab:cyan", "depart": "tab:cyan", "weld": "tab:orange",
+                "wait": "tab:red", "done": "0.85"}
+
+
+def gantt_figure(schedule: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
+    """Every robot's cycle as a timeline (moving, approach/depart, welding, waiting, done): the
+    coordinated cell (:data:`~ecomotion.columns.CELL_SCHEDULE` rows); each wait labelled with its length."""
+    robots = list(dict.fromkeys(schedule["robot"]))
+    end = float(schedule["end_s"].max()) if len(schedule) else 1.0
+    fig, ax = plt.subplots(figsize=(12, 1.2 + 0.9 * len(robots)))
+    for y, r in enumerate(robots):
+        rows = schedule[schedule["robot"] == r]
+        for _, p in rows.iterrows():
+            if p["duration_s"] <= 0:
+                continue
+            ax.broken_barh([(p["start_s"], p["duration_s"])], (y - 0.35, 0.7), facecolors=GANTT_COLORS[p["kind"]],
+                           edgecolor="white" if p["kind"] != "wait" else "darkred", linewidth=0.5,
+                           hatch="//" if p["kind"] == "wait" else None)
+            if p["kind"] == "wait":
+                ax.text(p["start_s"] + 0.5 * p["duration_s"], y, f"wait {p['duration_s']:.2f} s", ha="center",
+                        va="center", fontsize=7, color="darkred",
+                        bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1})
+            elif p["kind"] == "move" and p["duration_s"] > 0.04 * end:
+                ax.text(p["start_s"] + 0.5 * p["duration_s"], y, p["segment"], ha="center", va="center", fontsize=6,
+                        color="white")
+    ax.set_yticks(range(len(robots)), robots)
+    ax.set_ylim(-0.7, len(robots) - 0.2)
+    ax.set_xlim(0, end * 1.01)
+    ax.invert_yaxis()
+    ax.set_xlabel("time in the cycle [s]")
+    handles = [matplotlib.patches.Patch(facecolor=c, label=k, hatch="//" if k == "wait" else None)
+               for k, c in GANTT_COLORS.items() if k != "depart"]
+    handles[1].set_label("approach / depart")
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.35 if len(robots) < 3 else -0.2),
+              ncol=len(handles), fontsize=8, frameon=False)
+    ax.grid(axis="x", alpha=0.3)
+    ax.set_title(title)
+    fig.tight_layout()
+    return save(fig, stem)

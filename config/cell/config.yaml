@@ -1,0 +1,9 @@
+# The two-robot station of the paper's Fig. 4 (make cell): both IRB 6640s planned, tuned and optimised as
+# the stations fig4_cell.left and fig4_cell.right, then coordinated in time (results/fig4_cell/base/cell/).
+stations_dir: stations
+stations:
+  - fig4_cell
+scenarios:
+  base: {}
+run_scenarios:
+  - base
