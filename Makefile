@@ -30,6 +30,7 @@ sequence: venv
 
 cell: venv
 	$(BIN)/snakemake --cores $(CORES) --configfile config/cell/config.yaml
+	$(BIN)/snakemake --report results/cell_report.html --configfile config/cell/config.yaml
 
 test: venv
 	$(BIN)/python -m pytest -q --durations=20 tests

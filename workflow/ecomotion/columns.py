@@ -1,9 +1,7 @@
 """The columns of every table the workflow writes: name, type and meaning, each table in one place.
 
-A :class:`Table` makes every row of its table, the ok and the failed ones alike
-(:meth:`Table.row`): the columns in their order, a value missing from a failed row filled in by
-its type (NaN for a measurement, 0 for a count, "" for text, False for a flag), an unknown
-name refused. The README lists the same columns (a test compares them). Joint columns are
+Each is a :class:`~ecomotion.table.Table`, which makes every row of its table, the ok and the
+failed ones alike. The README lists the same columns (a test compares them). Joint columns are
 patterns: ``q*_rad`` is ``q1_rad``, ``q2_rad``, ... in the robot's joint order.
 
 Nothing here imports pandas or pyarrow: the segment jobs write their rows with pyarrow
@@ -12,55 +10,7 @@ Nothing here imports pandas or pyarrow: the segment jobs write their rows with p
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
-KINDS = {"int": 0, "float": math.nan, "bool": False, "str": ""}  # the value of a column a row leaves out
-
-
-@dataclass(frozen=True)
-class Column:
-    name: str
-    kind: str  # int, float, bool, str
-    meaning: str
-
-
-@dataclass(frozen=True)
-class Table:
-    """The columns of one table, in order."""
-
-    name: str
-    columns: tuple[Column, ...]
-
-    @property
-    def names(self) -> list[str]:
-        return [c.name for c in self.columns]
-
-    @property
-    def meanings(self) -> dict[str, str]:
-        return {c.name: c.meaning for c in self.columns}
-
-    def row(self, **values) -> dict:
-        """One row with every column, in order; what ``values`` leave out is filled in by its type."""
-        unknown = set(values) - set(self.names)
-        if unknown:
-            raise KeyError(f"{self.name}: no column {', '.join(sorted(unknown))}")
-        return {c.name: _cast(c.kind, values[c.name]) if c.name in values else KINDS[c.kind] for c in self.columns}
-
-
-def _cast(kind: str, v):
-    if kind == "float":
-        return float(v)
-    if kind == "int":
-        return int(v)
-    if kind == "bool":
-        return bool(v)
-    return str(v)
-
-
-def _table(name: str, *cols: tuple[str, str, str]) -> Table:
-    return Table(name, tuple(Column(*c) for c in cols))
-
+from .table import KINDS, Column, Table, table as _table  # noqa: F401 (Column, KINDS, Table re-exported)
 
 # -- per segment (the jobs plan_path, tune_velocity, solve_ocp) ------------------------------------
 PLAN_STATS = _table(

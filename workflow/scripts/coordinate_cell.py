@@ -75,7 +75,7 @@ def main(input, output, params, log):
     print(text)
     sched = pd.DataFrame(res.rows["schedule"] if res.ok else [], columns=CELL_SCHEDULE.names)
     gantt_figure(sched, f"{params.title}, c_e = {params.c_e:g}: "
-                        + (f"coordinated cycle {res.schedule.cycle_ticks / 1000:.2f} s" if res.ok else "not coordinated"),
+                        + (f"coordinated cycle {res.rows['cell'][-1]['finish_s']:.2f} s" if res.ok else "not coordinated"),
                  output.png.removesuffix(".png"))
     samples = {ri.name: timeline_samples(ri.robot, res.timelines[ri.name], params.rate_hz) for ri in robots} \
         if res.ok else {}

@@ -399,16 +399,11 @@ def gantt_figure(schedule: pd.DataFrame, title: str, stem: str | Path) -> list[P
             elif p["kind"] == "move" and p["duration_s"] > 0.04 * end:
                 ax.text(p["start_s"] + 0.5 * p["duration_s"], y, p["segment"], ha="center", va="center", fontsize=6,
                         color="white")
-    ax.set_yticks(range(len(robots)), robots)
-    ax.set_ylim(-0.7, len(robots) - 0.2)
-    ax.set_xlim(0, end * 1.01)
-    ax.invert_yaxis()
+    ax.set(yticks=range(len(robots)), yticklabels=robots, ylim=(len(robots) - 0.2, -0.7), xlim=(0, end * 1.01))
     ax.set_xlabel("time in the cycle [s]")
-    handles = [matplotlib.patches.Patch(facecolor=c, label=k, hatch="//" if k == "wait" else None)
-               for k, c in GANTT_COLORS.items() if k != "depart"]
-    handles[1].set_label("approach / depart")
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.35 if len(robots) < 3 else -0.2),
-              ncol=len(handles), fontsize=8, frameon=False)
+    handles = [matplotlib.patches.Patch(facecolor=c, label=k.replace("approach", "approach / depart"),
+                                        hatch="//" if k == "wait" else None) for k, c in GANTT_COLORS.items() if k != "depart"]
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=len(handles), fontsize=8, frameon=False)
     ax.grid(axis="x", alpha=0.3)
     ax.set_title(title)
     fig.tight_layout()

@@ -1,0 +1,48 @@
+# Inputs and params of the cell rules (cell.smk): a station with several robots, each run as the station
+# <station>.<robot>; its robots' files in the file's robot order. No algorithms here.
+
+
+def cell_robots_of(wc):
+    return CELLS[(wc.cell, wc.scenario)]
+
+
+def cell_prepared(wc):
+    return [PREPARED[(s, wc.scenario)] for s in cell_robots_of(wc)]
+
+
+def cell_files(template):
+    """One file per robot of the cell (its station's), in the file's robot order."""
+    return lambda wc: [template.format(station=s, scenario=wc.scenario) for s in cell_robots_of(wc)]
+
+
+def cell_cycle_files(method):
+    """Every robot's trajectories of one method at the job's weight, robot after robot, in cycle order."""
+    return lambda wc: [f for s in cell_robots_of(wc) for f in
+                       expand(PATHS[METHOD_RULES[method]]["trajectory"], station=s, scenario=wc.scenario,
+                              segment=segment_ids(s, wc.scenario), ce=wc.ce)]
+
+
+def coordinate_params(wc):
+    ps = cell_prepared(wc)
+    s = ps[0].settings
+    c = s.get("coordination") or {}
+    return {"robots": [{"robot": layout.station_robot(p.name), "segments": len(SEGMENTS[(p.name, wc.scenario)]),
+                        "geometry": p.geometry_digest} for p in ps],
+            "clearance_m": float(s["clearance_m"]), "fixed_time_s": float(s["process"]["fixed_time_s"]),
+            "takt_s": s["process"]["takt_s"],
+            "coordination": {"resolution_s": float(c.get("resolution_s", 0.01)),
+                             "time_limit_s": float(c.get("time_limit_s", 60.0))}}
+
+
+def cell_ce_labels(cell, scenario):
+    return ce_labels(CELLS[(cell, scenario)][0], scenario)
+
+
+def cell_targets():
+    """Every cell's coordination at every weight and its tables."""
+    out = []
+    for (cell, sc) in CELLS:
+        out += [PATHS["report_cell"]["text"].format(cell=cell, scenario=sc)]
+        for ce in cell_ce_labels(cell, sc):
+            out += [PATHS["coordinate_cell"][k].format(cell=cell, scenario=sc, ce=ce) for k in ("png", "mcap")]
+    return out
