@@ -176,3 +176,14 @@ def test_avoid_static_parks_the_other_robot_at_home(tmp_path):
         assert c.phi_env == pytest.approx(min(d, cm.clearance(q).phi_env), abs=1e-9)
         assert min(d, 10.0) == pytest.approx(min(c.phi_env if c.pair_env[1].startswith("env/right/") else 10.0, d),
                                              abs=1e-6)
+
+
+def test_robots_whose_homes_meet_are_refused(tmp_path):
+    """Both robots start and end at home: homes within d_c of each other are refused before any job."""
+    f = tmp_path / "station.yaml"
+    f.write_text(CELL.read_text().replace("home: {joints_deg: [-60, -10]}", "home: {joints_deg: [0, 40]}"))
+    with pytest.raises(StationError, match=r"robots\[1\]\.home\.joints_deg: at home, in collision: .* env/left/"):
+        load_station(f, None, "right")
+    fig4 = ROOT / "stations" / "fig4_cell" / "station.yaml"
+    with pytest.raises(StationError, match=r"settings\.sequence\.order: a station with several robots"):
+        load_station(fig4, {"sequence": {"order": "optimise"}}, "left")
