@@ -187,8 +187,14 @@ def test_editing_one_weld_changes_only_its_two_segments(tmp_path):
 @pytest.mark.parametrize("name", sorted(p.parent.name for p in TINY.parents[1].glob("*/station.yaml")))
 def test_every_shipped_station_is_accepted(name):
     """Every station in stations/ passes the checks a run makes first (a check that tightens, such as
-    the tool modelled to its tip or the approach points, must not leave a shipped station unusable)."""
-    st = load_station(TINY.parents[1] / name)
-    assert st.welds and all(np.isfinite(q).all() for q in st.welds)
-    for a in st.approaches:
-        assert a.distance_m > 0 or st.settings.allow_zero_approach
+    the tool modelled to its tip or the approach points, must not leave a shipped station unusable); a
+    station with several robots, each of its robots' stations."""
+    from ecomotion.cell import cell_robots, file_is_cell
+
+    f = TINY.parents[1] / name / "station.yaml"
+    robots = [r for r, _ in cell_robots(f)] if file_is_cell(f) else [None]
+    for robot in robots:
+        st = load_station(f, None, robot)
+        assert st.welds and all(np.isfinite(q).all() for q in st.welds)
+        for a in st.approaches:
+            assert a.distance_m > 0 or st.settings.allow_zero_approach
