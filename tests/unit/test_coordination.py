@@ -187,3 +187,22 @@ def test_robots_whose_homes_meet_are_refused(tmp_path):
     fig4 = ROOT / "stations" / "fig4_cell" / "station.yaml"
     with pytest.raises(StationError, match=r"settings\.sequence\.order: a station with several robots"):
         load_station(fig4, {"sequence": {"order": "optimise"}}, "left")
+
+
+def test_a_static_robot_s_jobs_build_the_parked_robot_from_the_cell_record(tmp_path):
+    """avoid: static changes the robot's geometry digest (its segment jobs rerun) and its cell record, from
+    which the jobs build the cell, holds the parked robot."""
+    from ecomotion.build import load_cell
+    from ecomotion.prepared import prepare, store
+
+    f = tmp_path / "station.yaml"
+    f.write_text(CELL.read_text().replace("avoid: coordinated", "avoid: static", 1))
+    static, free = prepare(f, None, "left"), prepare(CELL, None, "left")
+    assert static.robot == free.robot == "left"
+    assert static.geometry_digest != free.geometry_digest and static.digests["robot"] == free.digests["robot"]
+    store(static, tmp_path / "cache")
+    cell = load_cell(static.geometry_digest, D_C, tmp_path / "cache")
+    names = [b.name for b in cell.environment]
+    assert "floor" in names and "right/tool/gun_body" in names
+    cm = cell.collision_model()
+    assert cm.phi(np.array(static.home)) >= D_C
