@@ -189,10 +189,10 @@ def test_every_shipped_station_is_accepted(name):
     """Every station in stations/ passes the checks a run makes first (a check that tightens, such as
     the tool modelled to its tip or the approach points, must not leave a shipped station unusable); a
     station with several robots, each of its robots' stations."""
-    from ecomotion.cell import cell_robots, file_is_cell
+    from ecomotion.cell import cell_robot_names
 
     f = TINY.parents[1] / name / "station.yaml"
-    robots = [r for r, _ in cell_robots(f)] if file_is_cell(f) else [None]
+    robots = cell_robot_names(f) or [None]
     for robot in robots:
         st = load_station(f, None, robot)
         assert st.welds and all(np.isfinite(q).all() for q in st.welds)

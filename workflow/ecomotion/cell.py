@@ -126,20 +126,12 @@ def cell_field(file, raw: dict, robot: str, field: str) -> str:
     return field
 
 
-def cell_robots(file) -> list[tuple[str, str]]:
-    """(robot name, avoid) of every robot of a cell file, in the file's order (read without any check
-    beyond the robots list's)."""
-    from .yamlfile import load_mapping
-
-    raw = load_mapping(Path(file), "station")
-    return [(r["name"], r.get("avoid", "coordinated")) for r in robot_entries(file, raw)]
-
-
-def file_is_cell(file) -> bool:
-    """Does the station file list several robots? (reads the YAML; a missing file is not a cell)."""
+def cell_robot_names(file) -> list[str]:
+    """The robots of a station file with several, in the file's order; [] for a one-robot (or missing) file."""
     from .yamlfile import load_mapping
 
     p = Path(file)
     if not p.is_file():
-        return False
-    return is_cell(load_mapping(p, "station"))
+        return []
+    raw = load_mapping(p, "station")
+    return robot_names(file, raw) if is_cell(raw) else []

@@ -12,34 +12,21 @@ import numpy as np
 import pinocchio as pin
 
 from .bodies import Body
-from .errors import StationError
 
 
 def parked_bodies(raw: dict, meshes: dict | None = None) -> list[Body]:
     """The cell bodies of every parked robot of a station definition (none without ``parked_robots``)."""
     from .robot import build_robot
+    from .station import configuration
 
     file = raw["_file"]
     out: list[Body] = []
     for i, p in enumerate(raw.get("parked_robots") or []):
         f = f"parked_robots[{i}]"
         robot = build_robot({"_file": file, "robot": p["robot"], "tool": p["tool"]}, meshes)
-        q = robot_configuration(file, f"{f}.joints_deg", p["joints_deg"], robot)
+        q = configuration(file, f"{f}.joints_deg", p["joints_deg"], robot)
         out += placed_bodies(robot, q, p["name"])
     return out
-
-
-def robot_configuration(file, field, values, robot) -> np.ndarray:
-    """A station-file configuration of ``robot`` (deg, m) in rad and m, with its length and range checked."""
-    if values is None or len(values) != robot.nq:
-        raise StationError(file, field, f"has {0 if values is None else len(values)} values, the robot has "
-                                        f"{robot.nq} joints")
-    q = robot.from_station(values)
-    for k, jn in enumerate(robot.joint_names):
-        if not robot.q_lower[k] - 1e-12 <= q[k] <= robot.q_upper[k] + 1e-12:
-            raise StationError(file, f"{field}[{k}]", f"{values[k]} {robot.unit(k)} is outside {jn}'s range "
-                                                      f"{robot.show_range(k)}")
-    return q
 
 
 def placed_bodies(robot, q: np.ndarray, prefix: str) -> list[Body]:

@@ -179,7 +179,7 @@ def _approach_m(file, field, mm, d_c: float, zero_ok: bool) -> float:
     return mm / 1000.0
 
 
-def _config(file, field, values, robot: Robot) -> np.ndarray:
+def configuration(file, field, values, robot: Robot) -> np.ndarray:
     """A station-file configuration (deg for revolute, m for prismatic joints) in rad and m, within limits."""
     if len(values) != robot.nq:
         units = ", ".join(f"{jn} [{robot.unit(k)}]" for k, jn in enumerate(robot.joint_names))
@@ -272,7 +272,7 @@ def _load_station(raw: dict, overrides: dict | None) -> Station:
     # the jobs that build the robot from a prepared record read them from the same cache entry).
     robot, matrix = selfcollision.with_derived_pairs(file, raw["robot"], robot, settings.clearance_m)
     cm = CollisionModel(robot, env, settings.clearance_m)
-    home = _config(file, "home.joints_deg", raw["home"]["joints_deg"], robot)
+    home = configuration(file, "home.joints_deg", raw["home"]["joints_deg"], robot)
     check_configuration(file, "home.joints_deg", home, robot, cm)
     if not raw["welds"]:
         raise StationError(file, "welds", "the weld sequence is empty")
@@ -289,7 +289,7 @@ def _load_station(raw: dict, overrides: dict | None) -> Station:
         dist = (_approach_m(file, f"{f}.approach_mm", w["approach_mm"], cm.d_c, settings.allow_zero_approach)
                 if "approach_mm" in w else settings.approach_m)
         if "joints_deg" in w:
-            q = _config(file, f"{f}.joints_deg", w["joints_deg"], robot)
+            q = configuration(file, f"{f}.joints_deg", w["joints_deg"], robot)
             target = tcp_pose(robot, q)
         else:
             t = w["tcp"]

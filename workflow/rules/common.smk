@@ -11,7 +11,7 @@ from ecomotion.errors import EcomotionError
 from ecomotion.jobs import layout
 from ecomotion.jobs import params as job_params
 from ecomotion.line import line_path, load_line
-from ecomotion.cell import cell_robots, file_is_cell, station_name as cell_station
+from ecomotion.cell import cell_robot_names, station_name as cell_station
 from ecomotion.prepared import CheckFailed, prepared_stations, station_file
 from ecomotion.sequencing import NAME_PATTERN, pairs as sequence_pairs
 from ecomotion.weld_order import ordered_segment, read_order
@@ -50,9 +50,9 @@ def _cells():
     out = {}
     try:
         for name in config["stations"]:
-            f = station_file(layout.station_path(config["stations_dir"], name))
-            if file_is_cell(f):
-                out[name] = [r for r, _ in cell_robots(f)]
+            robots = cell_robot_names(station_file(layout.station_path(config["stations_dir"], name)))
+            if robots:
+                out[name] = robots
     except EcomotionError as e:
         sys.exit(f"ecomotion: bad station: {' '.join(str(e).split())}")
     return out

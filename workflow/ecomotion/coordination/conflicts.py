@@ -45,23 +45,10 @@ def _merge(iv: list[tuple[float, float]], gap: float = 0.0) -> tuple[tuple[float
     return tuple((float(a), float(b)) for a, b in out)
 
 
-def _covered(iv: list[list[float]], lo: float, hi: float) -> bool:
-    """Is [lo, hi] inside one of the merged intervals ``iv`` (sorted)?"""
-    k = bisect.bisect_right(iv, [lo, np.inf]) - 1
+def _covered(iv: tuple[tuple[float, float], ...], lo: float, hi: float) -> bool:
+    """Is [lo, hi] inside one of the merged, sorted intervals ``iv``?"""
+    k = bisect.bisect_right(iv, (lo, np.inf)) - 1
     return k >= 0 and iv[k][0] <= lo and hi <= iv[k][1]
-
-
-def _add(iv: list[list[float]], lo: float, hi: float) -> None:
-    """Insert [lo, hi] into the merged, sorted intervals ``iv``."""
-    k = bisect.bisect_left(iv, [lo, -np.inf])
-    iv.insert(k, [lo, hi])
-    merged: list[list[float]] = []
-    for a, b in iv:
-        if merged and a <= merged[-1][1]:
-            merged[-1][1] = max(merged[-1][1], b)
-        else:
-            merged.append([a, b])
-    iv[:] = merged
 
 
 def block_meeting(pair: RobotPair, ma: Motion, mb: Motion, d_c: float, resolution_s: float) -> Meeting:
@@ -71,7 +58,7 @@ def block_meeting(pair: RobotPair, ma: Motion, mb: Motion, d_c: float, resolutio
     cells first, so that a cell blocked whole settles its offsets early)."""
     q0 = pair.queries
     heap = [(-(ma.duration * mb.duration), 0.0, ma.duration, 0.0, mb.duration)]
-    forbidden: list[list[float]] = []
+    forbidden: tuple[tuple[float, float], ...] = ()
     closest, where = np.inf, ("", "")
     while heap:
         _, a0, a1, b0, b1 = heapq.heappop(heap)
@@ -88,7 +75,7 @@ def block_meeting(pair: RobotPair, ma: Motion, mb: Motion, d_c: float, resolutio
             continue
         wa, wb = a1 - a0, b1 - b0
         if d + Ba + Bb < d_c or (wa <= resolution_s and wb <= resolution_s):
-            _add(forbidden, a0 - b1, a1 - b0)
+            forbidden = _merge([*forbidden, (a0 - b1, a1 - b0)])
             continue
         if wa > resolution_s and (Ba >= Bb or wb <= resolution_s):
             m = 0.5 * (a0 + a1)
@@ -98,7 +85,7 @@ def block_meeting(pair: RobotPair, ma: Motion, mb: Motion, d_c: float, resolutio
             halves = [(a0, a1, b0, m), (a0, a1, m, b1)]
         for c in halves:
             heapq.heappush(heap, (-((c[1] - c[0]) * (c[3] - c[2])), *c))
-    return Meeting(tuple((float(a), float(b)) for a, b in forbidden), float(closest), where, pair.queries - q0)
+    return Meeting(forbidden, float(closest), where, pair.queries - q0)
 
 
 def hold_meeting(pair: RobotPair, qa: np.ndarray, mb: Motion, d_c: float, resolution_s: float) -> Meeting:

@@ -70,6 +70,21 @@ class Schedule:
         return self.starts[robot][-1] + self.durations[robot][-1]
 
 
+def block_ticks(cycle: Cycle) -> tuple[int, ...]:
+    """Every block's duration in whole ticks, rounded up (the robot stands at the block's end for the rest)."""
+    return tuple(int(math.ceil(b.duration / TICK_S - 1e-9)) for b in cycle.blocks)
+
+
+def back_to_back(cycles: dict[str, Cycle]) -> tuple[dict, int]:
+    """The start ticks without any wait (every robot from 0, block after block) and the cycle's end tick."""
+    starts, end = {}, 0
+    for r, c in cycles.items():
+        d = block_ticks(c)
+        starts[r] = tuple(int(x) for x in np.cumsum([0, *d[:-1]]))
+        end = max(end, starts[r][-1] + d[-1])
+    return starts, end
+
+
 def _ticks_out(lo: float, hi: float) -> tuple[int, int]:
     return math.floor(lo / TICK_S) - 1, math.ceil(hi / TICK_S) + 1
 
@@ -135,7 +150,7 @@ def solve(cycles: dict[str, Cycle], constraints: list[Constraint], time_limit_s:
     from ortools.sat.python import cp_model
 
     t_start = time.perf_counter()
-    D = {r: tuple(int(math.ceil(b.duration / TICK_S - 1e-9)) for b in c.blocks) for r, c in cycles.items()}
+    D = {r: block_ticks(c) for r, c in cycles.items()}
     H = 2 * sum(sum(d) for d in D.values()) + 10_000
     m = cp_model.CpModel()
     S = {r: [m.NewIntVar(0, H, f"s_{r}_{k}") for k in range(len(D[r]))] for r in cycles}

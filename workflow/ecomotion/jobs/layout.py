@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..cell import split_name
+
 RES = "results/{station}/{scenario}"
 CELL_RES = "results/{cell}/{scenario}/cell"  # a station with several robots: its coordination and cell reports
 CACHE_DIR = "results/.cache"  # prepared stations, casadi functions and solvers, all keyed by content
@@ -103,10 +105,10 @@ def station_path(stations_dir: str | Path, name: str) -> Path:
     """A station's folder (``<name>/station.yaml``) or file (``<name>.yaml``) in the stations folder; of one
     robot of a station with several, ``<station>.<robot>``, the station's."""
     d = Path(stations_dir)
-    name = name.partition(".")[0]
+    name = split_name(name)[0]
     return d / name if (d / name).is_dir() else d / f"{name}.yaml"
 
 
 def station_robot(name: str) -> str | None:
     """The robot of a station name ``<station>.<robot>`` (one robot of a station with several), else None."""
-    return name.partition(".")[2] or None
+    return split_name(name)[1]

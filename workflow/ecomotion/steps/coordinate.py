@@ -157,10 +157,7 @@ def coordinate(robots: list[RobotInput], d_c: float, c_e: float, resolution_s: f
     t_meet = time.perf_counter() - t0
     log.info("%d meetings found in %.1f s", len(cons), t_meet)
     # without waits: every robot starts at 0 and runs its blocks back to back
-    free = {r: tuple(int(x) for x in np.cumsum([0, *[math.ceil(b.duration / schedule.TICK_S - 1e-9)
-                                                      for b in c.blocks[:-1]]])) for r, c in cycles.items()}
-    free_end = max(s[-1] + math.ceil(c.blocks[-1].duration / schedule.TICK_S - 1e-9)
-                   for s, c in zip(free.values(), cycles.values()))
+    free, free_end = schedule.back_to_back(cycles)
     free_tl = {r: certify.timeline(c, free[r], free_end) for r, c in cycles.items()}
     free_ok, _, _, free_at, free_pair = _certify_all(placed, free_tl, d_c)
     sc = schedule.solve(cycles, cons, time_limit_s)
