@@ -18,7 +18,7 @@ from ecomotion.errors import StationError
 from ecomotion.export import SCHEMAS, TCP_COLS, cycle_parts, cycle_samples, read_mcap, write_mcap
 from ecomotion.io import joint_cols, read_meta, read_table, write_table
 from ecomotion.kinematics import tcp_pose
-from ecomotion.report import figures, tables
+from ecomotion.report import figures, joint_figures, tables
 from ecomotion.station import load_station, segments
 from ecomotion.timing import TimingSettings, tune_velocity
 from ecomotion.trajectory import MidpointTrajectory, Objective
@@ -308,8 +308,8 @@ def test_figures_are_written(tmp_path, tiny_station, tiny_motion, two_dof_statio
     seg, trajs = summaries(tiny_station, tiny_motion)
     par = tables.pareto_table(tables.station_table(seg))
     out = figures.pareto_figure(par, "tiny", tmp_path / "pareto")
-    out += figures.joint_figure(tiny_station.robot, {"velocity_tuned": tiny_motion[1], "optimized": None},
-                                "seg01", tmp_path / "joints", {"optimized": "failed"})
+    out += joint_figures.joint_figure(tiny_station.robot, {"velocity_tuned": tiny_motion[1], "optimized": None},
+                                      "seg01", tmp_path / "joints", {"optimized": "failed"})
     out += figures.tcp_figure(tiny_station, {"velocity_tuned": tiny_motion, "optimized": [None, *tiny_motion[1:]]},
                               "tcp", tmp_path / "tcp")
     st = two_dof_station
@@ -328,22 +328,25 @@ def test_figures_are_written(tmp_path, tiny_station, tiny_motion, two_dof_statio
         figures.clearance_grid(tiny_station)
 
 
-def test_segment_figures_drawn_on_one_grid_equal_each_drawn_alone(tmp_path, tiny_station, tiny_motion):
-    """segment_figures draws every segment on one reused grid of axes: each image equals the segment's
-    figure drawn on its own (nothing of the segment before it is left on the axes)."""
+@pytest.mark.parametrize("workers", [1, 2])
+def test_segment_figures_drawn_on_one_grid_equal_each_drawn_alone(tmp_path, tiny_station, tiny_motion, workers):
+    """segment_figures draws every segment on one reused grid of axes (per process, with ``workers``
+    forked processes): each image equals the segment's figure drawn on its own (nothing of the segment
+    before it is left on the axes), and the paths come back in segment order."""
     from matplotlib.image import imread
 
     st, motion = tiny_station, tiny_motion
     meta = {"status": "converged"}
     names = [("a", "b")] * len(motion)
-    out = figures.segment_figures(st.robot, names, [(tr, meta) for tr in motion],
-                                  [(tr, meta) for tr in motion[::-1]], "tiny", 1e-8, tmp_path / "all")
-    assert sorted(p.name for p in out) == sorted(f"seg{k:02d}.{e}" for k in range(len(motion)) for e in ("png", "svg"))
-    for k in (1, len(motion) - 1):
+    out = joint_figures.segment_figures(st.robot, names, [(tr, meta) for tr in motion],
+                                        [(tr, meta) for tr in motion[::-1]], "tiny", 1e-8, tmp_path / "all",
+                                        workers=workers)
+    assert [p.name for p in out] == [f"seg{k:02d}.{e}" for k in range(len(motion)) for e in ("png", "svg")]
+    for k in range(len(motion)):
         trajs = {"velocity_tuned": motion[k], "optimized": motion[::-1][k]}
         notes = {m: f"T = {tr.duration:.3f} s" for m, tr in trajs.items()}
-        alone = figures.joint_figure(st.robot, trajs, f"tiny seg{k:02d}: a \u2192 b, c_e = 1e-8", tmp_path / "alone",
-                                     notes)
+        alone = joint_figures.joint_figure(st.robot, trajs, f"tiny seg{k:02d}: a \u2192 b, c_e = 1e-8",
+                                           tmp_path / "alone", notes)
         assert np.array_equal(imread(alone[0]), imread(tmp_path / "all" / f"seg{k:02d}.png")), k
 
 

@@ -3,18 +3,18 @@
 from ecomotion.io import read_trajectory
 from ecomotion.jobs.log import start_log
 from ecomotion.build import load_prepared
-from ecomotion.report.figures import segment_figures
+from ecomotion.report.joint_figures import segment_figures
 from ecomotion.weld_order import cycle_names
 
 
-def main(input, output, params, log):
+def main(input, output, params, log, threads=1):
     start_log(log)
     robot = load_prepared(input.station, params.geometry).robot
     tuned = [read_trajectory(f) for f in input.tuned]
     optimized = [read_trajectory(f) for f in input.optimized]
     names = cycle_names(input.sequence, params.names)
-    segment_figures(robot, names, tuned, optimized, params.title, params.c_e, output.figures)
+    segment_figures(robot, names, tuned, optimized, params.title, params.c_e, output.figures, workers=threads)
 
 
 if "snakemake" in globals():
-    main(snakemake.input, snakemake.output, snakemake.params, snakemake.log[0])  # noqa: F821
+    main(snakemake.input, snakemake.output, snakemake.params, snakemake.log[0], snakemake.threads)  # noqa: F821

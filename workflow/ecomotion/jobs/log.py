@@ -46,7 +46,9 @@ _IMPORTED = time.monotonic()
 
 def resource_line(startup_s: float) -> str:
     r = resource.getrusage(resource.RUSAGE_SELF)
-    return (f"resources: wall {process_age_s():.2f} s, start-up {startup_s:.2f} s, cpu {r.ru_utime + r.ru_stime:.2f} s, "
+    c = resource.getrusage(resource.RUSAGE_CHILDREN)  # processes the job started and waited for (figures)
+    cpu = r.ru_utime + r.ru_stime + c.ru_utime + c.ru_stime
+    return (f"resources: wall {process_age_s():.2f} s, start-up {startup_s:.2f} s, cpu {cpu:.2f} s, "
             f"max_rss {r.ru_maxrss / 1024:.0f} MB")
 
 

@@ -48,6 +48,11 @@ def save(fig, stem: str | Path, dpi: int = 110, close: bool = True) -> list[Path
     return out
 
 
+def _times(traj: MidpointTrajectory, n: int = 800) -> np.ndarray:
+    T = traj.duration
+    return np.linspace(0.0, T, max(2, min(n, int(T / 1e-3) + 1)))
+
+
 def _ce_text(c: float) -> str:
     return "0" if c == 0 else f"{c:.0e}".replace("e-0", "e-")
 
@@ -98,103 +103,6 @@ def pareto_figure(pareto: pd.DataFrame, title: str, stem: str | Path, longer: fl
     what = "the electrical weight c_el of T + c_el E_el" if wname == "c_el" else "the energy weight c_e"
     fig.suptitle(f"{title}: Pareto front over {what} (grey arrows: velocity tuned -> optimised)")
     return save(fig, stem)
-
-
-# -- joint motions of one segment ----------------------------------------------------------
-def _times(traj: MidpointTrajectory, n: int = 800) -> np.ndarray:
-    T = traj.duration
-    return np.linspace(0.0, T, max(2, min(n, int(T / 1e-3) + 1)))
-
-
-def _position_window(lo_d: float, hi_d: float, lo: float, hi: float) -> tuple[float, float]:
-    """y range of a position plot: the motion [lo_d, hi_d] with a margin, widened to a limit (lo, hi)
-    that lies within half the motion's span of it."""
-    if not np.isfinite(lo_d):
-        return lo, hi
-    span = max(hi_d - lo_d, 5.0)
-    ylo, yhi = lo_d - 0.15 * span, hi_d + 0.15 * span
-    if lo >= ylo - 0.5 * span:
-        ylo = lo - 0.05 * span
-    if hi <= yhi + 0.5 * span:
-        yhi = hi + 0.05 * span
-    return ylo, yhi
-
-
-def joint_figure(robot, trajectories: dict[str, MidpointTrajectory | None], title: str, stem: str | Path,
-                 notes: dict[str, str] | None = None) -> list[Path]:
-    """q, qd and u against time for every joint with their limits; ``trajectories`` maps method -> trajectory."""
-    return _JointAxes(robot).draw(trajectories, title, stem, notes)
-
-
-class _JointAxes:
-    """One 3 x n grid of axes (q, qd, u per joint) with a fixed layout, drawn again for each segment:
-    creating the axes and their ticks, and a constrained layout that measured every tick label at each
-    save, were most of a figure's time (six segments, PNG and SVG: 11.0-11.3 s -> 3.3-3.7 s)."""
-
-    def __init__(self, robot):
-        self.robot = robot
-        n = robot.nq
-        w, h = 2.9 * n + 1, 7.5
-        self.fig, self.axes = plt.subplots(3, n, figsize=(w, h), sharex="col", squeeze=False)
-        self.fig.subplots_adjust(left=0.8 / w, right=1 - 0.15 / w, bottom=0.95 / h, top=1 - 0.6 / h, wspace=0.3,
-                                 hspace=0.15)
-        deg = np.degrees
-        self.rows = ((0, "q", deg, "position q [deg]", deg(robot.q_lower), deg(robot.q_upper)),
-                     (1, "qd", deg, "velocity q\u0307 [deg/s]", -deg(robot.qd_max), deg(robot.qd_max)),
-                     (2, "u", lambda x: x / 1e3, "torque u [kNm]", -robot.u_max / 1e3, robot.u_max / 1e3))
-        for r, _, _, ylabel, lo, hi in self.rows:
-            for j in range(n):
-                ax = self.axes[r, j]
-                ax.axhline(lo[j], **LIMIT)
-                ax.axhline(hi[j], **LIMIT)
-                ax.grid(alpha=0.3)
-                if j == 0:
-                    ax.set_ylabel(ylabel)
-                if r == 0:
-                    ax.set_title(robot.joint_names[j])
-                if r == 2:
-                    ax.set_xlabel("time [s]")
-        self.drawn: list = []  # the artists of the current segment
-
-    def draw(self, trajectories: dict[str, MidpointTrajectory | None], title: str, stem: str | Path,
-             notes: dict[str, str] | None = None, close: bool = True) -> list[Path]:
-        robot, fig = self.robot, self.fig
-        for artist in self.drawn:
-            artist.remove()
-        self.drawn = []
-        data = {}
-        for m, tr in trajectories.items():
-            if tr is not None:
-                t = _times(tr)
-                data[m] = sample_motion(robot, tr, t) | {"t": t}
-        for r, key, conv, _, lo_all, hi_all in self.rows:
-            for j in range(robot.nq):
-                ax, lo, hi = self.axes[r, j], lo_all[j], hi_all[j]
-                lo_d, hi_d = np.inf, -np.inf
-                for m, d in data.items():
-                    y = conv(d[key][:, j])
-                    self.drawn += ax.plot(d["t"], y, color=STYLE[m]["color"], ls=STYLE[m]["ls"], lw=1.3)
-                    lo_d, hi_d = min(lo_d, y.min()), max(hi_d, y.max())
-                if r == 0:  # positions: the limits are drawn when they are near the motion, else named
-                    ylo, yhi = _position_window(lo_d, hi_d, lo, hi)
-                    ax.set_ylim(ylo, yhi)
-                    if not (ylo <= lo and hi <= yhi):
-                        self.drawn.append(ax.text(0.02, 0.03, f"limits {lo:.0f} / {hi:.0f} deg",
-                                                  transform=ax.transAxes, fontsize=7, color=LIMIT["color"]))
-                else:
-                    ax.set_ylim(1.12 * lo, 1.12 * hi)
-                ax.set_xlim(0.0, 1.02 * max(d["t"][-1] for d in data.values()) if data else 1.0)
-        handles = [plt.Line2D([], [], color=STYLE[m]["color"], ls=STYLE[m]["ls"],
-                              label=STYLE[m]["label"] + (f" ({notes[m]})" if notes and m in notes else ""))
-                   for m in trajectories]
-        handles.append(plt.Line2D([], [], **LIMIT, label="limits"))
-        self.drawn.append(fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=9,
-                                     frameon=False))
-        self.drawn.append(fig.suptitle(title))
-        if not data:
-            self.drawn.append(fig.text(0.5, 0.5, "no trajectory (both methods failed)", ha="center", fontsize=14,
-                                       color="tab:red"))
-        return save(fig, stem, dpi=90, close=close)
 
 
 # -- the cell and the TCP trace ------------------------------------------------------------
@@ -306,28 +214,6 @@ def cspace_figure(station, trajectories: dict[float, dict[str, list[MidpointTraj
         ax.grid(alpha=0.2)
     fig.suptitle(title)
     return save(fig, stem)
-
-
-def segment_figures(robot, names: list[tuple[str, str]], tuned: list[tuple[MidpointTrajectory | None, dict]],
-                    optimized: list[tuple[MidpointTrajectory | None, dict]], title: str, c_e: float,
-                    folder: str | Path) -> list[Path]:
-    """:func:`joint_figure` for every segment of the cycle at one c_e: ``<folder>/segNN.png`` and ``.svg``.
-
-    ``tuned`` and ``optimized`` are (trajectory or None, metadata) per segment, in cycle order.
-    """
-    out, axes = [], _JointAxes(robot)
-    for k, ((tv, mv), (to, mo)) in enumerate(zip(tuned, optimized)):
-        status = {"velocity_tuned": mv.get("status", "missing"), "optimized": mo.get("status", "missing")}
-        trajs = {"velocity_tuned": tv, "optimized": to}
-        notes = {m: f"T = {tr.duration:.3f} s" if tr is not None else "failed" for m, tr in trajs.items()}
-        if status["optimized"] == "fallback":
-            notes["optimized"] += ", fallback: the velocity-tuned motion"
-        elif status["optimized"] != "converged" and to is not None:
-            notes["optimized"] += f", {status['optimized']}"
-        head = f"{title} seg{k:02d}: {names[k][0]} \u2192 {names[k][1]}, c_e = {_ce_text(c_e)}"
-        out += axes.draw(trajs, head, Path(folder) / f"seg{k:02d}", notes, close=False)
-    plt.close(axes.fig)
-    return out
 
 
 # -- a line's stations against its takt ----------------------------------------------------
