@@ -9,7 +9,9 @@ library on the path, and prints:
   and of everything (the process and all its jobs);
 * per rule: jobs, mean wall time of a job (Snakemake's own record: from the job's start to its
   last output), mean solve time (the planner's, the cone programs' or the optimisation's
-  ``*_time_s`` of the job's summary row) and the difference, the per-job overhead.
+  ``*_time_s`` of the job's summary row) and the difference, the per-job overhead;
+* how long exactly k jobs ran at once (k = 0 .. cores: the time a core was idle), from the jobs'
+  start and end times (``timeline`` in ``--json``).
 
     python benchmarks/bench_workflow.py                                   # make run's workflow, cold
     python benchmarks/bench_workflow.py --station stud_welding --ce 1e-8  # one station, one weight
@@ -87,6 +89,16 @@ def per_rule(project: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
     return jobs, per.reset_index()
 
 
+def concurrency(timeline: list[dict]) -> list[tuple[int, float]]:
+    """(k, seconds of the run during which exactly k jobs ran), from the jobs' start and end times."""
+    events = sorted([(j["start_s"], 1) for j in timeline] + [(j["end_s"], -1) for j in timeline])
+    spent, k, last = {}, 0, 0.0
+    for t, d in events:
+        spent[k] = spent.get(k, 0.0) + t - last
+        k, last = k + d, t
+    return sorted(spent.items())
+
+
 def run(tree: Path, config: dict | None, cores: int, report: bool) -> dict:
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
@@ -121,6 +133,9 @@ def run(tree: Path, config: dict | None, cores: int, report: bool) -> dict:
         out["rules"] = per.to_dict("records")
         out["jobs"] = int(len(jobs))
         out["overhead_total_s"] = float(jobs["overhead_s"].sum())
+        t0 = float(jobs["start"].min())
+        out["timeline"] = [{"rule": r, "start_s": s - t0, "end_s": e - t0}
+                           for r, s, e in sorted(zip(jobs["rule"], jobs["start"], jobs["end"]), key=lambda x: x[1])]
         return out
 
 
@@ -152,6 +167,7 @@ def main():
     for r in out["rules"]:
         print(f"{r['rule']:20s} {r['jobs']:5d} {r['wall_s']:8.2f} {r['solve_s']:8.2f} {r['overhead_s']:9.2f}")
     print(f"overhead of all jobs together: {out['overhead_total_s']:.1f} s")
+    print("time with k jobs running: " + ", ".join(f"{k}: {t:.1f} s" for k, t in concurrency(out["timeline"])))
     if a.json:
         a.json.write_text(json.dumps(out, indent=1))
 
