@@ -1,4 +1,6 @@
-"""Station figures (matplotlib, Agg): Pareto front, joint motions, TCP trace in the cell, configuration space.
+"""Station figures (matplotlib, Agg): Pareto front, TCP trace in the cell, configuration space, takt, Gantt.
+
+Each segment's joint motions are :mod:`.joint_figures`, drawn in the same style.
 
 Drawing only: what is drawn comes from :mod:`.geometry` (bodies, robot, clipping) and
 :mod:`.cspace` (the clearance grid). One function per figure; each saves ``<stem>.png`` and
@@ -48,12 +50,14 @@ def save(fig, stem: str | Path, dpi: int = 110, close: bool = True) -> list[Path
     return out
 
 
-def _times(traj: MidpointTrajectory, n: int = 800) -> np.ndarray:
+def sample_times(traj: MidpointTrajectory, n: int = 800) -> np.ndarray:
+    """At most n times over the trajectory, at least 1 ms apart."""
     T = traj.duration
     return np.linspace(0.0, T, max(2, min(n, int(T / 1e-3) + 1)))
 
 
-def _ce_text(c: float) -> str:
+def ce_text(c: float) -> str:
+    """A weight as the figures write it: 0, 1e-8, ..."""
     return "0" if c == 0 else f"{c:.0e}".replace("e-0", "e-")
 
 
@@ -79,7 +83,7 @@ def pareto_figure(pareto: pd.DataFrame, title: str, stem: str | Path, longer: fl
                 ax.plot(inc["cycle_travel_time_s"], inc[col] * scale, "o", mfc="none", color=style["color"], ms=8,
                         label=f"{style['label']}: incomplete cycle")
             for _, r in g.iterrows():
-                ax.annotate(f"{wname}={_ce_text(r['c_e'])}", (r["cycle_travel_time_s"], r[col] * scale),
+                ax.annotate(f"{wname}={ce_text(r['c_e'])}", (r["cycle_travel_time_s"], r[col] * scale),
                             textcoords="offset points", xytext=(5, 4), fontsize=7, color=style["color"])
         for ce, g in pareto.groupby("c_e"):
             a = g[g["method"] == "velocity_tuned"]
@@ -123,7 +127,7 @@ def tcp_figure(station, parts: dict[str, list[MidpointTrajectory | None]], title
     robot = station.robot
     traces = {}
     for m, trajs in parts.items():
-        traces[m] = [sample_motion(robot, tr, _times(tr, 300))["tcp_position"] for tr in trajs if tr is not None]
+        traces[m] = [sample_motion(robot, tr, sample_times(tr, 300))["tcp_position"] for tr in trajs if tr is not None]
     stops = [("home", station.home)] + list(zip(station.weld_names, station.welds))
     stop_xyz = tcp_positions(robot, [q for _, q in stops])
     arm = robot_points(robot, station.home)
@@ -207,7 +211,7 @@ def cspace_figure(station, trajectories: dict[float, dict[str, list[MidpointTraj
         ax.plot([], [], "s", color="0.6", ms=10, label=f"clearance < d_c = {d_c * 1000:.0f} mm")
         ax.set_xlabel(f"{robot.joint_names[0]} [deg]")
         ax.set_ylabel(f"{robot.joint_names[1]} [deg]")
-        ax.set_title(f"c_e = {_ce_text(ce)}")
+        ax.set_title(f"c_e = {ce_text(ce)}")
         ax.set_xlim(A[0], A[-1])
         ax.set_ylim(B[0], B[-1])
         ax.legend(loc="lower left", fontsize=8)
@@ -248,7 +252,7 @@ def takt_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
                             (xi, b), textcoords="offset points", xytext=(0, 2), ha="center", va="bottom", fontsize=7)
         ax.axhline(float(g["takt_s"].iloc[0]), **LIMIT, label=f"takt {float(g['takt_s'].iloc[0]):g} s")
         ax.set_xticks(np.arange(len(stations)), stations, rotation=20, ha="right", fontsize=8)
-        ax.set_title(f"{wname} = {_ce_text(ce)}", fontsize=9)
+        ax.set_title(f"{wname} = {ce_text(ce)}", fontsize=9)
         ax.grid(alpha=0.3, axis="y")
         ax.margins(y=0.12)
     axes[0][0].set_ylabel("cycle time [s]")

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..export import sample_motion
 from ..trajectory import MidpointTrajectory
-from .figures import LIMIT, STYLE, _ce_text, _times, save
+from .figures import LIMIT, STYLE, ce_text, sample_times, save
 
 
 # -- joint motions of one segment ----------------------------------------------------------
@@ -77,7 +77,7 @@ class _JointAxes:
         data = {}
         for m, tr in trajectories.items():
             if tr is not None:
-                t = _times(tr)
+                t = sample_times(tr)
                 data[m] = sample_motion(robot, tr, t) | {"t": t}
         for r, key, conv, _, lo_all, hi_all in self.rows:
             for j in range(robot.nq):
@@ -127,7 +127,7 @@ def segment_figures(robot, names: list[tuple[str, str]], tuned: list[tuple[Midpo
             notes["optimized"] += ", fallback: the velocity-tuned motion"
         elif status["optimized"] != "converged" and to is not None:
             notes["optimized"] += f", {status['optimized']}"
-        head = f"{title} seg{k:02d}: {names[k][0]} \u2192 {names[k][1]}, c_e = {_ce_text(c_e)}"
+        head = f"{title} seg{k:02d}: {names[k][0]} \u2192 {names[k][1]}, c_e = {ce_text(c_e)}"
         figures.append((trajs, head, Path(folder) / f"seg{k:02d}", notes))
     workers = max(1, min(workers, len(figures)))
     if workers == 1:
