@@ -42,6 +42,12 @@ def segment_names(wc):
     return [(sg.start_name, sg.end_name) for sg in SEGMENTS[(wc.station, wc.scenario)]]
 
 
+def figure_threads(wc):
+    """plot_segments: two drawing processes from 8 segments on (a figure takes about 1.2 s), else one:
+    for a few figures both cores are not worth holding (and a small SLURM node waits for them)."""
+    return 2 if len(SEGMENTS[(wc.station, wc.scenario)]) >= 8 else 1
+
+
 def report_targets():
     """Every station's tables, figures and exports, and the summary over all stations."""
     out = [PATHS["summarize_stations"]["table"]]

@@ -86,7 +86,7 @@ rule plot_segments:
         c_e=lambda wc: float(wc.ce),
     log:
         PATHS["plot_segments"]["log"],
-    threads: 2  # the figures are drawn by this many processes
+    threads: figure_threads  # the figures are drawn by this many processes
     resources:
         mem_mb=800,
         runtime=15,
