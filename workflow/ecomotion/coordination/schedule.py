@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .conflicts import Meeting, block_meeting, hold_meeting, swapped
+from .conflicts import block_meeting, hold_meeting, swapped
 from .motion import Cycle
 from .proximity import Placed, RobotPair
 
