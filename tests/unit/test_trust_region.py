@@ -250,3 +250,38 @@ def test_a_free_wrist_stays_smooth(free_wrist, cache, c_e):
     wrist = lambda t: np.abs(np.diff(t.q[:, 3:], axis=0)).sum()  # noqa: E731
     assert wrist(tr) < 0.6 * wrist(out["none"].trajectory)
     assert out["default"].objective <= out["none"].objective * 1.02
+
+
+def test_a_step_that_can_only_repeat_ends_the_iteration(case, monkeypatch):
+    """Once the radius is at its floor and the margin at its ceiling where the certificate keeps
+    failing, every further subproblem would be the same: the iteration ends there, not after
+    max_rejections identical solves; "converged" only if that step would gain less than rel_tol."""
+    import dataclasses
+
+    from ecomotion.ocp import trust_region
+
+    st, cm, r, _, start, solver, obj = case
+    real = trust_region.certify_trajectory
+    calls = []
+
+    def failing_after_the_first(cm_, tr):  # every certificate after the first accepted step fails mid-motion
+        cert = real(cm_, tr)
+        calls.append(cert.ok)
+        if sum(calls) <= 2:  # the start's own certificate and the first step's
+            return cert
+        k = len(tr.qdd) // 2
+        return dataclasses.replace(cert, ok=False, failed_intervals=(k,),
+                                   failed_pairs=(cm_.tracker().clearance(tr.q[k], None).pair,))
+
+    monkeypatch.setattr(trust_region, "certify_trajectory", failing_after_the_first)
+    s = OcpSettings(max_rejections=200)
+    res = optimize(solver, cm, start, obj, s)
+    assert res.iterations == 1 and res.status in ("converged", "stalled")
+    k = [x.accepted for x in res.log].index(True)
+    tail = res.log[k + 1:]
+    assert tail and not any(x.accepted for x in tail)
+    # the floor radius 1e-4 from 0.3 by halving is 12 rejections: far fewer than max_rejections
+    assert len(tail) < 20
+    assert tail[-1].radius_min_m == pytest.approx(s.radius_min_m)
+    assert (res.status == "converged") == (tail[-1].solved_change < s.rel_tol)
+    assert certify_trajectory(cm, res.trajectory).ok

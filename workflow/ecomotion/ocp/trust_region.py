@@ -30,7 +30,10 @@ fails, doubled after an accepted step up to 1): the paper's method.
 
 Converged (status "converged"): an accepted step at which no step-box bound
 is active and whose relative objective change is below ``rel_tol``, or whose
-largest joint step [rad] and largest relative time-step change are both below ``step_tol`` with no box active. Other ends:
+largest joint step [rad] and largest relative time-step change are both below ``step_tol`` with no box active;
+or, at a clearance bound, a rejected step that would gain less than ``rel_tol`` in the solved objective
+and fails the certificate where nothing is left to shrink (the radius at its floor and the margin at its
+ceiling near the failure, no new pair), so that every further subproblem would be the same. Other ends:
 "max_iterations" (``max_iterations`` accepted steps), "stalled" (
 ``max_rejections`` rejections in a row), "fallback" (no step accepted). Only
 accepted steps count as iterations; rejected ones are counted apart.
@@ -332,6 +335,7 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
         else:
             rejected += 1
             rejected_in_row += 1
+            before = (radius.copy(), margin.copy())
             if cert is not None and cert.failed_intervals:
                 # the linearised rows held at the nodes but the motion between them came closer:
                 # keep the pairs further away there, and take a smaller step
@@ -347,12 +351,24 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
                 if lin is not None:
                     lin.force(sorted(touched), forced, margin)
             else:
+                touched = set()
                 radius = radius * settings.radius_shrink
             radius = np.maximum(radius, 0.0 if paper else settings.radius_min_m)
-            if rejected_in_row >= settings.max_rejections:
+            # nothing left to change: the radius at its floor and the margin at its ceiling where the
+            # certificate failed, and no new pair to linearise; the next subproblem would be this one
+            same = (not touched and np.array_equal(radius, before[0]) and np.array_equal(margin, before[1]))
+            if rejected_in_row >= settings.max_rejections or same:
                 why = sol.status if not sol.converged else (
                     "objective increased" if cert is None else "clearance certificate failed")
-                status, reason = "stalled", f"no acceptable step after {rejected_in_row} tries ({why})"
+                predicted = (Jreg - Jn_reg) / max(abs(Jreg), 1e-12)
+                if cert is not None and not cert.ok and predicted < settings.rel_tol:
+                    # at a clearance bound: the one step left is bounded by the floor radius only where
+                    # the motion touches d_c, and even it would gain less than rel_tol
+                    status = "converged"
+                    reason = (f"at the clearance bound: the remaining step would gain {max(predicted, 0.0):.1e} "
+                              f"(below {settings.rel_tol:g}) and fails the certificate at the smallest radius")
+                else:
+                    status, reason = "stalled", f"no acceptable step after {rejected_in_row} tries ({why})"
                 break
     if accepted == 0:
         status = "fallback"
