@@ -12,6 +12,8 @@ station totals. The station's settings (drive model, objective) are the scenario
   collision free (certified), the difference of the result to it in %.
 * ``--polish``: from the result, the same iteration without regularisation; how much the
   regularisation moved the user's J (the nearest local optimum of J alone) in %.
+* ``--from-results``: the run's own step (iii) results (``solve_ocp/``) instead of solving here; with
+  ``--polish``, the regularisation's bias on the motions the run wrote.
 * ``--method sqp``: casadi's sqpmethod (QP solver ``--qpsol``) instead of IPOPT.
 
     python benchmarks/bench_ocp.py --station stud_welding --ce 1e-8 0 --reference --free --polish
@@ -38,7 +40,7 @@ from ecomotion.jobs.layout import ce_label  # noqa: E402
 from ecomotion.station.schema import station_path
 from ecomotion.ocp import OcpSettings, cached_solver, optimize  # noqa: E402
 from ecomotion.ocp.trust_region import problem_for, regularized, solver_options  # noqa: E402
-from ecomotion.report.tables import direction_reversals, joint_travel  # noqa: E402
+from ecomotion.report.wrist import direction_reversals, joint_travel  # noqa: E402
 from ecomotion.station.check import load_station  # noqa: E402
 from ecomotion.station.station import segments
 from ecomotion.dynamics.objective import evaluate  # noqa: E402
@@ -49,11 +51,27 @@ WRIST = (3, 4, 5)
 def print_wrist(pairs, qd_max: np.ndarray, prefix: str = "") -> None:
     """Wrist travel and reversals summed over (start, result) trajectory pairs, with the report's measures."""
     travel = [sum(joint_travel(tr) for tr in side) for side in zip(*pairs)]
-    revs = [sum(direction_reversals(tr, qd_max) for tr in side) for side in zip(*pairs)]
-    for j in WRIST:
+    revs = [sum(direction_reversals(tr) for tr in side) for side in zip(*pairs)]
+    for j in WRIST if len(qd_max) == 6 else ():
         t0, t1 = travel[0][j], travel[1][j]
         print(f"  {prefix}joint {j + 1}: reversals {revs[0][j]} -> {revs[1][j]}, "
               f"travel {t0:.2f} -> {t1:.2f} rad ({100 * (t1 / t0 - 1):+.1f} %)  (the report's measures)")
+
+
+def _written_result(res_dir: Path, k: int, ce: float, start, obj):
+    """Step (iii)'s result as the run wrote it (its trajectory and summary), shaped like optimize's."""
+    import pandas as pd
+    from types import SimpleNamespace
+
+    base = res_dir / "solve_ocp" / f"seg{k:02d}" / f"ce{ce_label(ce)}"
+    traj, _ = read_trajectory(base.with_suffix(".parquet"))
+    if traj is None:
+        return None
+    s = pd.read_parquet(base.parent / f"{base.name}_summary.parquet").iloc[0]
+    return SimpleNamespace(trajectory=traj, objective=evaluate(traj, obj).objective,
+                           start_objective=evaluate(start, obj).objective, status=str(s["status"]),
+                           iterations=int(s["iterations"]), rejected=int(s["rejected"]),
+                           solver_iterations=int(s["solver_iterations"]))
 
 
 def main():
@@ -69,6 +87,9 @@ def main():
     ap.add_argument("--reference", action="store_true")
     ap.add_argument("--free", action="store_true")
     ap.add_argument("--polish", action="store_true")
+    ap.add_argument("--from-results", action="store_true",
+                    help="take step (iii)'s result from the run (solve_ocp/) instead of solving it here "
+                         "(with --polish: the regularisation's bias on the run's own motions)")
     ap.add_argument("--cache", default=str(ROOT / "results" / ".cache"))
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                     help="OcpSettings overrides, e.g. max_rejections=2 rel_tol=1e-5")
@@ -105,11 +126,17 @@ def main():
             solver = cached_solver(r.model, problem_for(r, start.n_phases, start.N, settings, obj), cache_dir=a.cache,
                                    method=a.method, options=options)
             t0 = time.perf_counter()
-            res = optimize(solver, cm, start, obj, settings)
+            if a.from_results:
+                res = _written_result(res_dir, k, ce, start, obj)
+                if res is None:
+                    print(f"{k:4d} {ce:7.0e}  (no optimised trajectory written)")
+                    continue
+            else:
+                res = optimize(solver, cm, start, obj, settings)
             wall = time.perf_counter() - t0
             from ecomotion.acceptance.retime import required_stretch
 
-            lam = required_stretch(r.model, res.trajectory, r.qd_max, r.u_max)
+            lam = required_stretch(r.model, res.trajectory, r.qd_max, r.u_max, friction=r.friction, rate=r.torque_rate)
             J0, J = res.start_objective, res.objective
             rows.append((k, start, res))
             print(f"{k:4d} {ce:7.0e} {J0:9.5f} {J:9.5f} {100 * (J / J0 - 1):7.2f}% {res.status:>15} "
