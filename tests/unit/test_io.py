@@ -104,3 +104,59 @@ def test_columns_read_without_pandas_equal_pyarrows_numpy(tmp_path):
         assert got[name].dtype == want.dtype, name
         assert np.array_equal(got[name], want, equal_nan=want.dtype.kind == "f"), name
 
+
+
+ARRAYS = [  # (values, kind): what the writers hand to arrow_array, and what pa.array must treat its own way
+    (np.array([1.0, np.nan, -0.0, np.inf]), None), (np.arange(5, dtype=np.int32), None), (np.zeros((6, 3))[:, 1], None),
+    (np.array([True, False, True] * 5), None), (np.array([], float), None), (np.array(["a", "bé", ""], object), None),
+    (np.array([None, "a"], object), None), (np.array([1.5, None], object), None), (np.float32([1.5, 2.0]), None),
+    ([1.0, float("nan")], "float"), ([1, 2, -3], "int"), ([True, False] * 9, "bool"), (["ok", "fällt", ""], "str"),
+    ([], "float"), ([], "str"), ([None, 1.0], "float"), ([1, 2], "float"), ([np.int32(3)], "int"),
+    ([np.bool_(True), False], "bool"), ([None, "a"], "str"), ([1.0, 2.0], None),
+]
+
+
+@pytest.mark.parametrize("values, kind", ARRAYS)
+def test_arrays_built_from_buffers_equal_pyarrows_own(values, kind):
+    """arrow_array gives what pa.array gives: type, values (NaN as NaN), nulls."""
+    import pyarrow as pa
+
+    from ecomotion.results.io import _ARROW, arrow_array
+
+    want = pa.array(values, _ARROW[kind]) if kind else pa.array(values)
+    got = arrow_array(values, kind)
+    assert got.type == want.type and got.null_count == want.null_count
+    assert repr(got.to_pylist()) == repr(want.to_pylist())  # NaN compares by its repr
+
+
+def test_the_writers_write_the_files_pyarrow_wrote(tmp_path, monkeypatch):
+    """Every writer's file is byte for byte the one that pa.table, pa.array and Table.from_pylist made."""
+    import dataclasses
+
+    import pyarrow as pa
+
+    import ecomotion.results.io as io
+    from ecomotion.ocp.trust_region import IterationLog
+
+    def write_all(d):
+        d.mkdir()
+        rng = np.random.default_rng(0)
+        v = rng.normal(size=(20, 6))
+        io.write_columns(path_columns(v, np.abs(v[:, 0])), d / "path.parquet", meta={"params": {"a": 1}, "status": "ok"})
+        io.write_rows(columns.OCP_SUMMARY, [columns.OCP_SUMMARY.row(segment=1, c_e=1e-8, status="converged"),
+                                            columns.OCP_SUMMARY.row(segment=2, status="fallback", reason="é")],
+                      d / "rows.parquet")
+        io.write_trajectory(trajectory(), d / "trajectory.parquet", "ok", 3)
+        io.write_trajectory(None, d / "failed.parquet", "failed", 3)
+        io.write_records([dataclasses.asdict(IterationLog(k, k % 2 == 0, 1.0 - k / 10, np.nan, 0.1, 0.01, 0.02,
+                                                          np.int64(3), 2, 0.01, np.float64(0.02), True, "Solved", 12,
+                                                          0.3)) for k in range(5)], d / "records.parquet")
+        io.write_records([], d / "no_records.parquet")
+        io.write_records([{"a": 1, "b": None}, {"a": 2.5, "b": "x"}], d / "mixed.parquet")
+        return {f.name: f.read_bytes() for f in d.iterdir()}
+
+    new = write_all(tmp_path / "new")
+    monkeypatch.setattr(io, "arrow_array", lambda v, kind=None: pa.array(v, io._ARROW[kind]) if kind else pa.array(v))
+    monkeypatch.setattr(io, "write_records", lambda r, path, meta=None: io._write_arrow(pa.Table.from_pylist(r), path,
+                                                                                       meta))
+    assert new == write_all(tmp_path / "old")

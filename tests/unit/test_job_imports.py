@@ -100,6 +100,26 @@ def test_reading_a_segment_jobs_inputs_loads_no_pandas(tmp_path):
     assert "pandas" not in mods
 
 
+def test_writing_a_segment_jobs_outputs_loads_no_pandas(tmp_path):
+    """pa.array imports pandas (to ask whether its argument is a pandas object): the writers build their
+    columns without it, for every output of a segment job (a path, a trajectory, rows, iteration records)."""
+    mods = loaded_by(f"""import dataclasses
+import numpy as np
+from ecomotion.dynamics.trajectory import MidpointTrajectory
+from ecomotion.ocp.trust_region import IterationLog
+from ecomotion.results import columns
+from ecomotion.results.io import path_columns, write_columns, write_records, write_rows, write_trajectory
+d = {str(tmp_path)!r}
+z = np.zeros((4, 2))
+write_columns(path_columns(z, z[:, 0]), d + "/p.parquet", meta={{"status": "ok"}})
+write_trajectory(MidpointTrajectory(np.array([0.1]), 3, z, z, z[:3], z[:3]), d + "/t.parquet", "ok", 3)
+write_rows(columns.OCP_SUMMARY, [columns.OCP_SUMMARY.row(segment=0, status="ok")], d + "/s.parquet")
+write_records([dataclasses.asdict(IterationLog(0, True, 1.0, 0.0, 0.0, 0.1, 0.1, 0, 0, 0.0, 0.1, True, "Solved", 3,
+                                               0.1))], d + "/i.parquet")
+""")
+    assert "pandas" not in mods
+
+
 def test_the_master_reads_cached_stations_without_robot_libraries(tmp_path):
     from ecomotion.station.prepared import prepared_station
 

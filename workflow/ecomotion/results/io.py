@@ -6,8 +6,10 @@ tables and texts here, the figures (:mod:`ecomotion.report.figures`), the MCAP e
 (:mod:`ecomotion.export.cycle`) and the prepared stations (:mod:`ecomotion.station.prepared`) all use it.
 (The casadi solver caches of :mod:`ecomotion.ocp` and :mod:`ecomotion.dynamics.symbolic` keep their own.)
 
-The segment jobs read and write with pyarrow alone (no pandas: it would double their start-up);
-:func:`read_table` and :func:`write_table` give and take pandas DataFrames for the report jobs.
+The segment jobs read and write with pyarrow alone (no pandas: it would double their start-up), and
+build their columns from numpy buffers (:func:`arrow_array`): ``pa.array`` imports pandas to ask whether
+its argument is a pandas object. :func:`read_table` and :func:`write_table` give and take pandas
+DataFrames for the report jobs.
 Column names are snake_case with units (:mod:`ecomotion.results.columns`): ``q1_rad``, ``qd1_rad_s``,
 ``qdd1_rad_s2``, ``u1_nm``, ``t_s``, ``h_s``, ``clearance_m``.
 """
@@ -61,22 +63,64 @@ def write_table(df, path: str | Path, meta: dict | None = None) -> None:
 
 def write_columns(columns: dict, path: str | Path, meta: dict | None = None) -> None:
     """Named columns (arrays or lists of equal length) as Parquet, without pandas."""
-    _write_arrow(pa.table(columns), path, meta)
+    _write_arrow(pa.table({name: arrow_array(v) for name, v in columns.items()}), path, meta)
 
 
 _ARROW = {"int": pa.int64(), "float": pa.float64(), "bool": pa.bool_(), "str": pa.string()}
+_NUMPY = {"int": np.int64, "float": np.float64, "bool": np.bool_}
+_DTYPE_KINDS = {"int": "i", "float": "f", "bool": "b"}  # the numpy dtype kinds taken as a column of each kind
+
+
+def arrow_array(values, kind: str | None = None) -> pa.Array:
+    """``values`` as the pyarrow array ``pa.array(values, type)`` makes (``type`` of the column ``kind``:
+    int, float, bool, str; None: a numpy array's own), built from numpy buffers without pandas, which
+    ``pa.array`` imports (0.3 s of a segment job's CPU) to ask whether ``values`` are pandas objects.
+    Numbers and flags without gaps and text are built so (NaN stays NaN, as in ``pa.array``); anything
+    else (None among the values, values of another kind, a list without a kind) goes through ``pa.array``."""
+    if kind == "str" or (kind is None and len(values) and all(isinstance(v, str) for v in values)):
+        if not all(isinstance(v, str) for v in values):
+            return pa.array(values, _ARROW.get(kind))
+        data = [v.encode() for v in values]
+        offsets = np.zeros(len(data) + 1, np.int32)
+        np.cumsum([len(b) for b in data], out=offsets[1:])
+        return pa.Array.from_buffers(pa.string(), len(data), [None, pa.py_buffer(offsets),
+                                                              pa.py_buffer(b"".join(data))])
+    if kind is None and not isinstance(values, np.ndarray):
+        return pa.array(values)
+    a = values if isinstance(values, np.ndarray) else np.asarray(values)
+    if a.ndim != 1 or not a.dtype.isnative or a.dtype.kind not in _DTYPE_KINDS.get(kind, "iufb"):
+        return pa.array(values, _ARROW.get(kind))
+    a = np.ascontiguousarray(a if kind is None else a.astype(_NUMPY[kind], copy=False))
+    if a.dtype.kind == "b":
+        return pa.Array.from_buffers(pa.bool_(), len(a), [None, pa.py_buffer(np.packbits(a, bitorder="little"))])
+    return pa.Array.from_buffers(pa.from_numpy_dtype(a.dtype), len(a), [None, pa.py_buffer(a)])
 
 
 def write_rows(table: Table, rows: list[dict], path: str | Path, meta: dict | None = None) -> None:
     """Rows of one of the :mod:`ecomotion.results.columns` tables (each from :meth:`Table.row`) as Parquet."""
     rows = [table.row(**r) for r in rows]
-    _write_arrow(pa.table({c.name: pa.array([r[c.name] for r in rows], _ARROW[c.kind]) for c in table.columns}),
+    _write_arrow(pa.table({c.name: arrow_array([r[c.name] for r in rows], c.kind) for c in table.columns}),
                  path, meta)
 
 
+def _record_kind(v) -> str | None:
+    """The column kind that ``pa.array`` infers for one Python value (None: another or none)."""
+    t = type(v)
+    return "bool" if t in (bool, np.bool_) else "int" if t in (int, np.int64) else \
+        "float" if t in (float, np.float64) else "str" if t is str else None
+
+
 def write_records(records: list[dict], path: str | Path, meta: dict | None = None) -> None:
-    """A list of flat dicts (one per row, e.g. dataclasses.asdict of log entries) as Parquet."""
-    _write_arrow(pa.Table.from_pylist(records), path, meta)
+    """A list of flat dicts (one per row, e.g. dataclasses.asdict of log entries) as Parquet: the table
+    ``pa.Table.from_pylist`` makes (the first record's keys; each column's type inferred from its values)."""
+    names = list(records[0]) if records else []
+    columns = {}
+    for name in names:
+        values = [r.get(name) for r in records]
+        kinds = {_record_kind(v) for v in values}
+        kind = kinds.pop() if len(kinds) == 1 else None
+        columns[name] = arrow_array(values, kind) if kind is not None else pa.array(values)
+    _write_arrow(pa.table(columns), path, meta)
 
 
 def concat_tables(paths: list[str | Path], path: str | Path, order: tuple[str, ...] = ()) -> None:
