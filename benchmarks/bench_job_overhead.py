@@ -9,7 +9,9 @@ and including the statement that loads its robot and cell (``load_cell`` with th
 (plan_path, tune_velocity, solve_ocp) the writing of outputs of the job's shape (the writers they
 call, on a path of 20 vertices, a trajectory of the station's N, 5 iteration records). The params
 are the real ones (``ecomotion.jobs.params``) of the station's first segment, from a prepared
-cache made in a temporary folder; the thread variables are those Snakemake sets (1 thread).
+cache made in a temporary folder, where the package's bytecode is also written as the Snakemake
+process writes it (in a tree that does: ``ecomotion.jobs.bytecode``); the thread variables are
+those Snakemake sets (1 thread).
 
 Prints the medians of ``--repeat`` processes: the process's CPU time (user + sys, from
 ``getrusage``: what a loaded machine inflates least) and its wall time; and per phase the CPU time
@@ -46,6 +48,11 @@ SEGMENT_RULES = ("plan_path", "tune_velocity", "solve_ocp")
 
 # Run by the tree's own code in the temporary folder: the prepared cache and the params of the jobs.
 SETUP = """import json, sys
+try:  # the Snakemake process writes the package's bytecode (in a tree that does)
+    from ecomotion.jobs.bytecode import write_bytecode
+    write_bytecode()
+except ImportError:
+    pass
 from ecomotion.jobs.params import segment_params, station_part
 from ecomotion.station.prepared import prepared_station
 p = prepared_station({station!r}, {{}}, "results/.cache")

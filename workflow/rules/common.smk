@@ -9,6 +9,7 @@ from snakemake.utils import validate
 
 from ecomotion.errors import EcomotionError
 from ecomotion.jobs import layout
+from ecomotion.jobs.bytecode import write_bytecode
 from ecomotion.jobs import params as job_params
 from ecomotion.station.line import line_path, load_line
 from ecomotion.station.schema import station_path
@@ -18,6 +19,9 @@ from ecomotion.sequencing.settings import NAME_PATTERN, pairs as sequence_pairs
 from ecomotion.sequencing.record import ordered_segment, read_order
 
 validate(config, "../schemas/config.schema.yaml", set_default=True)
+# Every job imports the package: its bytecode is written here, once, not compiled by each job
+# (PYTHONDONTWRITEBYTECODE keeps Python from writing it; README, "Overhead").
+write_bytecode()
 
 
 def _list_changes_params_fix():
