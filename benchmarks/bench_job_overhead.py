@@ -96,14 +96,14 @@ write_rows(OCP_SUMMARY, [OCP_SUMMARY.row(segment=0, c_e=0.0, status="converged")
 """,
 }
 
-FLOOR_LIBS = "import numpy, pinocchio, coal, pyarrow.parquet"
-FLOORS = {  # name: code after the preamble (None: not even the preamble)
+FLOOR_LIBS = "import gc, numpy, pinocchio, coal, pyarrow.parquet"
+FLOORS = {  # name: code after the preamble (None: not even the preamble); gc.freeze() as a job's start_log does
     "python alone": None,
     "python + preamble": "",
-    "+ numpy, pinocchio, coal, pyarrow": FLOOR_LIBS,
-    "  + ompl (planning)": FLOOR_LIBS + ", ompl",
-    "  + clarabel, scipy.sparse (tuning)": FLOOR_LIBS + ", clarabel, scipy.sparse",
-    "  + casadi (optimisation)": FLOOR_LIBS + ", casadi",
+    "+ numpy, pinocchio, coal, pyarrow": FLOOR_LIBS + "; gc.freeze()",
+    "  + ompl (planning)": FLOOR_LIBS + ", ompl; gc.freeze()",
+    "  + clarabel (tuning)": FLOOR_LIBS + ", clarabel; gc.freeze()",
+    "  + casadi (optimisation)": FLOOR_LIBS + ", casadi; gc.freeze()",
 }
 
 

@@ -23,7 +23,7 @@ SOLVERS = {"casadi", "ompl", "clarabel"}
 FORBIDDEN = {
     "prepare_station": SOLVERS | {"pandas", "matplotlib"},
     "plan_path": {"casadi", "clarabel", "pandas", "matplotlib", "jsonschema", "scipy"},
-    "tune_velocity": {"casadi", "ompl", "pandas", "matplotlib", "jsonschema"},
+    "tune_velocity": {"casadi", "ompl", "pandas", "matplotlib", "jsonschema", "scipy"},
     "solve_ocp": {"ompl", "clarabel", "pandas", "matplotlib", "jsonschema", "scipy"},
     "collect_tables": SOLVERS | {"pandas", "pinocchio", "coal", "matplotlib"},
     "report_station": SOLVERS | {"matplotlib", "coal"},
@@ -129,3 +129,30 @@ def test_the_master_reads_cached_stations_without_robot_libraries(tmp_path):
                      f"p = prepared_station({str(ROOT / 'stations' / 'tiny')!r}, {{}}, {str(cache)!r})\n"
                      "from ecomotion.jobs.params import plan_params\nplan_params(p, p.segments()[0])")
     assert not mods & (SOLVERS | {"pinocchio", "coal", "jsonschema", "pandas", "matplotlib"})
+
+
+def test_planning_and_tuning_at_run_time_load_neither_scipy_nor_pandas(tmp_path):
+    """Not only the imports: a segment of the tiny station planned and tuned (the default dynamics, with
+    friction: its time scale is a bounded Brent minimum, once scipy's) and their outputs written, as the
+    jobs do it, in one process; scipy and pandas stay unloaded, casadi too."""
+    from ecomotion.jobs.params import plan_params, timing_params
+    from ecomotion.station.prepared import prepared_station
+
+    p = prepared_station(ROOT / "stations" / "tiny", {}, tmp_path)
+    sg = p.segments()[0]
+    assert timing_params(p, sg, 1e-8)["drives"]["friction"]
+    mods = loaded_by(f"""import json
+from ecomotion.results.io import write_trajectory
+from ecomotion.station.build import load_cell
+from ecomotion.steps.plan import plan_step
+from ecomotion.steps.tune import tune_step
+pp, tp = json.loads({json.dumps(plan_params(p, sg))!r}), json.loads({json.dumps(timing_params(p, sg, 1e-8))!r})
+cell = load_cell(pp["planning"], pp["clearance_m"], {str(tmp_path)!r})
+path, row = plan_step(cell, pp["index"], pp["q_start"], pp["q_end"], pp["planner"])
+assert row["status"] == "ok", row
+cell = load_cell(tp["geometry"], tp["clearance_m"], {str(tmp_path)!r}, tp["drives"], tp["objective"], tp["torque_rate"])
+trajectory, row = tune_step(cell, tp["segment"], path.vertices, tp["c_e"], tp["N"])
+assert row["status"] == "ok", row
+write_trajectory(trajectory, {str(tmp_path / "t.parquet")!r}, "ok", tp["N"])
+""")
+    assert {"ompl", "clarabel"} <= mods and not mods & {"scipy", "pandas", "casadi"}

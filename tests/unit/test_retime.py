@@ -242,3 +242,31 @@ def test_objective_scale_minimises_the_objective(case):
         for f in (0.99, 0.999, 1.001, 1.01):
             assert evaluate(time_scale(model, traj, lam * f), obj).objective > J
     assert objective_scale(model, traj, Objective(c_e=0.0)) == 0.0
+
+
+FUNCTIONS = {  # smooth, flat, at a bound, kinked, stepped, and the shape of J(lambda) = lambda T + c / lambda
+    "quadratic": (lambda x: (x - 1.3) ** 2, 0.5, 4.0, 1e-10 * 4.0),
+    "cubic": (lambda x: (x - 2) * x * (x + 2) ** 2, -3.0, -1.0, 1e-5),
+    "at the lower bound": (lambda x: x, 1.0, 4.0, 1e-10 * 4.0),
+    "at the upper bound": (lambda x: -x, 1.0, 4.0, 1e-9),
+    "kink": (lambda x: abs(x - 1.7), 1.0, 4.0, 1e-10 * 4.0),
+    "flat": (lambda x: 1.0, 0.3, 4.0, 1e-6),
+    "step": (lambda x: float(x > 2.2), 1.0, 4.0, 1e-10 * 4.0),
+    "time and energy": (lambda x: 0.8 * x + 0.35 / x + 0.01 * np.cos(7 * x), 1.0, 4.0, 1e-10 * 4.0),
+    "few iterations": (lambda x: np.sin(x), 0.0, 6.0, 1e-12),
+}
+
+
+@pytest.mark.parametrize("name", FUNCTIONS)
+def test_the_bounded_minimum_is_scipys_float_for_float(name):
+    """bounded_minimum is scipy's bounded Brent step for step: the same x, from the same evaluations."""
+    from scipy.optimize import minimize_scalar
+
+    from ecomotion.acceptance.retime import bounded_minimum
+
+    f, a, b, xatol = FUNCTIONS[name]
+    seen, theirs_seen = [], []
+    ours = bounded_minimum(lambda x: seen.append(x) or f(x), a, b, xatol=xatol, maxiter=12 if "few" in name else 500)
+    res = minimize_scalar(lambda x: theirs_seen.append(x) or f(x), bounds=(a, b), method="bounded",
+                          options={"xatol": xatol, "maxiter": 12 if "few" in name else 500})
+    assert ours == res.x and seen == theirs_seen and len(seen) == res.nfev

@@ -82,6 +82,42 @@ def test_cone_program_matches_an_independent_ipopt_formulation(robot, grids, c_e
         assert sol.objective == pytest.approx(grid_cost(grid, sol.b, Objective(c_e=c_e))[1], rel=1e-12)
 
 
+@pytest.mark.parametrize("c_e", [0.0, 1e-8])
+def test_our_sparse_matrices_solve_as_scipys_do(robot, grids, c_e, monkeypatch):
+    """Clarabel reads the CSC matrices of timing.rows as it reads scipy.sparse.csc_matrix: the same
+    solutions bit for bit, the same iterations, the same canonical-format flag."""
+    import scipy.sparse as sp
+
+    u_max = np.asarray(robot.effortLimit, float)
+    ours = [solve_piece(grid, u_max, Objective(c_e=c_e)) for grid in grids]
+    program = socp.cone_program
+
+    def with_scipy(*args, **kwargs):
+        P, q, A, b, *rest = program(*args, **kwargs)
+        A2 = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
+        assert A2.has_canonical_format == A.has_canonical_format
+        return (sp.csc_matrix((P.data, P.indices, P.indptr), shape=P.shape), q, A2, b, *rest)
+
+    monkeypatch.setattr(socp, "cone_program", with_scipy)
+    for mine, grid in zip(ours, grids):
+        theirs = solve_piece(grid, u_max, Objective(c_e=c_e))
+        assert np.array_equal(mine.b, theirs.b) and mine.objective == theirs.objective
+        assert mine.iterations == theirs.iterations and mine.solver_status == theirs.solver_status
+
+
+def test_duplicate_entries_are_flagged_as_scipy_flags_them():
+    import scipy.sparse as sp
+
+    from ecomotion.timing.rows import Rows
+
+    rows = Rows()
+    rows.block(np.zeros(2))
+    rows.entries(np.array([0, 1, 1]), np.array([1, 0, 0]), np.array([1.0, 2.0, 3.0]))
+    A, _ = rows.matrix(2)
+    assert not A.has_canonical_format
+    assert not sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape).has_canonical_format
+
+
 def test_pruned_rows_are_implied(robot, grids, monkeypatch):
     """Dropping implied torque rows changes neither the optimum nor feasibility on every row."""
     u_max = np.asarray(robot.effortLimit, float)

@@ -217,8 +217,6 @@ def best_scale(model: pin.Model, traj: MidpointTrajectory, objective: Objective,
         return max(lam_min, objective_scale(model, traj, objective))
     if traj.duration <= 0:
         return lam_min
-    from scipy.optimize import minimize_scalar
-
     qm, vm = traj.midpoint_state()
     G, V, E = _split(model, qm, vm, traj.u, friction)
 
@@ -228,9 +226,84 @@ def best_scale(model: pin.Model, traj: MidpointTrajectory, objective: Objective,
         return evaluate(scaled, objective).objective
 
     hi = 4.0 * max(lam_min, 1.0)
-    res = minimize_scalar(J, bounds=(lam_min, hi), method="bounded", options={"xatol": 1e-10 * hi})
-    lam = float(res.x)
+    lam = float(bounded_minimum(J, lam_min, hi, xatol=1e-10 * hi))
     return lam if J(lam) < J(lam_min) else lam_min
+
+
+def bounded_minimum(f, a: float, b: float, xatol: float = 1e-5, maxiter: int = 500) -> float:
+    """The x in [a, b] that bounded Brent (golden sections and parabolic steps) finds for the minimum of
+    f: scipy.optimize.minimize_scalar(f, bounds=(a, b), method="bounded", options={"xatol": xatol})'s
+    ``x``, step for step (scipy 1.x, ``_minimize_scalar_bounded``, BSD-3-Clause; the same arithmetic,
+    so the same floats: tests/unit/test_retime.py compares them). Here because importing
+    scipy.optimize was 0.45 s of CPU in every tuning job with friction (README, "Overhead")."""
+    if not (np.isfinite(a) and np.isfinite(b)):
+        raise ValueError("Optimization bounds must be finite scalars.")
+    if a > b:
+        raise ValueError("The lower bound exceeds the upper bound.")
+    sqrt_eps = np.sqrt(2.2e-16)
+    golden_mean = 0.5 * (3.0 - np.sqrt(5.0))
+    fulc = a + golden_mean * (b - a)
+    nfc, xf = fulc, fulc
+    rat = e = 0.0
+    x = xf
+    fx = f(x)
+    num = 1
+    ffulc = fnfc = fx
+    xm = 0.5 * (a + b)
+    tol1 = sqrt_eps * np.abs(xf) + xatol / 3.0
+    tol2 = 2.0 * tol1
+    while np.abs(xf - xm) > (tol2 - 0.5 * (b - a)):
+        golden = 1
+        if np.abs(e) > tol1:  # a parabolic fit
+            golden = 0
+            r = (xf - nfc) * (fx - ffulc)
+            q = (xf - fulc) * (fx - fnfc)
+            p = (xf - fulc) * q - (xf - nfc) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = np.abs(q)
+            r = e
+            e = rat
+            if (np.abs(p) < np.abs(0.5 * q * r)) and (p > q * (a - xf)) and (p < q * (b - xf)):  # acceptable
+                rat = (p + 0.0) / q
+                x = xf + rat
+                if ((x - a) < tol2) or ((b - x) < tol2):
+                    si = np.sign(xm - xf) + ((xm - xf) == 0)
+                    rat = tol1 * si
+            else:
+                golden = 1
+        if golden:  # a golden-section step
+            e = a - xf if xf >= xm else b - xf
+            rat = golden_mean * e
+        si = np.sign(rat) + (rat == 0)
+        x = xf + si * np.maximum(np.abs(rat), tol1)
+        fu = f(x)
+        num += 1
+        if fu <= fx:
+            if x >= xf:
+                a = xf
+            else:
+                b = xf
+            fulc, ffulc = nfc, fnfc
+            nfc, fnfc = xf, fx
+            xf, fx = x, fu
+        else:
+            if x < xf:
+                a = x
+            else:
+                b = x
+            if (fu <= fnfc) or (nfc == xf):
+                fulc, ffulc = nfc, fnfc
+                nfc, fnfc = x, fu
+            elif (fu <= ffulc) or (fulc == xf) or (fulc == nfc):
+                fulc, ffulc = x, fu
+        xm = 0.5 * (a + b)
+        tol1 = sqrt_eps * np.abs(xf) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if num >= maxiter:
+            break
+    return xf
 
 
 def objective_scale(model: pin.Model, traj: MidpointTrajectory, objective: Objective) -> float:

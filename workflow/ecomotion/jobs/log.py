@@ -6,11 +6,17 @@ counts it was started with and, when the process ends, one ``resources:`` line: 
 the interpreter started, the part of it before the job's own code ran (start-up and imports),
 CPU time and peak memory. The benchmarks read these lines (there is no Snakemake ``benchmark:``
 file: its sampler runs in the Snakemake process and polls every process of the machine).
+
+It also freezes the garbage collector's view of what the start-up made (:func:`gc.freeze`): the
+modules, classes and functions of the libraries live as long as the job, and without it every
+later full collection, and those of the interpreter's exit, walked all of them again (0.05 to 0.1 s
+of every job's CPU; README, "Overhead"). What the job makes afterwards is collected as always.
 """
 
 from __future__ import annotations
 
 import atexit
+import gc
 import logging
 import os
 import resource
@@ -53,7 +59,9 @@ def resource_line(startup_s: float) -> str:
 
 
 def start_log(log_path: str | None) -> None:
-    """Send Python logging and the process's stdout/stderr (also C++ output) to the job's log."""
+    """Send Python logging and the process's stdout/stderr (also C++ output) to the job's log; freeze
+    what the start-up made out of the garbage collector's passes (see the module docstring)."""
+    gc.freeze()
     startup = process_age_s()
     if log_path:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)

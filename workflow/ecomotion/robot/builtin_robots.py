@@ -5,7 +5,6 @@ package ships them."""
 
 from __future__ import annotations
 
-from importlib import metadata
 from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -15,6 +14,8 @@ ROBOTS_DIR = PACKAGE_DIR / "robots"
 
 def example_robot_data() -> Path:
     """The robot descriptions of the installed ``example-robot-data`` package (PyPI), as shipped."""
+    from importlib import metadata  # here: importing it costs every job 15 ms
+
     try:
         dist = metadata.distribution("example-robot-data")
     except metadata.PackageNotFoundError:

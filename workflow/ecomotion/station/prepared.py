@@ -27,7 +27,6 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import asdict, dataclass
-from importlib import metadata
 from pathlib import Path
 
 from ..errors import EcomotionError, StationError
@@ -71,6 +70,8 @@ def code_digest() -> str:
     """Digest of :data:`CHECK_CODE` (file contents, recursively for folders) and the library versions."""
     global _CODE_DIGEST
     if _CODE_DIGEST is None:
+        from importlib import metadata  # here: a job that reads a record (15 ms to import) needs no digest
+
         h = hashlib.sha256()
         for name in CHECK_CODE:
             p = (PACKAGE_DIR / name).resolve()

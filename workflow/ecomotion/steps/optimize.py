@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+from typing import TYPE_CHECKING
 
 from ..acceptance import OPTIMIZED_LIMIT_TOL, judge, stretch_to_limits
 from ..dynamics.friction import exact_torques
@@ -17,7 +18,9 @@ from ..dynamics.trajectory import MidpointTrajectory
 from ..errors import EcomotionError
 from ..ocp import OcpSettings, cached_solver, optimize
 from ..ocp.trust_region import problem_for, solver_options
-from ..station.station import Station
+
+if TYPE_CHECKING:  # a segment job gets a Cell (station.build): station.station is not imported
+    from ..station.station import Station
 
 log = logging.getLogger("ecomotion")
 

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import logging
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import EcomotionError
 from ..planning import SIMPLIFY_TIME_LIMIT_S, PathResult, PlanningTimeLimit, plan_segment
 from ..results.columns import PLAN_STATS
-from ..station.station import Station
+
+if TYPE_CHECKING:  # a segment job gets a Cell (station.build): station.station is not imported
+    from ..station.station import Station
 
 log = logging.getLogger("ecomotion")
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -11,8 +12,10 @@ from ..dynamics.objective import Objective
 from ..dynamics.trajectory import MidpointTrajectory
 from ..errors import EcomotionError
 from ..results.columns import TUNING_SUMMARY
-from ..station.station import Station
 from ..timing import ConvexSolveError, TimingSettings, tune_velocity
+
+if TYPE_CHECKING:  # a segment job gets a Cell (station.build): station.station is not imported
+    from ..station.station import Station
 
 log = logging.getLogger("ecomotion")
 

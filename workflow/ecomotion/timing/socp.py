@@ -41,11 +41,10 @@ from dataclasses import dataclass
 
 import clarabel
 import numpy as np
-import scipy.sparse as sp
 
 from .constraints import PieceGrid, cost_weights, grid_cost, state_weights
 from .rate import RateTerm, rate_rows
-from .rows import Rows
+from .rows import CscMatrix, Rows
 from .solution import CONVERGED, STATUS, ConvexSolveError, PieceSolution, status_name  # noqa: F401
 from ..dynamics.objective import Objective
 
@@ -299,7 +298,7 @@ def cone_program(grid: PieceGrid, u_max: np.ndarray, R: np.ndarray, w: np.ndarra
     q[2 * nb:2 * nb + K] = 2.0 * grid.ds / math.sqrt(b_scale)
     if electrical is not None:
         q[e0:] = 1.0
-    return sp.csc_matrix((nx, nx)), q, A, b, cones, b_scale, beta_max
+    return CscMatrix.zeros(nx, nx), q, A, b, cones, b_scale, beta_max
 
 
 def _settings(options: dict) -> clarabel.DefaultSettings:
