@@ -23,7 +23,7 @@ SOLVERS = {"casadi", "ompl", "clarabel"}
 FORBIDDEN = {
     "prepare_station": SOLVERS | {"pandas", "matplotlib"},
     "plan_path": {"casadi", "clarabel", "pandas", "matplotlib", "jsonschema", "scipy"},
-    "tune_velocity": {"casadi", "ompl", "pandas", "matplotlib", "jsonschema"},
+    "tune_velocity": {"casadi", "ompl", "pandas", "matplotlib", "jsonschema", "scipy"},
     "solve_ocp": {"ompl", "clarabel", "pandas", "matplotlib", "jsonschema", "scipy"},
     "collect_tables": SOLVERS | {"pandas", "pinocchio", "coal", "matplotlib"},
     "report_station": SOLVERS | {"matplotlib", "coal"},
@@ -100,6 +100,26 @@ def test_reading_a_segment_jobs_inputs_loads_no_pandas(tmp_path):
     assert "pandas" not in mods
 
 
+def test_writing_a_segment_jobs_outputs_loads_no_pandas(tmp_path):
+    """pa.array imports pandas (to ask whether its argument is a pandas object): the writers build their
+    columns without it, for every output of a segment job (a path, a trajectory, rows, iteration records)."""
+    mods = loaded_by(f"""import dataclasses
+import numpy as np
+from ecomotion.dynamics.trajectory import MidpointTrajectory
+from ecomotion.ocp.trust_region import IterationLog
+from ecomotion.results import columns
+from ecomotion.results.io import path_columns, write_columns, write_records, write_rows, write_trajectory
+d = {str(tmp_path)!r}
+z = np.zeros((4, 2))
+write_columns(path_columns(z, z[:, 0]), d + "/p.parquet", meta={{"status": "ok"}})
+write_trajectory(MidpointTrajectory(np.array([0.1]), 3, z, z, z[:3], z[:3]), d + "/t.parquet", "ok", 3)
+write_rows(columns.OCP_SUMMARY, [columns.OCP_SUMMARY.row(segment=0, status="ok")], d + "/s.parquet")
+write_records([dataclasses.asdict(IterationLog(0, True, 1.0, 0.0, 0.0, 0.1, 0.1, 0, 0, 0.0, 0.1, True, "Solved", 3,
+                                               0.1))], d + "/i.parquet")
+""")
+    assert "pandas" not in mods
+
+
 def test_the_master_reads_cached_stations_without_robot_libraries(tmp_path):
     from ecomotion.station.prepared import prepared_station
 
@@ -109,3 +129,30 @@ def test_the_master_reads_cached_stations_without_robot_libraries(tmp_path):
                      f"p = prepared_station({str(ROOT / 'stations' / 'tiny')!r}, {{}}, {str(cache)!r})\n"
                      "from ecomotion.jobs.params import plan_params\nplan_params(p, p.segments()[0])")
     assert not mods & (SOLVERS | {"pinocchio", "coal", "jsonschema", "pandas", "matplotlib"})
+
+
+def test_planning_and_tuning_at_run_time_load_neither_scipy_nor_pandas(tmp_path):
+    """Not only the imports: a segment of the tiny station planned and tuned (the default dynamics, with
+    friction: its time scale is a bounded Brent minimum, once scipy's) and their outputs written, as the
+    jobs do it, in one process; scipy and pandas stay unloaded, casadi too."""
+    from ecomotion.jobs.params import plan_params, timing_params
+    from ecomotion.station.prepared import prepared_station
+
+    p = prepared_station(ROOT / "stations" / "tiny", {}, tmp_path)
+    sg = p.segments()[0]
+    assert timing_params(p, sg, 1e-8)["drives"]["friction"]
+    mods = loaded_by(f"""import json
+from ecomotion.results.io import write_trajectory
+from ecomotion.station.build import load_cell
+from ecomotion.steps.plan import plan_step
+from ecomotion.steps.tune import tune_step
+pp, tp = json.loads({json.dumps(plan_params(p, sg))!r}), json.loads({json.dumps(timing_params(p, sg, 1e-8))!r})
+cell = load_cell(pp["planning"], pp["clearance_m"], {str(tmp_path)!r})
+path, row = plan_step(cell, pp["index"], pp["q_start"], pp["q_end"], pp["planner"])
+assert row["status"] == "ok", row
+cell = load_cell(tp["geometry"], tp["clearance_m"], {str(tmp_path)!r}, tp["drives"], tp["objective"], tp["torque_rate"])
+trajectory, row = tune_step(cell, tp["segment"], path.vertices, tp["c_e"], tp["N"])
+assert row["status"] == "ok", row
+write_trajectory(trajectory, {str(tmp_path / "t.parquet")!r}, "ok", tp["N"])
+""")
+    assert {"ompl", "clarabel"} <= mods and not mods & {"scipy", "pandas", "casadi"}
