@@ -136,7 +136,11 @@ def main():
             wall = time.perf_counter() - t0
             from ecomotion.acceptance.retime import required_stretch
 
-            lam = required_stretch(r.model, res.trajectory, r.qd_max, r.u_max, friction=r.friction, rate=r.torque_rate)
+            from ecomotion.dynamics.friction import exact_torques
+
+            # as the job checks it: the torques of the exact friction (the NLP's is smooth)
+            lam = required_stretch(r.model, exact_torques(r.model, res.trajectory, r.friction), r.qd_max, r.u_max,
+                                   friction=r.friction, rate=r.torque_rate)
             J0, J = res.start_objective, res.objective
             rows.append((k, start, res))
             print(f"{k:4d} {ce:7.0e} {J0:9.5f} {J:9.5f} {100 * (J / J0 - 1):7.2f}% {res.status:>15} "
