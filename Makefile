@@ -5,6 +5,9 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= 2
+# The progress line on a terminal (jobs done, elapsed, time left); Snakemake's full log stays in
+# .snakemake/log/. Off a terminal (CI, a pipe) the plain log is printed as without it. LOGGER= turns it off.
+LOGGER ?= --logger ecomotion
 
 .PHONY: venv run paper electrical line sequence cell test lint report lock clean
 
@@ -17,27 +20,27 @@ $(VENV)/.installed: pyproject.toml requirements.lock
 	touch $@
 
 run: venv
-	$(BIN)/snakemake --cores $(CORES)
+	$(BIN)/snakemake --cores $(CORES) $(LOGGER)
 	$(BIN)/snakemake --report results/report.html
 
 paper: venv
-	$(BIN)/snakemake --cores $(CORES) --configfile config/paper/config.yaml
+	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/paper/config.yaml
 	$(BIN)/snakemake --report results/paper_report.html --configfile config/paper/config.yaml
 
 electrical: venv
-	$(BIN)/snakemake --cores $(CORES) --configfile config/electrical/config.yaml
+	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/electrical/config.yaml
 	$(BIN)/snakemake --report results/electrical_report.html --configfile config/electrical/config.yaml
 
 line: venv
-	$(BIN)/snakemake --cores $(CORES) --configfile config/line/config.yaml
+	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/line/config.yaml
 	$(BIN)/snakemake --report results/lines/report.html --configfile config/line/config.yaml
 
 sequence: venv
-	$(BIN)/snakemake --cores $(CORES) --configfile config/sequence/config.yaml
+	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/sequence/config.yaml
 	$(BIN)/snakemake --report results/sequence_report.html --configfile config/sequence/config.yaml
 
 cell: venv
-	$(BIN)/snakemake --cores $(CORES) --configfile config/cell/config.yaml
+	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/cell/config.yaml
 	$(BIN)/snakemake --report results/cell_report.html --configfile config/cell/config.yaml
 
 test: venv
