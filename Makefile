@@ -1,4 +1,5 @@
-# The two commands of the README: `make run` (main job on the built-in stations) and `make test`.
+# The two commands of the README: `make run` (main job on the built-in stations, then results/review.html opens
+# on its results) and `make test`.
 # Both create the virtual environment first, with the exact versions of requirements.lock
 # (pyproject.toml declares the compatible ranges); only python3 (3.11 to 3.13) is needed.
 PYTHON ?= python3
@@ -9,7 +10,7 @@ CORES ?= 2
 # .snakemake/log/. Off a terminal (CI, a pipe) the plain log is printed as without it. LOGGER= turns it off.
 LOGGER ?= --logger ecomotion
 
-.PHONY: venv run paper electrical line sequence cell test lint report lock clean
+.PHONY: venv run paper electrical line sequence cell compare test lint report lock clean
 
 venv: $(VENV)/.installed
 
@@ -22,6 +23,7 @@ $(VENV)/.installed: pyproject.toml requirements.lock
 run: venv
 	$(BIN)/snakemake --cores $(CORES) $(LOGGER)
 	$(BIN)/snakemake --report results/report.html
+	@echo "review page: results/review.html (the Snakemake report: results/report.html)"
 
 paper: venv
 	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/paper/config.yaml
@@ -42,6 +44,10 @@ sequence: venv
 cell: venv
 	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/cell/config.yaml
 	$(BIN)/snakemake --report results/cell_report.html --configfile config/cell/config.yaml
+
+compare: venv
+	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/compare/config.yaml
+	$(BIN)/snakemake --report results/compare_report.html --configfile config/compare/config.yaml
 
 test: venv
 	$(BIN)/python -m pytest -q --durations=20 tests

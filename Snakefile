@@ -33,6 +33,8 @@ rule all:
         report_targets(),
         [PATHS["report_line"][k].format(line=name) for name in LINES for k in ("table", "text", "png")],
         cell_targets(),
+        compare_targets(),
+        PATHS["review_run"]["html"],
     default_target: True
 
 

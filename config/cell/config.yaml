@@ -7,3 +7,5 @@ scenarios:
   base: {}
 run_scenarios:
   - base
+# the Snakemake report of this run (make cell), linked from results/review.html
+snakemake_report: results/cell_report.html

@@ -10,3 +10,5 @@ scenarios:
     objective: electrical
 run_scenarios:
   - electrical
+# the Snakemake report of this run (make electrical), linked from results/review.html
+snakemake_report: results/electrical_report.html

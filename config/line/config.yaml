@@ -5,3 +5,5 @@ stations:
   - stud_welding
 lines:
   - body_line
+# the Snakemake report of this run (make line), linked from results/review.html
+snakemake_report: results/lines/report.html

@@ -4,3 +4,5 @@
 # Results go to results/<station>/paper/, beside the default run's results/<station>/base/.
 run_scenarios:
   - paper
+# the Snakemake report of this run (make paper), linked from results/review.html
+snakemake_report: results/paper_report.html

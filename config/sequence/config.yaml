@@ -10,3 +10,5 @@ scenarios:
 run_scenarios:
   - base
   - sequenced
+# the Snakemake report of this run (make sequence), linked from results/review.html
+snakemake_report: results/sequence_report.html

@@ -23,6 +23,16 @@ def test_a_mistyped_station_is_named_with_the_nearest_one():
     assert station_problem({"stations_dir": str(ROOT / "stations"), "stations": ["tiny", "two_dof"]}) is None
 
 
+def test_a_comparison_names_a_known_station_and_has_both_scenarios():
+    cfg = {"stations_dir": str(ROOT / "stations"), "stations": ["tiny"],
+           "compare": [{"station": "tiny", "a": "base", "b": "paper"}, {"station": "tiny_cel.left", "a": "x", "b": "y"}]}
+    assert station_problem(cfg) == (f"compare[1].station: no station 'tiny_cel.left' in {ROOT / 'stations'}/ "
+                                    "(did you mean 'tiny_cell'?)")
+    assert config_problem({"stations": ["tiny"], "compare": [{"station": "tiny", "a": "base"}]}) == \
+        "compare[0].b: required key is missing"
+    assert config_problem({"stations": ["tiny"], "compare": [{"station": "tiny", "a": "base", "b": "paper"}]}) is None
+
+
 def test_read_config_fills_the_defaults_and_refuses_a_bad_key(tmp_path):
     f = tmp_path / "c.yaml"
     f.write_text("stations: [tiny]\n")

@@ -41,6 +41,8 @@ FORBIDDEN = {
     "order_path": SOLVERS | {"matplotlib", "pinocchio", "coal"},
     "coordinate_cell": SOLVERS | {"jsonschema", "scipy"},
     "report_cell": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "review_run": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "compare_scenarios": SOLVERS | {"matplotlib", "pinocchio", "coal"},
 }
 
 

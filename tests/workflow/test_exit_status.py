@@ -59,6 +59,8 @@ def test_latin1_station_gives_one_line_and_no_job(tmp_path):
     ("stations: [tiny]\nscenario:\n  base: {}\n", "ecomotion: config: scenario: unknown key 'scenario' "
                                                    "(did you mean 'scenarios'?)"),
     ("stations: [tinny]\n", "ecomotion: config: stations[0]: no station 'tinny' in stations/ (did you mean 'tiny'?)"),
+    ("stations: [tiny]\ncompare: [{station: tiny, a: base, b: papr}]\n",
+     "ecomotion: config: compare[0].b: unknown scenario 'papr' (did you mean 'paper'?)"),
 ])
 def test_a_mistyped_config_key_or_station_gives_one_line_and_no_job(tmp_path, overlay, line):
     """Not the schema validator's dump of the whole config schema (117 lines before): one line with a hint."""

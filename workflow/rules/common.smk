@@ -8,6 +8,7 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from ecomotion.errors import EcomotionError
+from ecomotion.messages import did_you_mean
 from ecomotion.jobs.config import config_problem, station_problem
 from ecomotion.jobs import layout
 from ecomotion.jobs.bytecode import write_bytecode
@@ -57,6 +58,8 @@ wildcard_constraints:
     ce=r"[0-9.e+-]+",
     origin=NAME_PATTERN,
     target=NAME_PATTERN,
+    scenario_a=r"[A-Za-z0-9_]+",
+    scenario_b=r"[A-Za-z0-9_]+",
 
 
 PATHS = layout.PATHS
@@ -98,6 +101,27 @@ def _robot_stations(names):
     return out
 
 
+def _compared():
+    """(station, a, b) of every comparison of config ``compare``; a station with several robots is compared
+    robot by robot. An unknown scenario or station ends the run here with one line."""
+    out = []
+    for i, c in enumerate(config["compare"]):
+        for key in ("a", "b"):
+            if c[key] not in config["scenarios"]:
+                hint = did_you_mean(c[key], config["scenarios"], "the config's scenarios")
+                sys.exit(f"ecomotion: config: compare[{i}].{key}: unknown scenario '{c[key]}' ({hint})")
+        try:
+            robots = [] if layout.station_robot(c["station"]) else \
+                cell_robot_names(station_file(station_path(config["stations_dir"], c["station"])))
+        except EcomotionError as e:
+            sys.exit(f"ecomotion: config: compare[{i}].station: {' '.join(str(e).split())}")
+        out += [(s, c["a"], c["b"]) for s in ([cell_station(c["station"], r) for r in robots] or [c["station"]])]
+    return list(dict.fromkeys(out))
+
+
+COMPARE = _compared()
+
+
 def _prepared():
     """Every (station, scenario) of the run and of its lines, checked (or found in the cache); a bad one
     ends the run here, before any job, with one line."""
@@ -106,6 +130,7 @@ def _prepared():
         sys.exit(f"ecomotion: config: run_scenarios: unknown scenario '{unknown[0]}'")
     keys = [(name, sc) for name in _robot_stations(config["stations"]) for sc in config["run_scenarios"]]
     keys += [k for ln in LINES.values() for k in ((s.station, s.scenario) for s in ln.stations) if k not in keys]
+    keys += [k for s, a, b in COMPARE for k in ((s, a), (s, b)) if k not in keys]  # compared: both join the run
     rf = RATE_FIGURE
     if rf and (rf["station"], rf["scenario"]) in keys:
         if rf["without"] not in config["scenarios"]:

@@ -85,3 +85,46 @@ def line_record(wc):
     ln = LINES[wc.line]
     return {"name": ln.name, "file": ln.file, "takt_s": ln.takt_s, "cycles_per_year": ln.cycles_per_year,
             "stations": [[s.station, s.scenario] for s in ln.stations]}
+
+
+# -- the review page (review_run) and the comparisons (compare_scenarios)
+def review_station(station, scenario):
+    """What the review page shows of a station besides its tables: its settings and where its files are."""
+    p = PREPARED[(station, scenario)]
+    wc = {"station": station, "scenario": scenario}
+    rate = RATE_FIGURE and (station, scenario) == (RATE_FIGURE["station"], RATE_FIGURE["scenario"])
+    return {"station": station, "scenario": scenario, "description": p.description,
+            "dynamics": p.settings["dynamics"], "clearance_m": float(p.settings["clearance_m"]),
+            "objective": p.settings["objective"],
+            "links": {"station_html": PATHS["report_station"]["html"].format(**wc),
+                      "comparison": PATHS["report_station"]["comparison"].format(**wc),
+                      "cspace": PATHS["plot_cspace"]["png"].format(**wc) if p.nq == 2 else "",
+                      "rate_limit": PATHS["plot_rate_limit"]["png"].format(**wc) if rate else ""},
+            "weights": [{"c_e": c, "segments": PATHS["plot_segments"]["figures"].format(ce=layout.ce_label(c), **wc),
+                         "tcp": PATHS["plot_tcp"]["png"].format(ce=layout.ce_label(c), **wc),
+                         "export": PATHS["export_trajectory"]["mcap"].format(ce=layout.ce_label(c), **wc),
+                         "playback": layout.playback(station, scenario, layout.ce_label(c))}
+                        for c in p.weights]}
+
+
+def station_files(rule, key):
+    return [PATHS[rule][key].format(station=s, scenario=sc) for s, sc in STATIONS]
+
+
+def review_cells():
+    """Every cell of the run with its weights, in the order of the Gantt charts of review_run's input."""
+    return [{"cell": c, "scenario": sc, "weights": list(PREPARED[(robots[0], sc)].weights)}
+            for (c, sc), robots in CELLS.items()]
+
+
+def comparison_file(key, station, a, b):
+    return PATHS["compare_scenarios"][key].format(station=station, scenario_a=a, scenario_b=b)
+
+
+def compared(side, rule, key):
+    """A file of scenario A or B of the compared station (rule compare_scenarios)."""
+    return lambda wc: PATHS[rule][key].format(station=wc.station, scenario=getattr(wc, f"scenario_{side}"))
+
+
+def compare_targets():
+    return [comparison_file(k, *c) for c in COMPARE for k in ("table", "inputs", "html")]

@@ -1,5 +1,6 @@
-# Station reports: tables, the Table II comparison, figures, the trajectory export and the
-# cross-station summary; the figures and HTML tables are flagged for `snakemake --report`.
+# Station reports: tables, the Table II comparison, figures, the trajectory export, the
+# cross-station summary, two scenarios compared and the review page of the run (results/review.html); the
+# figures and HTML tables are flagged for `snakemake --report`.
 
 
 include: "common_report.smk"
@@ -217,3 +218,67 @@ rule summarize_stations:
         "../envs/ecomotion.yaml"
     script:
         "../scripts/summarize_stations.py"
+
+
+rule compare_scenarios:
+    message:
+        "Comparing {wildcards.station}: {wildcards.scenario_a} (A) against {wildcards.scenario_b} (B)"
+    input:
+        a_segments=compared("a", "report_station", "segments"),
+        b_segments=compared("b", "report_station", "segments"),
+        a_station=compared("a", "report_station", "station"),
+        b_station=compared("b", "report_station", "station"),
+        a_record=compared("a", "prepare_station", "station"),
+        b_record=compared("b", "prepare_station", "station"),
+    output:
+        **layout.outputs("compare_scenarios"),
+    params:
+        title=lambda wc: f"{wc.station}: scenario {wc.scenario_a} against {wc.scenario_b}",
+        labels=lambda wc: [wc.scenario_a, wc.scenario_b],
+    log:
+        PATHS["compare_scenarios"]["log"],
+    threads: 1
+    resources:
+        mem_mb=300,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/compare_scenarios.py"
+
+
+rule review_run:
+    message:
+        "The review page of the run (results/review.html)"
+    input:
+        stations=station_files("report_station", "station"),
+        segments=station_files("report_station", "segments"),
+        moves=station_files("approach_moves", "table"),
+        pareto=station_files("report_station", "pareto"),
+        pareto_png=station_files("plot_pareto", "png"),
+        lines=[PATHS["report_line"]["table"].format(line=name) for name in LINES],
+        takt_png=[PATHS["report_line"]["png"].format(line=name) for name in LINES],
+        cells=[PATHS["report_cell"]["cell"].format(cell=c, scenario=sc) for c, sc in CELLS],
+        gantt=[PATHS["coordinate_cell"]["png"].format(cell=c["cell"], scenario=c["scenario"], ce=layout.ce_label(w))
+               for c in review_cells() for w in c["weights"]],
+        summary=PATHS["summarize_stations"]["html"],  # linked
+        # not read: the files the page links to, so that asking for the page makes them
+        linked=report_targets() + compare_targets(),
+    output:
+        html=PATHS["review_run"]["html"],
+    params:
+        stations=[review_station(s, sc) for s, sc in STATIONS],
+        lines=list(LINES),
+        cells=review_cells(),
+        report=config["snakemake_report"],
+        comparisons=[[f"{s}: {a} against {b}", comparison_file("html", s, a, b)] for s, a, b in COMPARE],
+    log:
+        PATHS["review_run"]["log"],
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/review_run.py"

@@ -138,6 +138,28 @@ properties:
       segment: {type: string, pattern: "^seg[0-9][0-9]$"}
       ce: {type: number, minimum: 0}
     default: {station: stud_welding, scenario: base, without: no_rate, segment: seg07, ce: 1.0e-8}
+  compare:
+    type: array
+    description: >-
+      Scenarios compared side by side: each entry's station runs in both scenarios (they join the run),
+      and results/comparisons/<station>/<a>-vs-<b>/ gets comparison.parquet (per segment and for the
+      cycle: time, energy, clearance, status), inputs.parquet (what differs in the inputs) and
+      comparison.html. A station with several robots is compared robot by robot (<station>.<robot>).
+    items:
+      type: object
+      additionalProperties: false
+      required: [station, a, b]
+      properties:
+        station: {type: string, pattern: "^[A-Za-z0-9_]+(\\.[A-Za-z0-9_]+)?$"}
+        a: {type: string, pattern: "^[A-Za-z0-9_]+$", description: "Scenario A (the reference)."}
+        b: {type: string, pattern: "^[A-Za-z0-9_]+$", description: "Scenario B (changes are B against A)."}
+    default: []
+  snakemake_report:
+    type: string
+    description: >-
+      Where `snakemake --report` writes this run's Snakemake report (the Makefile's targets do), linked
+      from the review page results/review.html.
+    default: results/report.html
   allow_incomplete:
     type: boolean
     description: >-

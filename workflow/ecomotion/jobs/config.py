@@ -38,13 +38,17 @@ def config_problem(cfg: dict) -> str | None:
 
 
 def station_problem(cfg: dict) -> str | None:
-    """A station of ``stations`` that the stations folder does not have, as one line with the nearest name."""
+    """A station of ``stations`` (or of ``compare``) that the stations folder does not have, as one line with the
+    nearest name."""
     folder = Path(cfg.get("stations_dir", "stations"))
-    for i, name in enumerate(cfg.get("stations") or []):
+    named = [(f"stations[{i}]", name) for i, name in enumerate(cfg.get("stations") or [])]
+    named += [(f"compare[{i}].station", c["station"]) for i, c in enumerate(cfg.get("compare") or [])
+              if isinstance(c, dict) and isinstance(c.get("station"), str)]
+    for field, name in named:
         if not station_path(folder, name).exists():
             known = sorted({p.stem if p.suffix == ".yaml" else p.name for p in folder.iterdir()
                             if p.suffix == ".yaml" or (p / "station.yaml").is_file()}) if folder.is_dir() else []
-            return (f"stations[{i}]: no station '{name}' in {folder}/ "
+            return (f"{field}: no station '{name}' in {folder}/ "
                     f"({did_you_mean(name, known, 'the stations there', 12)})")
     return None
 

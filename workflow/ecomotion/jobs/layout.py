@@ -4,7 +4,8 @@ One table for the rules (``workflow/rules/*.smk``), the scripts run by hand
 (:mod:`ecomotion.jobs.standalone`), the end-of-run summary and the tests, which find the job
 that wrote a file from these templates. Wildcards: ``station``, ``scenario``, ``segment``
 (seg00, seg01, ...), ``ce`` (an energy weight as :func:`ce_label` writes it), ``origin`` and
-``target`` (a pair's ends: home or weld names, sequence.order optimise).
+``target`` (a pair's ends: home or weld names, sequence.order optimise), ``scenario_a`` and
+``scenario_b`` (two scenarios compared, config ``compare``).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from ..station.cell import split_name
 
 RES = "results/{station}/{scenario}"
 CELL_RES = "results/{cell}/{scenario}/cell"  # a station with several robots: its coordination and cell reports
+CMP = "results/comparisons/{station}/{scenario_a}-vs-{scenario_b}"  # two scenarios of a station side by side
 CACHE_DIR = "results/.cache"  # prepared stations, casadi functions and solvers, all keyed by content
 
 PATHS = {
@@ -70,6 +72,12 @@ PATHS = {
                     "log": "results/{cell}/{scenario}/logs/report_cell.log"},
     "summarize_stations": {"table": "results/summary.parquet", "html": "results/summary.html",
                            "log": "results/logs/summarize_stations.log"},
+    "compare_scenarios": {"table": CMP + "/comparison.parquet", "inputs": CMP + "/inputs.parquet",
+                          "html": CMP + "/comparison.html",
+                          "log": "results/comparisons/{station}/logs/{scenario_a}-vs-{scenario_b}.log"},
+    "review_run": {"html": "results/review.html", "log": "results/logs/review_run.log"},
+    # the 3D playback of a station's cycle at one weight: the review page links to it (its rule comes later)
+    "playback": {"html": RES + "/playback/ce{ce}.html"},
 }
 
 # The inputs of the per-segment jobs: input name -> (rule, output key). The robot and the cell come
@@ -99,6 +107,11 @@ def inputs(rule: str, sequenced: bool = False) -> dict[str, str]:
 def ce_label(c: float) -> str:
     """An energy weight as it appears in file names: 0, 1e-09, 1e-08, ..."""
     return f"{c:g}"
+
+
+def playback(station: str, scenario: str, ce: str) -> str:
+    """The 3D playback page of a station's cycle at the weight labelled ``ce`` (:func:`ce_label`)."""
+    return PATHS["playback"]["html"].format(station=station, scenario=scenario, ce=ce)
 
 
 def station_robot(name: str) -> str | None:

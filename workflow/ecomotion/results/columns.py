@@ -395,5 +395,40 @@ CELL = _table(
     ("meetings_time_s", "float", "wall time of finding the meetings [s]"),
 )
 
+# -- two station results side by side (compare_scenarios; ecomotion.report.compare) ------------------------
+_SIDE = [(f"{s}_{n}", k, f"{m} in {s.upper()}") for s in ("a", "b") for n, k, m in (
+    ("status", "str", "the row's status (cycle rows: complete or incomplete; missing: no such row)"),
+    ("valid", "bool", "the motion exists and passed its checks (cycle rows: complete)"),
+    ("travel_time_s", "float", "travel time (cycle rows: between the welds, summed) [s]"),
+    ("energy_nm2s", "float", "integral of u^T u dt [N^2 m^2 s]"),
+    ("electrical_energy_j", "float", "electrical energy estimate [J]"),
+    ("min_clearance_m", "float", "smallest clearance (cycle rows: over the segments) [m]"),
+    ("peak_torque_ratio", "float", "largest |u| / u_max (cycle rows: over the segments) [-]"),
+    ("cycle_time_s", "float", "cycle time with approach/depart, process and fixed time (cycle rows only) [s]"))]
+COMPARISON = _table(
+    "comparisons/<station>/<a>-vs-<b>/comparison.parquet",
+    ("c_e", "float", "energy weight (of both sides; a weight only one side swept has the other's columns empty)"),
+    ("method", "str", "velocity_tuned or optimized"),
+    ("start", "str", "the segment's start (cycle: the row of the whole cycle)"),
+    ("end", "str", "the segment's end (empty on cycle rows)"),
+    ("segment", "int", "segment index in A (in B where A has no such segment; -1: the whole cycle)"),
+    ("b_segment", "int", "segment index in B (-1: the whole cycle, -2: B has no such segment)"),
+    *_SIDE,
+    ("travel_time_change_pct", "float", "B against A [%]"),
+    ("energy_change_pct", "float", "B against A, integral of u^T u dt [%]"),
+    ("electrical_energy_change_pct", "float", "B against A, electrical energy [%]"),
+    ("cycle_time_change_pct", "float", "B against A, cycle time (cycle rows only) [%]"),
+    ("status_changed", "bool", "the two statuses differ"),
+)
+COMPARISON_INPUTS = _table(
+    "comparisons/<station>/<a>-vs-<b>/inputs.parquet",
+    ("item", "str",
+     "an input that differs: a path into the prepared record (overrides, definition: the station file as checked "
+     "with the scenario applied, digests, files, motors, settings.dynamics)"),
+    ("a", "str", "its value in A, as JSON (empty: A has no such entry)"),
+    ("b", "str", "its value in B, as JSON"),
+)
+
 TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, LINE, SAMPLES,
-          MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL)
+          MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL,
+          COMPARISON, COMPARISON_INPUTS)

@@ -1,0 +1,362 @@
+"""The review page of a run: one self-contained HTML file that opens on the stations' cycle times.
+
+First screen: per station, scenario and weight the optimised cycle time against the takt, split into
+its four parts (an inline SVG bar beside velocity tuning's), and what optimisation saves against
+velocity tuning per cycle [s] and per year [kWh, currency, t CO2]; then the lines and the cells.
+Below, per station: its Pareto figure, its cycle per weight, its segments ranked by travel time
+(clearance beside d_c, torque ratios, status, links to each segment's joint plot and 3D playback)
+and its approach and depart moves. Tables in, one string out (:func:`review_page`): the job reads
+the files, nothing here touches one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from ..results.columns import CELL, LINE, MOVES, SEGMENTS, STATION
+from .cycle_time import PARTS
+from .html import Col, cycle_bar, esc, figure, finite, legend, link, num, page, relative, table
+from .tables import objective_energy, tradeoff, tradeoff_text
+
+
+@dataclass
+class StationReview:
+    """What the page shows of one station and scenario: its tables and figures, and where its files are."""
+
+    station: str
+    scenario: str
+    totals: pd.DataFrame  # report/station.parquet
+    segments: pd.DataFrame  # report/segments.parquet
+    moves: pd.DataFrame  # approach_moves/moves.parquet
+    pareto: pd.DataFrame  # report/pareto.parquet
+    pareto_png: bytes | None = None
+    description: str = ""
+    dynamics: str = ""
+    clearance_m: float = float("nan")
+    objective: str = "paper"
+    links: dict = field(default_factory=dict)  # station_html, comparison, cspace, rate_limit: paths ('' none)
+    weights: list = field(default_factory=list)  # per weight: c_e, segments (folder), tcp, playback, export
+
+    @property
+    def anchor(self) -> str:
+        return f"st-{self.station}-{self.scenario}".replace(".", "_")
+
+    @property
+    def title(self) -> str:
+        return f"{self.station} / {self.scenario}"
+
+    def files(self, c_e: float) -> dict:
+        return next((w for w in self.weights if np.isclose(w["c_e"], c_e, rtol=1e-12, atol=0)), {})
+
+
+@dataclass
+class LineReview:
+    name: str
+    table: pd.DataFrame  # results/lines/<line>/line.parquet
+    takt_png: bytes | None = None
+
+
+@dataclass
+class CellReview:
+    cell: str
+    scenario: str
+    table: pd.DataFrame  # cell/cell.parquet
+    gantts: dict = field(default_factory=dict)  # c_e -> Gantt PNG
+
+
+def _get(key):
+    return lambda r: r.get(key)
+
+
+def _mm(key):
+    return lambda r: 1e3 * r[key] if finite(r.get(key)) else np.nan
+
+
+def _negative(key):
+    return lambda r: "bad" if finite(r.get(key)) and r[key] < 0 else ""
+
+
+def _signed(fmt):
+    return lambda v: format(float(v), "+" + fmt) if finite(v) else ""
+
+
+def _meaning(table, name):
+    return table.meanings.get(name, "")
+
+
+# -- the first screen ------------------------------------------------------------------------------------
+def _parts(r) -> dict:
+    return {k: float(r[c]) for k, c in PARTS.items()}
+
+
+def overview_rows(st: StationReview) -> list[dict]:
+    """One row per weight: velocity tuned and optimised cycle, the takt, and the savings of optimisation."""
+    rows = []
+    scale = np.nanmax(np.r_[st.totals["cycle_time_s"].to_numpy(float), st.totals["takt_s"].to_numpy(float), 0.0])
+    for ce, g in st.totals.groupby("c_e", sort=True):
+        vt = g[g["method"] == "velocity_tuned"].iloc[0].to_dict()
+        op = g[g["method"] == "optimized"].iloc[0].to_dict()
+        cur = op.get("currency", "")
+        rows.append({
+            "station": f'<a href="#{st.anchor}">{esc(st.station)}</a>', "scenario": st.scenario, "c_e": float(ce),
+            "cycle": op["cycle_time_s"], "cycle_vt": vt["cycle_time_s"], "takt": op["takt_s"],
+            "margin": op["takt_margin_s"],
+            "bar": cycle_bar([("velocity tuned", _parts(vt)), ("optimised", _parts(op))], op["takt_s"], scale, 170),
+            "split": " / ".join(num(op[c]) for c in PARTS.values()),
+            "saving_s": vt["cycle_time_s"] - op["cycle_time_s"],
+            "saving_kwh": 1e3 * (vt["energy_mwh_per_year"] - op["energy_mwh_per_year"]),
+            "saving_cost": (f"{vt['energy_cost_per_year'] - op['energy_cost_per_year']:.0f} {cur}"
+                            if finite(op["energy_cost_per_year"]) and finite(vt["energy_cost_per_year"]) else ""),
+            "saving_co2": vt["co2_t_per_year"] - op["co2_t_per_year"],
+            "complete": bool(vt["complete"] and op["complete"]), "wrist": op.get("wrist_criteria", "")})
+    return rows
+
+
+OVERVIEW = [
+    Col("Station", _get("station"), raw=True, tip="station (links to its section below)"),
+    Col("Scenario", _get("scenario"), tip="config scenario"),
+    Col("Energy weight c_e", _get("c_e"), "g", _meaning(STATION, "c_e") + "; objective electrical: c_el [s/J]"),
+    Col("Cycle time [s]", _get("cycle"), ".2f", "optimised: " + _meaning(STATION, "cycle_time_s")),
+    Col("Velocity tuned [s]", _get("cycle_vt"), ".2f", "the cycle time with velocity-tuned motions (step ii)"),
+    Col("Takt [s]", _get("takt"), ".2f", _meaning(STATION, "takt_s")),
+    Col("Takt margin [s]", _get("margin"), _signed(".2f"), _meaning(STATION, "takt_margin_s"), _negative("margin")),
+    Col("Cycle: velocity tuned / optimised", _get("bar"), raw=True,
+        tip="travel, approach/depart, process and fixed time stacked; the red line is the takt"),
+    Col("Travel / appr.-dep. / process / fixed [s]", _get("split"), tip="the optimised cycle's four parts"),
+    Col("Saving per cycle [s]", _get("saving_s"), ".2f", "velocity-tuned minus optimised cycle time"),
+    Col("Energy saving [kWh/year]", _get("saving_kwh"), ".1f",
+        "velocity-tuned minus optimised electrical energy per year (settings.plant.cycles_per_year)"),
+    Col("Cost saving [per year]", _get("saving_cost"), tip="its cost at settings.plant.price_per_kwh"),
+    Col("CO2 saving [t/year]", _get("saving_co2"), ".3f", "its CO2 at settings.plant.co2_kg_per_kwh"),
+    Col("Complete", _get("complete"), tip=_meaning(STATION, "complete"), cls=lambda r: "" if r["complete"] else "bad"),
+    Col("Wrist criteria", _get("wrist"), tip=_meaning(STATION, "wrist_criteria")),
+]
+
+
+def line_rows(ln: LineReview) -> list[dict]:
+    df = ln.table[ln.table["method"] == "optimized"]
+    scale = np.nanmax(np.r_[df["cycle_time_s"].to_numpy(float), df["takt_s"].to_numpy(float), 0.0])
+    return [{**r, "bar": cycle_bar([("optimised", _parts(r))], r["takt_s"], scale),
+             "pos": int(r["position"]) + 1} for r in df.to_dict("records")]
+
+
+LINE_COLS = [
+    Col("Line", _get("line")), Col("Energy weight c_e", _get("c_e"), "g", _meaning(LINE, "c_e")),
+    Col("Position", _get("pos"), tip="place in the flow"), Col("Station", _get("station")),
+    Col("Scenario", _get("scenario")),
+    Col("Cycle time [s]", _get("cycle_time_s"), ".2f", "optimised: " + _meaning(LINE, "cycle_time_s")),
+    Col("Takt [s]", _get("takt_s"), ".2f", _meaning(LINE, "takt_s")),
+    Col("Takt margin [s]", _get("takt_margin_s"), _signed(".2f"), _meaning(LINE, "takt_margin_s"),
+        _negative("takt_margin_s")),
+    Col("Cycle (optimised)", _get("bar"), raw=True, tip="travel, approach/depart, process, fixed; red: takt"),
+    Col("Bottleneck", _get("bottleneck"), tip=_meaning(LINE, "bottleneck"),
+        cls=lambda r: "bad" if r["bottleneck"] else ""),
+    Col("Electrical energy [kJ]", _get("electrical_energy_kj"), ".2f", _meaning(LINE, "electrical_energy_kj")),
+    Col("Energy per year [MWh/year]", _get("energy_mwh_per_year"), ".2f", _meaning(LINE, "energy_mwh_per_year")),
+]
+
+CELL_COLS = [
+    Col("Cell", _get("cell")), Col("Energy weight c_e", _get("c_e"), "g", _meaning(CELL, "c_e")),
+    Col("Robot", _get("robot"), tip=_meaning(CELL, "robot")),
+    Col("Status", _get("status"), tip=_meaning(CELL, "status"), cls=lambda r: "" if r["status"] == "ok" else "bad"),
+    Col("Busy [s]", _get("busy_s"), ".2f", _meaning(CELL, "busy_s")),
+    Col("Waiting [s]", _get("wait_s"), ".2f", _meaning(CELL, "wait_s")),
+    Col("Waits", _get("waits"), tip=_meaning(CELL, "waits")),
+    Col("Finish [s]", _get("finish_s"), ".2f", _meaning(CELL, "finish_s")),
+    Col("Cycle time [s]", _get("cycle_time_s"), ".2f", _meaning(CELL, "cycle_time_s")),
+    Col("Takt [s]", _get("takt_s"), ".2f", _meaning(CELL, "takt_s")),
+    Col("Takt margin [s]", _get("takt_margin_s"), _signed(".2f"), _meaning(CELL, "takt_margin_s"),
+        _negative("takt_margin_s")),
+    Col("Closest robots [mm]", _mm("min_clearance_m"), ".1f", _meaning(CELL, "min_clearance_m")),
+    Col("Meetings", _get("meetings"), tip=_meaning(CELL, "meetings")),
+    Col("Meet without waits", _get("uncoordinated_meet"), tip=_meaning(CELL, "uncoordinated_meet")),
+    Col("Schedule", _get("schedule_status"), tip=_meaning(CELL, "schedule_status")),
+    Col("Reason", _get("reason"), tip=_meaning(CELL, "reason"), cls=lambda r: "w"),
+]
+
+
+# -- a station's section ---------------------------------------------------------------------------------
+def segment_rows(st: StationReview, c_e: float, page_path: str) -> list[dict]:
+    """One row per segment at one weight: the optimised motion beside the velocity-tuned one, ranked by
+    the optimised travel time (the velocity-tuned one where optimisation left none), longest first."""
+    g = st.segments[np.isclose(st.segments["c_e"].to_numpy(float), c_e, rtol=1e-12, atol=0)]
+    vt = g[g["method"] == "velocity_tuned"].set_index("segment")
+    op = g[g["method"] == "optimized"].set_index("segment")
+    energy = objective_energy(st.objective)
+    files = st.files(c_e)
+    rows = []
+    for k in vt.index:
+        a, b = vt.loc[k].to_dict(), (op.loc[k].to_dict() if k in op.index else {})
+        used = b if b and finite(b.get("travel_time_s")) else a
+        seg = f"seg{int(k):02d}"
+        fig = files.get("segments")
+        play = files.get("playback")
+        rows.append({
+            "segment": seg, "start": a["start"], "end": a["end"], "time": used["travel_time_s"],
+            "time_vt": a["travel_time_s"], "change": 100 * (used["travel_time_s"] / a["travel_time_s"] - 1)
+            if finite(a["travel_time_s"]) and a["travel_time_s"] > 0 else np.nan,
+            "energy": used["energy_nm2s"], "electrical": used["electrical_energy_j"],
+            "energy_change": 100 * (used[energy] / a[energy] - 1) if finite(a[energy]) and a[energy] > 0 else np.nan,
+            "clearance": used["min_clearance_m"], "d_c": st.clearance_m, "torque": used["peak_torque_ratio"],
+            "rate": used["peak_torque_rate_ratio"], "status": b.get("status", "") or a["status"],
+            "valid": bool(b.get("valid", a["valid"])), "reason": b.get("reason", "") or a.get("reason", ""),
+            "figure": link(relative(f"{fig}/{seg}.png", page_path), "joints") if fig else "",
+            "playback": link(relative(play, page_path), "3D") if play else ""})
+    rows.sort(key=lambda r: -r["time"] if finite(r["time"]) else np.inf)
+    for i, r in enumerate(rows):
+        r["rank"] = i + 1
+    return rows
+
+
+SEGMENT_COLS = [
+    Col("Rank", _get("rank"), tip="by travel time, longest first (click a header to sort by it)"),
+    Col("Segment", _get("segment")), Col("From", _get("start")), Col("To", _get("end")),
+    Col("Travel time [s]", _get("time"), ".3f", "optimised (the velocity-tuned one where it fell back or failed)"),
+    Col("Velocity tuned [s]", _get("time_vt"), ".3f", "step (ii) alone"),
+    Col("Time change [%]", _get("change"), _signed(".1f"), "optimised against velocity tuned"),
+    Col("Energy ∫uᵀu dt [N²m²s]", _get("energy"), ".3g", _meaning(SEGMENTS, "energy_nm2s")),
+    Col("Electrical energy [J]", _get("electrical"), ".0f", _meaning(SEGMENTS, "electrical_energy_j")),
+    Col("Energy change [%]", _get("energy_change"), _signed(".1f"),
+        "optimised against velocity tuned, in the energy the objective weighs"),
+    Col("Smallest clearance [mm]", _mm("clearance"), ".1f", _meaning(SEGMENTS, "min_clearance_m"),
+        lambda r: "bad" if finite(r["clearance"]) and r["clearance"] < r["d_c"] else ""),
+    Col("d_c [mm]", _mm("d_c"), ".1f", "the clearance the motion must keep (settings.clearance_m)"),
+    Col("Peak torque / limit", _get("torque"), ".2f", _meaning(SEGMENTS, "peak_torque_ratio"),
+        lambda r: "bad" if finite(r["torque"]) and r["torque"] > 1 + 1e-6 else ""),
+    Col("Peak torque rate / limit", _get("rate"), ".2f", _meaning(SEGMENTS, "peak_torque_rate_ratio")),
+    Col("Solver status", _get("status"), tip=_meaning(SEGMENTS, "status"),
+        cls=lambda r: "" if r["valid"] and r["status"] != "fallback" else "bad"),
+    Col("Joint plot", _get("figure"), raw=True, tip="positions, velocities and torques of the segment"),
+    Col("3D playback", _get("playback"), raw=True, tip="the station's motion at this weight in 3D"),
+]
+
+CYCLE_COLS = [
+    Col("Energy weight c_e", _get("c_e"), "g", _meaning(STATION, "c_e")),
+    Col("Method", lambda r: r["method"].replace("_", " ")),
+    Col("Complete", _get("complete"), tip=_meaning(STATION, "complete"), cls=lambda r: "" if r["complete"] else "bad"),
+    Col("Cycle time [s]", _get("cycle_time_s"), ".2f", _meaning(STATION, "cycle_time_s")),
+    Col("Travel [s]", _get("cycle_travel_time_s"), ".2f", _meaning(STATION, "cycle_travel_time_s")),
+    Col("Approach/depart [s]", _get("approach_depart_time_s"), ".2f", _meaning(STATION, "approach_depart_time_s")),
+    Col("Process [s]", _get("process_time_s"), ".2f", _meaning(STATION, "process_time_s")),
+    Col("Fixed [s]", _get("fixed_time_s"), ".2f", _meaning(STATION, "fixed_time_s")),
+    Col("Takt margin [s]", _get("takt_margin_s"), _signed(".2f"), _meaning(STATION, "takt_margin_s"),
+        _negative("takt_margin_s")),
+    Col("Energy ∫uᵀu dt [N²m²s]", _get("energy_nm2s"), ".3g", _meaning(STATION, "energy_nm2s")),
+    Col("Electrical energy [kJ]", _get("electrical_energy_kj"), ".2f", _meaning(STATION, "electrical_energy_kj")),
+    Col("Energy per year [MWh/year]", _get("energy_mwh_per_year"), ".3f", _meaning(STATION, "energy_mwh_per_year")),
+    Col("Travel time change [%]", _get("travel_time_change_pct"), _signed(".1f"),
+        _meaning(STATION, "travel_time_change_pct")),
+    Col("Energy change [%]", _get("energy_change_pct"), _signed(".1f"), _meaning(STATION, "energy_change_pct")),
+    Col("Electrical energy change [%]", _get("electrical_energy_change_pct"), _signed(".1f"),
+        _meaning(STATION, "electrical_energy_change_pct")),
+    Col("Failed segments", _get("failed"), tip=_meaning(STATION, "failed")),
+    Col("Fallbacks", _get("fallbacks"), tip=_meaning(STATION, "fallbacks")),
+]
+
+MOVE_COLS = [
+    Col("Weld", _get("weld")), Col("Move", _get("move"), tip=_meaning(MOVES, "move")),
+    Col("Status", _get("status"), tip=_meaning(MOVES, "status"), cls=lambda r: "" if r["status"] == "ok" else "bad"),
+    Col("Distance [mm]", _mm("distance_m"), ".1f", _meaning(MOVES, "distance_m")),
+    Col("Travel time [s]", _get("travel_time_s"), ".3f", _meaning(MOVES, "travel_time_s")),
+    Col("Smallest clearance [mm]", _mm("min_clearance_m"), ".1f", _meaning(MOVES, "min_clearance_m")),
+    Col("In the exempt stretch [mm]", _mm("min_clearance_exempt_m"), ".1f", _meaning(MOVES, "min_clearance_exempt_m")),
+    Col("Line deviation [mm]", _mm("line_deviation_m"), ".2f", _meaning(MOVES, "line_deviation_m")),
+    Col("Orientation deviation [deg]", lambda r: np.degrees(r["line_rotation_rad"]), ".2f",
+        _meaning(MOVES, "line_rotation_rad")),
+    Col("Peak torque / limit", _get("peak_torque_ratio"), ".2f", _meaning(MOVES, "peak_torque_ratio")),
+    Col("Peak torque rate / limit", _get("peak_torque_rate_ratio"), ".2f", _meaning(MOVES, "peak_torque_rate_ratio")),
+    Col("Solver status", _get("solver_status"), tip=_meaning(MOVES, "solver_status")),
+    Col("Touched bodies", _get("touched"), tip=_meaning(MOVES, "touched")),
+    Col("Reason", _get("reason"), tip=_meaning(MOVES, "reason"), cls=lambda r: "w"),
+]
+
+
+def report_tip(report: str) -> str:
+    return f"written after the run by snakemake --report {report} (the make targets do)"
+
+
+def _links(st: StationReview, page_path: str, report: str) -> str:
+    items = []
+    for key, text in (("station_html", "all columns (station.html)"), ("comparison", "Table II (comparison.txt)"),
+                      ("cspace", "configuration space"), ("rate_limit", "torques with and without the rate limit")):
+        if st.links.get(key):
+            items.append(link(relative(st.links[key], page_path), text))
+    for w in st.weights:
+        ce = f"{w['c_e']:g}"
+        if w.get("tcp"):
+            items.append(link(relative(w["tcp"], page_path), f"TCP trace c_e={ce}"))
+        if w.get("export"):
+            items.append(link(relative(w["export"], page_path), f"motion (MCAP) c_e={ce}"))
+    if report:
+        items.append(link(relative(report, page_path), "Snakemake report", report_tip(report)))
+    return '<p class="links">' + " ".join(items) + "</p>"
+
+
+def station_section(st: StationReview, page_path: str, report: str) -> str:
+    parts = [f'<h2 id="{st.anchor}">{esc(st.title)}</h2>',
+             f"<p>{esc(st.description)}</p>" if st.description else "",
+             f'<p class="meta">Dynamics: {esc(st.dynamics or "(not recorded)")}; d_c = {num(1e3 * st.clearance_m, ".1f")} mm; '
+             f"objective {esc(st.objective)}</p>", _links(st, page_path, report)]
+    note = tradeoff_text(tradeoff(st.pareto, energy=objective_energy(st.objective))) if len(st.pareto) else ""
+    parts.append('<div class="row"><div>' + figure(st.pareto_png, f"Pareto front of {st.title}", 640)
+                 + f"<p class='meta'>{esc(note)}</p></div><div>"
+                 + table(st.totals.to_dict("records"), CYCLE_COLS, "The cycle per weight and method")
+                 + "</div></div>")
+    for i, w in enumerate(sorted(st.totals["c_e"].unique())):
+        rows = segment_rows(st, float(w), page_path)
+        parts.append(f"<details{' open' if i == 0 else ''}><summary>Segments at c_e = {w:g}, ranked by travel "
+                     f"time ({len(rows)})</summary>"
+                     + table(rows, SEGMENT_COLS, ident=f"{st.anchor}-ce{w:g}", sortable=True,
+                             bad=lambda r: not r["valid"]) + "</details>")
+    if len(st.moves):
+        parts.append(f"<details><summary>Approach and depart moves at the welds ({len(st.moves)}, "
+                     f"{num(st.moves.loc[st.moves['status'].eq('ok'), 'travel_time_s'].sum())} s per cycle)</summary>"
+                     + table(st.moves.to_dict("records"), MOVE_COLS, sortable=True,
+                             bad=lambda r: r["status"] != "ok") + "</details>")
+    return "\n".join(p for p in parts if p)
+
+
+def _dynamics(stations: list[StationReview]) -> str:
+    by: dict[str, list[str]] = {}
+    for st in stations:
+        by.setdefault(st.dynamics or "(not recorded)", []).append(st.title)
+    return "; ".join(f"{esc(d)} ({esc(', '.join(names))})" for d, names in by.items())
+
+
+def review_page(stations: list[StationReview], lines: list[LineReview] = (), cells: list[CellReview] = (),
+                page_path: str = "results/review.html", report: str = "", summary: str = "",
+                comparisons: list[tuple[str, str]] = ()) -> str:
+    """The run's review page; ``page_path``: where it is written (links are relative to it); ``report``,
+    ``summary``: the Snakemake report and the summary table; ``comparisons``: (title, page) of each."""
+    links = [link(relative(report, page_path), "Snakemake report", report_tip(report)) if report else "",
+             link(relative(summary, page_path), "summary over the stations") if summary else ""]
+    links += [link(relative(path, page_path), f"comparison {t}") for t, path in comparisons]
+    what = [f"{len(stations)} station run{'s' if len(stations) != 1 else ''}"]
+    what += [f"{len(lines)} line{'s' if len(lines) != 1 else ''}"] if lines else []
+    what += [f"{len(cells)} cell{'s' if len(cells) != 1 else ''}"] if cells else []
+    body = [f"<h1>ecomotion review: {esc(', '.join(what))}</h1>",
+            f'<p class="meta">Dynamics: {_dynamics(stations)}</p>',
+            '<p class="links">' + " ".join(x for x in links if x) + "</p>",
+            "<h2>Stations: cycle time against the takt, and what optimisation saves against velocity tuning</h2>",
+            legend(),
+            table([r for st in stations for r in overview_rows(st)], OVERVIEW, ident="stations",
+                  bad=lambda r: not r["complete"])]
+    if lines:
+        body += ["<h2>Lines: every station against the line's takt (optimised)</h2>",
+                 table([r for ln in lines for r in line_rows(ln)], LINE_COLS, ident="lines")]
+    if cells:
+        body += ["<h2>Cells: robots coordinated in time</h2>",
+                 table([{**r, "cell": f"{c.cell} / {c.scenario}"} for c in cells for r in c.table.to_dict("records")],
+                       CELL_COLS, ident="cells", bad=lambda r: r["status"] not in ("ok",))]
+    for ln in lines:
+        body += [f"<h2>Line {esc(ln.name)}</h2>", figure(ln.takt_png, f"takt of line {ln.name}", 640)]
+    for c in cells:
+        body.append(f"<h2>Cell {esc(c.cell)} / {esc(c.scenario)}</h2>")
+        body += [f"<details{' open' if i == 0 else ''}><summary>Gantt chart at c_e = {ce:g}</summary>"
+                 + figure(png, f"Gantt chart of {c.cell} at c_e = {ce:g}", 900) + "</details>"
+                 for i, (ce, png) in enumerate(sorted(c.gantts.items()))]
+    body += [station_section(st, page_path, report) for st in stations]
+    return page("ecomotion review", body)

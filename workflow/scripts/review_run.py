@@ -1,0 +1,31 @@
+"""The run's review page, results/review.html: one self-contained HTML file over its stations, lines and cells."""
+
+from pathlib import Path
+
+from ecomotion.jobs.log import start_log
+from ecomotion.report.review import CellReview, LineReview, StationReview, review_page
+from ecomotion.results.io import read_table, write_text
+
+
+def _png(f):
+    return Path(f).read_bytes() if f and Path(f).is_file() else None
+
+
+def main(input, output, params, log):
+    start_log(log)
+    stations = [StationReview(**p, totals=read_table(t), segments=read_table(s), moves=read_table(m),
+                              pareto=read_table(pt), pareto_png=_png(png))
+                for p, t, s, m, pt, png in zip(params.stations, input.stations, input.segments, input.moves,
+                                               input.pareto, input.pareto_png)]
+    lines = [LineReview(name, read_table(t), _png(png)) for name, t, png in zip(params.lines, input.lines,
+                                                                               input.takt_png)]
+    gantts = iter(input.gantt)
+    cells = [CellReview(c["cell"], c["scenario"], read_table(t), {w: _png(next(gantts)) for w in c["weights"]})
+             for c, t in zip(params.cells, input.cells)]
+    write_text(review_page(stations, lines, cells, output.html, params.report, input.summary,
+                           [tuple(c) for c in params.comparisons]), output.html)
+    print(f"{output.html}: {len(stations)} stations, {len(lines)} lines, {len(cells)} cells")
+
+
+if "snakemake" in globals():
+    main(snakemake.input, snakemake.output, snakemake.params, snakemake.log[0])  # noqa: F821
