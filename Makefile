@@ -1,5 +1,5 @@
-# The two commands of the README: `make run` (main job on the built-in stations, then results/review.html opens
-# on its results) and `make test`.
+# The two commands of the README: `make run` (main job on the built-in stations; then results/review.html opens
+# on its results, each overlay's target writes its own review page: config review_page) and `make test`.
 # Both create the virtual environment first, with the exact versions of requirements.lock
 # (pyproject.toml declares the compatible ranges); only python3 (3.11 to 3.13) is needed.
 PYTHON ?= python3
@@ -28,26 +28,32 @@ run: venv
 paper: venv
 	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/paper/config.yaml
 	$(BIN)/snakemake --report results/paper_report.html --configfile config/paper/config.yaml
+	@echo "review page: results/paper_review.html (the Snakemake report: results/paper_report.html)"
 
 electrical: venv
 	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/electrical/config.yaml
 	$(BIN)/snakemake --report results/electrical_report.html --configfile config/electrical/config.yaml
+	@echo "review page: results/electrical_review.html (the Snakemake report: results/electrical_report.html)"
 
 line: venv
 	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/line/config.yaml
 	$(BIN)/snakemake --report results/lines/report.html --configfile config/line/config.yaml
+	@echo "review page: results/lines/review.html (the Snakemake report: results/lines/report.html)"
 
 sequence: venv
 	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/sequence/config.yaml
 	$(BIN)/snakemake --report results/sequence_report.html --configfile config/sequence/config.yaml
+	@echo "review page: results/sequence_review.html (the Snakemake report: results/sequence_report.html)"
 
 cell: venv
 	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/cell/config.yaml
 	$(BIN)/snakemake --report results/cell_report.html --configfile config/cell/config.yaml
+	@echo "review page: results/cell_review.html (the Snakemake report: results/cell_report.html)"
 
 compare: venv
 	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/compare/config.yaml
 	$(BIN)/snakemake --report results/compare_report.html --configfile config/compare/config.yaml
+	@echo "review page: results/compare_review.html (the Snakemake report: results/compare_report.html)"
 
 test: venv
 	$(BIN)/python -m pytest -q --durations=20 tests

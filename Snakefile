@@ -34,7 +34,7 @@ rule all:
         [PATHS["report_line"][k].format(line=name) for name in LINES for k in ("table", "text", "png")],
         cell_targets(),
         compare_targets(),
-        PATHS["review_run"]["html"],
+        config["review_page"],
     default_target: True
 
 

@@ -7,5 +7,6 @@ scenarios:
   base: {}
 run_scenarios:
   - base
-# the Snakemake report of this run (make cell), linked from results/review.html
+# this run's review page and its Snakemake report (make cell; it links to the report)
+review_page: results/cell_review.html
 snakemake_report: results/cell_report.html

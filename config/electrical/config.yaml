@@ -10,5 +10,6 @@ scenarios:
     objective: electrical
 run_scenarios:
   - electrical
-# the Snakemake report of this run (make electrical), linked from results/review.html
+# this run's review page and its Snakemake report (make electrical; it links to the report)
+review_page: results/electrical_review.html
 snakemake_report: results/electrical_report.html

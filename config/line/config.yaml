@@ -5,5 +5,6 @@ stations:
   - stud_welding
 lines:
   - body_line
-# the Snakemake report of this run (make line), linked from results/review.html
+# this run's review page and its Snakemake report (make line; it links to the report)
+review_page: results/lines/review.html
 snakemake_report: results/lines/report.html

@@ -4,5 +4,6 @@
 # Results go to results/<station>/paper/, beside the default run's results/<station>/base/.
 run_scenarios:
   - paper
-# the Snakemake report of this run (make paper), linked from results/review.html
+# this run's review page and its Snakemake report (make paper; it links to the report)
+review_page: results/paper_review.html
 snakemake_report: results/paper_report.html

@@ -10,5 +10,6 @@ scenarios:
 run_scenarios:
   - base
   - sequenced
-# the Snakemake report of this run (make sequence), linked from results/review.html
+# this run's review page and its Snakemake report (make sequence; it links to the report)
+review_page: results/sequence_review.html
 snakemake_report: results/sequence_report.html

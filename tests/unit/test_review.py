@@ -8,7 +8,6 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ecomotion.jobs import layout
 from ecomotion.report import compare, review, tables
 from ecomotion.report.html import cycle_bar, relative
 from ecomotion.results import columns
@@ -51,7 +50,7 @@ def station():
         "st", "base", totals, seg, moves(), tables.pareto_table(totals), None, "a made-up station", "rigid",
         0.01, "paper", {"station_html": "results/st/base/report/station.html"},
         [{"c_e": c, "segments": f"results/st/base/report/figures/ce{c:g}/segments",
-          "playback": layout.playback("st", "base", layout.ce_label(c))} for c in (0.0, 1e-8)])
+          "playback": f"results/st/base/playback/ce{c:g}.html"} for c in (0.0, 1e-8)])
 
 
 def test_the_overview_gives_the_cycle_against_the_takt_and_the_savings(station):
@@ -98,14 +97,21 @@ def test_the_page_is_self_contained_and_opens_on_the_station_table(station):
     html = review.review_page([station], page_path="results/review.html", report="results/report.html",
                               summary="results/summary.html")
     assert html.index('id="stations"') < html.index('id="st-st-base"')  # the overview comes first
-    for header in ("Cycle time [s]", "Takt [s]", "Energy saving [kWh/year]", "CO2 saving [t/year]",
-                   "Smallest clearance [mm]", "d_c [mm]", "Peak torque / limit", "Solver status", "3D playback"):
+    for header in ("Cycle time optimised [s]", "Cycle time velocity tuned [s]", "Travel time optimised [s]", "Takt [s]",
+                   "Energy saving [kWh/year]", "CO2 saving [t/year]", "Smallest clearance [mm]", "d_c [mm]", "Peak torque / limit", "Solver status", "3D playback"):
         assert f">{header}</th>" in html, header
     assert "Dynamics: rigid" in html and 'href="report.html"' in html
     # nothing to load: no remote address, every src an embedded image
     assert not re.search(r'(src|href)="(https?:)?//', html)
     assert all(s.startswith("data:") for s in re.findall(r'src="([^"]*)"', html))
     assert "_" not in "".join(re.findall(r"<th[^>]*>([^<]*)</th>", html)).replace("d_c", "").replace("c_e", "")
+
+
+def test_the_playback_column_only_where_a_playback_exists(station):
+    assert ">3D playback</th>" in review.station_section(station, "results/review.html", "")
+    station.weights = [{k: v for k, v in w.items() if k != "playback"} for w in station.weights]
+    html = review.station_section(station, "results/review.html", "")
+    assert ">3D playback</th>" not in html and "playback" not in html and ">Joint plot</th>" in html
 
 
 def test_relative_links():

@@ -90,17 +90,17 @@ def test_the_review_page_opens_on_the_station_table(browser, tiny_run, tmp_path)
     page = open_page(browser, tiny_run / "results" / "review.html", tmp_path / "review_tiny.png")
     text = on_first_screen(page, "#stations")
     station = pd.read_parquet(tiny_run / "results" / "tiny" / "base" / "report" / "station.parquet")
-    for header in ("Station", "Cycle time [s]", "Takt margin [s]", "Saving per cycle [s]", "Energy saving [kWh/year]",
+    for header in ("Station", "Cycle time optimised [s]", "Cycle time velocity tuned [s]", "Takt margin [s]", "Saving per cycle [s]", "Energy saving [kWh/year]",
                    "CO2 saving [t/year]"):
         assert header in text, header
     for _, r in station[station["method"] == "optimized"].iterrows():
         assert f"{r['cycle_time_s']:.2f}" in text  # the optimised cycle time of every weight
     assert "Dynamics: " + station["dynamics"].iloc[0] in page.inner_text("body")
-    # every link to a result file resolves, but the 3D playbacks' (a later rule writes them) and the Snakemake
-    # report's (`snakemake --report results/report.html` writes it after the run; make run does)
+    # every link to a result file resolves, but the Snakemake report's (`snakemake --report results/report.html`
+    # writes it after the run; make run does)
     links = local_links(page)
-    assert any(p.name == "seg00.png" for p in links) and any("playback" in p.parts for p in links)
-    later = [p for p in links if "playback" in p.parts or p == tiny_run / "results" / "report.html"]
+    assert any(p.name == "seg00.png" for p in links)
+    later = [tiny_run / "results" / "report.html"]
     assert [p for p in links if not p.exists() and p not in later] == [], "broken links"
     # the segments sort by a column on a click (smallest clearance first)
     table = page.locator("table.sortable").first

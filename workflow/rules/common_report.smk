@@ -102,9 +102,14 @@ def review_station(station, scenario):
                       "rate_limit": PATHS["plot_rate_limit"]["png"].format(**wc) if rate else ""},
             "weights": [{"c_e": c, "segments": PATHS["plot_segments"]["figures"].format(ce=layout.ce_label(c), **wc),
                          "tcp": PATHS["plot_tcp"]["png"].format(ce=layout.ce_label(c), **wc),
-                         "export": PATHS["export_trajectory"]["mcap"].format(ce=layout.ce_label(c), **wc),
-                         "playback": layout.playback(station, scenario, layout.ce_label(c))}
+                         "export": PATHS["export_trajectory"]["mcap"].format(ce=layout.ce_label(c), **wc)}
                         for c in p.weights]}
+
+
+def review_log():
+    """The review page's log, named after the page (results/lines/review.html: review_run_lines_review.log)."""
+    page = "_".join(Path(config["review_page"]).with_suffix("").parts[1:])
+    return PATHS["review_run"]["log"].format(page=page)
 
 
 def station_files(rule, key):

@@ -1,5 +1,5 @@
 # Station reports: tables, the Table II comparison, figures, the trajectory export, the
-# cross-station summary, two scenarios compared and the review page of the run (results/review.html); the
+# cross-station summary, two scenarios compared and the review page of the run (config review_page); the
 # figures and HTML tables are flagged for `snakemake --report`.
 
 
@@ -249,7 +249,7 @@ rule compare_scenarios:
 
 rule review_run:
     message:
-        "The review page of the run (results/review.html)"
+        f"The review page of the run ({config['review_page']})"
     input:
         stations=station_files("report_station", "station"),
         segments=station_files("report_station", "segments"),
@@ -265,7 +265,7 @@ rule review_run:
         # not read: the files the page links to, so that asking for the page makes them
         linked=report_targets() + compare_targets(),
     output:
-        html=PATHS["review_run"]["html"],
+        html=config["review_page"],
     params:
         stations=[review_station(s, sc) for s, sc in STATIONS],
         lines=list(LINES),
@@ -273,7 +273,7 @@ rule review_run:
         report=config["snakemake_report"],
         comparisons=[[f"{s}: {a} against {b}", comparison_file("html", s, a, b)] for s, a, b in COMPARE],
     log:
-        PATHS["review_run"]["log"],
+        review_log(),
     threads: 1
     resources:
         mem_mb=500,

@@ -158,8 +158,16 @@ properties:
     type: string
     description: >-
       Where `snakemake --report` writes this run's Snakemake report (the Makefile's targets do), linked
-      from the review page results/review.html.
+      from the review page (review_page).
     default: results/report.html
+  review_page:
+    type: string
+    pattern: "^results/.*[.]html$"
+    description: >-
+      Where the job review_run writes this run's review page (the stations, lines and cells of this
+      config, opening on their cycle times; a file below results/); each overlay of a make target names
+      its own, so that one run's page does not replace another's.
+    default: results/review.html
   allow_incomplete:
     type: boolean
     description: >-

@@ -75,9 +75,8 @@ PATHS = {
     "compare_scenarios": {"table": CMP + "/comparison.parquet", "inputs": CMP + "/inputs.parquet",
                           "html": CMP + "/comparison.html",
                           "log": "results/comparisons/{station}/logs/{scenario_a}-vs-{scenario_b}.log"},
-    "review_run": {"html": "results/review.html", "log": "results/logs/review_run.log"},
-    # the 3D playback of a station's cycle at one weight: the review page links to it (its rule comes later)
-    "playback": {"html": RES + "/playback/ce{ce}.html"},
+    # the review page's own path is config review_page (default results/review.html), its log beside the others
+    "review_run": {"log": "results/logs/review_run_{page}.log"},
 }
 
 # The inputs of the per-segment jobs: input name -> (rule, output key). The robot and the cell come
@@ -107,11 +106,6 @@ def inputs(rule: str, sequenced: bool = False) -> dict[str, str]:
 def ce_label(c: float) -> str:
     """An energy weight as it appears in file names: 0, 1e-09, 1e-08, ..."""
     return f"{c:g}"
-
-
-def playback(station: str, scenario: str, ce: str) -> str:
-    """The 3D playback page of a station's cycle at the weight labelled ``ce`` (:func:`ce_label`)."""
-    return PATHS["playback"]["html"].format(station=station, scenario=scenario, ce=ce)
 
 
 def station_robot(name: str) -> str | None:

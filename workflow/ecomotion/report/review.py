@@ -4,7 +4,8 @@ First screen: per station, scenario and weight the optimised cycle time against 
 its four parts (an inline SVG bar beside velocity tuning's), and what optimisation saves against
 velocity tuning per cycle [s] and per year [kWh, currency, t CO2]; then the lines and the cells.
 Below, per station: its Pareto figure, its cycle per weight, its segments ranked by travel time
-(clearance beside d_c, torque ratios, status, links to each segment's joint plot and 3D playback)
+(clearance beside d_c, torque ratios, status, links to each segment's joint plot, and to the 3D
+playback of the weight's motion where the station's files name one)
 and its approach and depart moves. Tables in, one string out (:func:`review_page`): the job reads
 the files, nothing here touches one.
 """
@@ -38,7 +39,7 @@ class StationReview:
     clearance_m: float = float("nan")
     objective: str = "paper"
     links: dict = field(default_factory=dict)  # station_html, comparison, cspace, rate_limit: paths ('' none)
-    weights: list = field(default_factory=list)  # per weight: c_e, segments (folder), tcp, playback, export
+    weights: list = field(default_factory=list)  # per weight: c_e, segments (folder), tcp, export, playback (if any)
 
     @property
     def anchor(self) -> str:
@@ -104,7 +105,7 @@ def overview_rows(st: StationReview) -> list[dict]:
             "station": f'<a href="#{st.anchor}">{esc(st.station)}</a>', "scenario": st.scenario, "c_e": float(ce),
             "cycle": op["cycle_time_s"], "cycle_vt": vt["cycle_time_s"], "takt": op["takt_s"],
             "margin": op["takt_margin_s"],
-            "bar": cycle_bar([("velocity tuned", _parts(vt)), ("optimised", _parts(op))], op["takt_s"], scale, 170),
+            "bar": cycle_bar([("velocity tuned", _parts(vt)), ("optimised", _parts(op))], op["takt_s"], scale, 140),
             "split": " / ".join(num(op[c]) for c in PARTS.values()),
             "saving_s": vt["cycle_time_s"] - op["cycle_time_s"],
             "saving_kwh": 1e3 * (vt["energy_mwh_per_year"] - op["energy_mwh_per_year"]),
@@ -119,8 +120,8 @@ OVERVIEW = [
     Col("Station", _get("station"), raw=True, tip="station (links to its section below)"),
     Col("Scenario", _get("scenario"), tip="config scenario"),
     Col("Energy weight c_e", _get("c_e"), "g", _meaning(STATION, "c_e") + "; objective electrical: c_el [s/J]"),
-    Col("Cycle time [s]", _get("cycle"), ".2f", "optimised: " + _meaning(STATION, "cycle_time_s")),
-    Col("Velocity tuned [s]", _get("cycle_vt"), ".2f", "the cycle time with velocity-tuned motions (step ii)"),
+    Col("Cycle time optimised [s]", _get("cycle"), ".2f", "optimised: " + _meaning(STATION, "cycle_time_s")),
+    Col("Cycle time velocity tuned [s]", _get("cycle_vt"), ".2f", "the cycle time with velocity-tuned motions (step ii)"),
     Col("Takt [s]", _get("takt"), ".2f", _meaning(STATION, "takt_s")),
     Col("Takt margin [s]", _get("margin"), _signed(".2f"), _meaning(STATION, "takt_margin_s"), _negative("margin")),
     Col("Cycle: velocity tuned / optimised", _get("bar"), raw=True,
@@ -211,11 +212,13 @@ def segment_rows(st: StationReview, c_e: float, page_path: str) -> list[dict]:
     return rows
 
 
+# shown where a weight of the station has a playback page (``StationReview.weights``)
+PLAYBACK = Col("3D playback", _get("playback"), raw=True, tip="the station's motion at this weight in 3D")
 SEGMENT_COLS = [
     Col("Rank", _get("rank"), tip="by travel time, longest first (click a header to sort by it)"),
     Col("Segment", _get("segment")), Col("From", _get("start")), Col("To", _get("end")),
-    Col("Travel time [s]", _get("time"), ".3f", "optimised (the velocity-tuned one where it fell back or failed)"),
-    Col("Velocity tuned [s]", _get("time_vt"), ".3f", "step (ii) alone"),
+    Col("Travel time optimised [s]", _get("time"), ".3f", "optimised (the velocity-tuned one where it fell back or failed)"),
+    Col("Travel time velocity tuned [s]", _get("time_vt"), ".3f", "step (ii) alone"),
     Col("Time change [%]", _get("change"), _signed(".1f"), "optimised against velocity tuned"),
     Col("Energy ∫uᵀu dt [N²m²s]", _get("energy"), ".3g", _meaning(SEGMENTS, "energy_nm2s")),
     Col("Electrical energy [J]", _get("electrical"), ".0f", _meaning(SEGMENTS, "electrical_energy_j")),
@@ -230,7 +233,7 @@ SEGMENT_COLS = [
     Col("Solver status", _get("status"), tip=_meaning(SEGMENTS, "status"),
         cls=lambda r: "" if r["valid"] and r["status"] != "fallback" else "bad"),
     Col("Joint plot", _get("figure"), raw=True, tip="positions, velocities and torques of the segment"),
-    Col("3D playback", _get("playback"), raw=True, tip="the station's motion at this weight in 3D"),
+    PLAYBACK,
 ]
 
 CYCLE_COLS = [
@@ -307,9 +310,10 @@ def station_section(st: StationReview, page_path: str, report: str) -> str:
                  + "</div></div>")
     for i, w in enumerate(sorted(st.totals["c_e"].unique())):
         rows = segment_rows(st, float(w), page_path)
+        cols = SEGMENT_COLS if any(r["playback"] for r in rows) else [c for c in SEGMENT_COLS if c is not PLAYBACK]
         parts.append(f"<details{' open' if i == 0 else ''}><summary>Segments at c_e = {w:g}, ranked by travel "
                      f"time ({len(rows)})</summary>"
-                     + table(rows, SEGMENT_COLS, ident=f"{st.anchor}-ce{w:g}", sortable=True,
+                     + table(rows, cols, ident=f"{st.anchor}-ce{w:g}", sortable=True,
                              bad=lambda r: not r["valid"]) + "</details>")
     if len(st.moves):
         parts.append(f"<details><summary>Approach and depart moves at the welds ({len(st.moves)}, "
