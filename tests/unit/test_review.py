@@ -140,6 +140,12 @@ def test_the_comparison_pairs_segments_by_their_ends_and_sums_the_cycle():
     assert cyc.loc[(0.0, "velocity_tuned"), "cycle_time_change_pct"] == pytest.approx(100 * (4.95 + 4) / 8.5 - 100)
     assert cyc.loc[(0.0, "velocity_tuned"), "b_min_clearance_m"] == pytest.approx(0.020)
     assert cyc.loc[(1e-8, "optimized"), "b_status"] == "missing"  # B did not sweep 1e-8
+    text = compare.format_totals("st", ("A", "B"), cmp, compare.input_changes({}, {})).splitlines()
+    assert text[0] == "st (A = A, B = B): 0 inputs differ" and len(text) == 5
+    assert text[1] == ("  c_e 0        velocity_tuned  cycle 8.50 -> 8.95 s, travel +10.0%, energy +10.0%, "
+                       "electrical +10.0%")
+    only_a = cyc.loc[(1e-8, "optimized"), "a_cycle_time_s"]
+    assert text[4] == f"  c_e 1e-08    optimized       only in A (cycle {only_a:.2f} s)"
     html = compare.comparison_html("st: A against B", "A", "B", cmp, compare.input_changes({}, {}))
     assert "None: the same station file" in html and "Smallest clearance B [mm]" in html
 

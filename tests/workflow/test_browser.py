@@ -120,9 +120,13 @@ def test_the_review_page_of_a_cell(browser, cell_run, tmp_path):
 
 @pytest.fixture(scope="module")
 def compared(tiny_run, tmp_path_factory):
-    """The tiny station's run with the scenario paper beside base, compared (config compare)."""
+    """The tiny station's run with the paper's model beside base, compared (config compare); the paper's model
+    at the first weight only (half the jobs), so that the other weight is one side's only."""
     d = clone_run(tiny_run, tmp_path_factory.mktemp("compare") / "p")
-    overlay = write_overlay(d, "compare", {"compare": [{"station": "tiny", "a": "base", "b": "paper"}]})
+    paper = {"drives": {"rotor_inertia": False, "friction": False}, "torque_rate": {"enabled": False},
+             "energy_weights": [0.0]}
+    overlay = write_overlay(d, "compare", {"scenarios": {"paper": paper},
+                                           "compare": [{"station": "tiny", "a": "base", "b": "paper"}]})
     r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--configfile", TEST_CONFIG, overlay],
                        cwd=d, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
@@ -138,12 +142,17 @@ def test_two_scenarios_compared(browser, compared, tiny_run, tmp_path):
     assert len(cyc) == 4 and len(cmp) == 4 + 3 * 4  # per weight and method the cycle and its three segments
     base = pd.read_parquet(compared / "results" / "tiny" / "base" / "report" / "station.parquet")
     paper = pd.read_parquet(compared / "results" / "tiny" / "paper" / "report" / "station.parquet")
+    assert set(paper["c_e"]) == {0.0}
     for side, st in (("a", base), ("b", paper)):
-        got = cyc.set_index(["c_e", "method"])[f"{side}_cycle_time_s"]
+        got = cyc.set_index(["c_e", "method"])[f"{side}_cycle_time_s"].dropna()
         assert got.to_dict() == pytest.approx(st.set_index(["c_e", "method"])["cycle_time_s"].to_dict())
+    # the weight only A swept: B's side missing, in the cycle and every segment
+    only_a = cmp[cmp["c_e"] == 1e-8]
+    assert len(only_a) == 2 * 4 and set(only_a["b_status"]) == {"missing"} and only_a["status_changed"].all()
     # a scenario changes settings only: the robot, tool and cell and their files are the same
     items = set(inputs["item"])
-    assert {"overrides.torque_rate.enabled", "definition.settings.torque_rate.enabled", "settings.dynamics"} <= items
+    assert {"overrides.torque_rate.enabled", "definition.settings.torque_rate.enabled", "settings.dynamics",
+            "overrides.energy_weights", "definition.settings.energy_weights"} <= items
     assert all(i.startswith(("overrides.", "definition.settings.", "settings.")) for i in items), items
     dyn = inputs.set_index("item").loc["settings.dynamics"]
     assert dyn["a"] != dyn["b"]

@@ -46,4 +46,4 @@ def two_trees(argv: list[str] | None = None) -> tuple:
     la, lb = f"{a.a} ({a.scenario})", f"{a.b} ({sb})"
     out = {"table": "comparison.parquet", "inputs": "inputs.parquet", "html": "comparison.html"}
     return (SimpleNamespace(**files), SimpleNamespace(**{k: str(a.out / v) for k, v in out.items()}),
-            SimpleNamespace(title=f"{a.station}: {la} against {lb}", labels=[la, lb]), None)
+            SimpleNamespace(title=f"{a.station}: result tree A against B", labels=[la, lb]), None)

@@ -112,10 +112,15 @@ def format_totals(title: str, labels: tuple[str, str], cmp: pd.DataFrame, change
     """The cycle rows as text lines, and how many inputs changed (the job's log)."""
     out = [f"{title} (A = {labels[0]}, B = {labels[1]}): {len(changes)} inputs differ"]
     for _, r in cmp[cmp["segment"] == -1].iterrows():
-        out.append(f"  c_e {r['c_e']:<8g} {r['method']:<15} cycle {num(r['a_cycle_time_s'])} -> "
-                   f"{num(r['b_cycle_time_s'])} s, travel {num(r['travel_time_change_pct'], '+.1f')}%, "
-                   f"energy {num(r['energy_change_pct'], '+.1f')}%, electrical "
-                   f"{num(r['electrical_energy_change_pct'], '+.1f')}%")
+        head = f"  c_e {r['c_e']:<8g} {r['method']:<15} "
+        missing = [s.upper() for s in ("a", "b") if r[f"{s}_status"] == "missing"]
+        if missing:
+            out.append(head + f"only in {'B' if missing == ['A'] else 'A'} (cycle {num(r['a_cycle_time_s'])}"
+                       f"{num(r['b_cycle_time_s'])} s)")
+            continue
+        out.append(head + f"cycle {num(r['a_cycle_time_s'])} -> {num(r['b_cycle_time_s'])} s, travel "
+                   f"{num(r['travel_time_change_pct'], '+.1f')}%, energy {num(r['energy_change_pct'], '+.1f')}%, "
+                   f"electrical {num(r['electrical_energy_change_pct'], '+.1f')}%")
     return "\n".join(out)
 
 
