@@ -154,8 +154,8 @@ def _cols(first: list[Col], labels) -> list[Col]:
         Col("Electrical change [%]", _g("electrical_energy_change_pct"), _signed, "B against A"),
         Col("Smallest clearance A [mm]", _mm("a_min_clearance_m"), ".1f"),
         Col("Smallest clearance B [mm]", _mm("b_min_clearance_m"), ".1f"),
-        Col("Peak torque / limit A", _g("a_peak_torque_ratio"), ".2f"),
-        Col("Peak torque / limit B", _g("b_peak_torque_ratio"), ".2f"),
+        Col("Peak torque / limit A", _g("a_peak_torque_ratio"), ".3f"),
+        Col("Peak torque / limit B", _g("b_peak_torque_ratio"), ".3f"),
         Col("Status A", _g("a_status"), cls=_changed), Col("Status B", _g("b_status"), cls=_changed)]
 
 

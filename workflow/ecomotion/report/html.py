@@ -24,7 +24,7 @@ h3{font-size:14px;margin:12px 0 4px 0}
 p{margin:3px 0}
 .meta{color:#444}
 table{border-collapse:collapse;margin:4px 0 10px 0}
-th,td{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}
+th,td{border:1px solid #ccc;padding:2px 4px;text-align:right;white-space:nowrap}
 th{background:#eef1f4;font-weight:600;text-align:center;white-space:normal;vertical-align:bottom}
 table.sortable th{cursor:pointer}
 td.t{text-align:left}

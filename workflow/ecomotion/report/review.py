@@ -102,7 +102,7 @@ def overview_rows(st: StationReview) -> list[dict]:
         op = g[g["method"] == "optimized"].iloc[0].to_dict()
         cur = op.get("currency", "")
         rows.append({
-            "station": f'<a href="#{st.anchor}">{esc(st.station)}</a>', "scenario": st.scenario, "c_e": float(ce),
+            "station": f'<a href="#{st.anchor}">{esc(st.station)}</a> / {esc(st.scenario)}', "c_e": float(ce),
             "cycle": op["cycle_time_s"], "cycle_vt": vt["cycle_time_s"], "takt": op["takt_s"],
             "margin": op["takt_margin_s"],
             "bar": cycle_bar([("velocity tuned", _parts(vt)), ("optimised", _parts(op))], op["takt_s"], scale, 140),
@@ -117,8 +117,7 @@ def overview_rows(st: StationReview) -> list[dict]:
 
 
 OVERVIEW = [
-    Col("Station", _get("station"), raw=True, tip="station (links to its section below)"),
-    Col("Scenario", _get("scenario"), tip="config scenario"),
+    Col("Station / scenario", _get("station"), raw=True, tip="station (links to its section below) / config scenario"),
     Col("Energy weight c_e", _get("c_e"), "g", _meaning(STATION, "c_e") + "; objective electrical: c_el [s/J]"),
     Col("Cycle time optimised [s]", _get("cycle"), ".2f", "optimised: " + _meaning(STATION, "cycle_time_s")),
     Col("Cycle time velocity tuned [s]", _get("cycle_vt"), ".2f", "the cycle time with velocity-tuned motions (step ii)"),
@@ -227,9 +226,9 @@ SEGMENT_COLS = [
     Col("Smallest clearance [mm]", _mm("clearance"), ".1f", _meaning(SEGMENTS, "min_clearance_m"),
         lambda r: "bad" if finite(r["clearance"]) and r["clearance"] < r["d_c"] else ""),
     Col("d_c [mm]", _mm("d_c"), ".1f", "the clearance the motion must keep (settings.clearance_m)"),
-    Col("Peak torque / limit", _get("torque"), ".2f", _meaning(SEGMENTS, "peak_torque_ratio"),
+    Col("Peak torque / limit", _get("torque"), ".3f", _meaning(SEGMENTS, "peak_torque_ratio"),
         lambda r: "bad" if finite(r["torque"]) and r["torque"] > 1 + 1e-6 else ""),
-    Col("Peak torque rate / limit", _get("rate"), ".2f", _meaning(SEGMENTS, "peak_torque_rate_ratio")),
+    Col("Peak torque rate / limit", _get("rate"), ".3f", _meaning(SEGMENTS, "peak_torque_rate_ratio")),
     Col("Solver status", _get("status"), tip=_meaning(SEGMENTS, "status"),
         cls=lambda r: "" if r["valid"] and r["status"] != "fallback" else "bad"),
     Col("Joint plot", _get("figure"), raw=True, tip="positions, velocities and torques of the segment"),
