@@ -88,6 +88,11 @@ def _meaning(table, name):
     return table.meanings.get(name, "")
 
 
+def _c(table, header: str, key: str, fmt=None, cls=None, **kw) -> Col:
+    """A column showing the row's ``key`` of a declared table, its meaning (columns.py) as the tooltip."""
+    return Col(header, _get(key), fmt, _meaning(table, key), cls, **kw)
+
+
 # -- the first screen ------------------------------------------------------------------------------------
 def _parts(r) -> dict:
     return {k: float(r[c]) for k, c in PARTS.items()}
@@ -131,7 +136,7 @@ OVERVIEW = [
         "velocity-tuned minus optimised electrical energy per year (settings.plant.cycles_per_year)"),
     Col("Cost saving [per year]", _get("saving_cost"), tip="its cost at settings.plant.price_per_kwh"),
     Col("CO2 saving [t/year]", _get("saving_co2"), ".3f", "its CO2 at settings.plant.co2_kg_per_kwh"),
-    Col("Complete", _get("complete"), tip=_meaning(STATION, "complete"), cls=lambda r: "" if r["complete"] else "bad"),
+    _c(STATION, "Complete", "complete", cls=lambda r: "" if r["complete"] else "bad"),
     Col("Wrist criteria", _get("wrist"), tip=_meaning(STATION, "wrist_criteria")),
 ]
 
@@ -144,37 +149,37 @@ def line_rows(ln: LineReview) -> list[dict]:
 
 
 LINE_COLS = [
-    Col("Line", _get("line")), Col("Energy weight c_e", _get("c_e"), "g", _meaning(LINE, "c_e")),
+    Col("Line", _get("line")), _c(LINE, "Energy weight c_e", "c_e", "g"),
     Col("Position", _get("pos"), tip="place in the flow"), Col("Station", _get("station")),
     Col("Scenario", _get("scenario")),
     Col("Cycle time [s]", _get("cycle_time_s"), ".2f", "optimised: " + _meaning(LINE, "cycle_time_s")),
-    Col("Takt [s]", _get("takt_s"), ".2f", _meaning(LINE, "takt_s")),
-    Col("Takt margin [s]", _get("takt_margin_s"), _signed(".2f"), _meaning(LINE, "takt_margin_s"),
+    _c(LINE, "Takt [s]", "takt_s", ".2f"),
+    _c(LINE, "Takt margin [s]", "takt_margin_s", _signed(".2f"),
         _negative("takt_margin_s")),
     Col("Cycle (optimised)", _get("bar"), raw=True, tip="travel, approach/depart, process, fixed; red: takt"),
-    Col("Bottleneck", _get("bottleneck"), tip=_meaning(LINE, "bottleneck"),
+    _c(LINE, "Bottleneck", "bottleneck",
         cls=lambda r: "bad" if r["bottleneck"] else ""),
-    Col("Electrical energy [kJ]", _get("electrical_energy_kj"), ".2f", _meaning(LINE, "electrical_energy_kj")),
-    Col("Energy per year [MWh/year]", _get("energy_mwh_per_year"), ".2f", _meaning(LINE, "energy_mwh_per_year")),
+    _c(LINE, "Electrical energy [kJ]", "electrical_energy_kj", ".2f"),
+    _c(LINE, "Energy per year [MWh/year]", "energy_mwh_per_year", ".2f"),
 ]
 
 CELL_COLS = [
-    Col("Cell", _get("cell")), Col("Energy weight c_e", _get("c_e"), "g", _meaning(CELL, "c_e")),
-    Col("Robot", _get("robot"), tip=_meaning(CELL, "robot")),
-    Col("Status", _get("status"), tip=_meaning(CELL, "status"), cls=lambda r: "" if r["status"] == "ok" else "bad"),
-    Col("Busy [s]", _get("busy_s"), ".2f", _meaning(CELL, "busy_s")),
-    Col("Waiting [s]", _get("wait_s"), ".2f", _meaning(CELL, "wait_s")),
-    Col("Waits", _get("waits"), tip=_meaning(CELL, "waits")),
-    Col("Finish [s]", _get("finish_s"), ".2f", _meaning(CELL, "finish_s")),
-    Col("Cycle time [s]", _get("cycle_time_s"), ".2f", _meaning(CELL, "cycle_time_s")),
-    Col("Takt [s]", _get("takt_s"), ".2f", _meaning(CELL, "takt_s")),
-    Col("Takt margin [s]", _get("takt_margin_s"), _signed(".2f"), _meaning(CELL, "takt_margin_s"),
+    Col("Cell", _get("cell")), _c(CELL, "Energy weight c_e", "c_e", "g"),
+    _c(CELL, "Robot", "robot"),
+    _c(CELL, "Status", "status", cls=lambda r: "" if r["status"] == "ok" else "bad"),
+    _c(CELL, "Busy [s]", "busy_s", ".2f"),
+    _c(CELL, "Waiting [s]", "wait_s", ".2f"),
+    _c(CELL, "Waits", "waits"),
+    _c(CELL, "Finish [s]", "finish_s", ".2f"),
+    _c(CELL, "Cycle time [s]", "cycle_time_s", ".2f"),
+    _c(CELL, "Takt [s]", "takt_s", ".2f"),
+    _c(CELL, "Takt margin [s]", "takt_margin_s", _signed(".2f"),
         _negative("takt_margin_s")),
     Col("Closest robots [mm]", _mm("min_clearance_m"), ".1f", _meaning(CELL, "min_clearance_m")),
-    Col("Meetings", _get("meetings"), tip=_meaning(CELL, "meetings")),
-    Col("Meet without waits", _get("uncoordinated_meet"), tip=_meaning(CELL, "uncoordinated_meet")),
-    Col("Schedule", _get("schedule_status"), tip=_meaning(CELL, "schedule_status")),
-    Col("Reason", _get("reason"), tip=_meaning(CELL, "reason"), cls=lambda r: "w"),
+    _c(CELL, "Meetings", "meetings"),
+    _c(CELL, "Meet without waits", "uncoordinated_meet"),
+    _c(CELL, "Schedule", "schedule_status"),
+    _c(CELL, "Reason", "reason", cls=lambda r: "w"),
 ]
 
 
@@ -229,50 +234,50 @@ SEGMENT_COLS = [
     Col("Peak torque / limit", _get("torque"), ".3f", _meaning(SEGMENTS, "peak_torque_ratio"),
         lambda r: "bad" if finite(r["torque"]) and r["torque"] > 1 + 1e-6 else ""),
     Col("Peak torque rate / limit", _get("rate"), ".3f", _meaning(SEGMENTS, "peak_torque_rate_ratio")),
-    Col("Solver status", _get("status"), tip=_meaning(SEGMENTS, "status"),
+    _c(SEGMENTS, "Solver status", "status",
         cls=lambda r: "" if r["valid"] and r["status"] != "fallback" else "bad"),
     Col("Joint plot", _get("figure"), raw=True, tip="positions, velocities and torques of the segment"),
     PLAYBACK,
 ]
 
 CYCLE_COLS = [
-    Col("Energy weight c_e", _get("c_e"), "g", _meaning(STATION, "c_e")),
+    _c(STATION, "Energy weight c_e", "c_e", "g"),
     Col("Method", lambda r: r["method"].replace("_", " ")),
-    Col("Complete", _get("complete"), tip=_meaning(STATION, "complete"), cls=lambda r: "" if r["complete"] else "bad"),
-    Col("Cycle time [s]", _get("cycle_time_s"), ".2f", _meaning(STATION, "cycle_time_s")),
-    Col("Travel [s]", _get("cycle_travel_time_s"), ".2f", _meaning(STATION, "cycle_travel_time_s")),
-    Col("Approach/depart [s]", _get("approach_depart_time_s"), ".2f", _meaning(STATION, "approach_depart_time_s")),
-    Col("Process [s]", _get("process_time_s"), ".2f", _meaning(STATION, "process_time_s")),
-    Col("Fixed [s]", _get("fixed_time_s"), ".2f", _meaning(STATION, "fixed_time_s")),
-    Col("Takt margin [s]", _get("takt_margin_s"), _signed(".2f"), _meaning(STATION, "takt_margin_s"),
+    _c(STATION, "Complete", "complete", cls=lambda r: "" if r["complete"] else "bad"),
+    _c(STATION, "Cycle time [s]", "cycle_time_s", ".2f"),
+    _c(STATION, "Travel [s]", "cycle_travel_time_s", ".2f"),
+    _c(STATION, "Approach/depart [s]", "approach_depart_time_s", ".2f"),
+    _c(STATION, "Process [s]", "process_time_s", ".2f"),
+    _c(STATION, "Fixed [s]", "fixed_time_s", ".2f"),
+    _c(STATION, "Takt margin [s]", "takt_margin_s", _signed(".2f"),
         _negative("takt_margin_s")),
-    Col("Energy ∫uᵀu dt [N²m²s]", _get("energy_nm2s"), ".3g", _meaning(STATION, "energy_nm2s")),
-    Col("Electrical energy [kJ]", _get("electrical_energy_kj"), ".2f", _meaning(STATION, "electrical_energy_kj")),
-    Col("Energy per year [MWh/year]", _get("energy_mwh_per_year"), ".3f", _meaning(STATION, "energy_mwh_per_year")),
+    _c(STATION, "Energy ∫uᵀu dt [N²m²s]", "energy_nm2s", ".3g"),
+    _c(STATION, "Electrical energy [kJ]", "electrical_energy_kj", ".2f"),
+    _c(STATION, "Energy per year [MWh/year]", "energy_mwh_per_year", ".3f"),
     Col("Travel time change [%]", _get("travel_time_change_pct"), _signed(".1f"),
         _meaning(STATION, "travel_time_change_pct")),
-    Col("Energy change [%]", _get("energy_change_pct"), _signed(".1f"), _meaning(STATION, "energy_change_pct")),
+    _c(STATION, "Energy change [%]", "energy_change_pct", _signed(".1f")),
     Col("Electrical energy change [%]", _get("electrical_energy_change_pct"), _signed(".1f"),
         _meaning(STATION, "electrical_energy_change_pct")),
-    Col("Failed segments", _get("failed"), tip=_meaning(STATION, "failed")),
-    Col("Fallbacks", _get("fallbacks"), tip=_meaning(STATION, "fallbacks")),
+    _c(STATION, "Failed segments", "failed"),
+    _c(STATION, "Fallbacks", "fallbacks"),
 ]
 
 MOVE_COLS = [
-    Col("Weld", _get("weld")), Col("Move", _get("move"), tip=_meaning(MOVES, "move")),
-    Col("Status", _get("status"), tip=_meaning(MOVES, "status"), cls=lambda r: "" if r["status"] == "ok" else "bad"),
+    Col("Weld", _get("weld")), _c(MOVES, "Move", "move"),
+    _c(MOVES, "Status", "status", cls=lambda r: "" if r["status"] == "ok" else "bad"),
     Col("Distance [mm]", _mm("distance_m"), ".1f", _meaning(MOVES, "distance_m")),
-    Col("Travel time [s]", _get("travel_time_s"), ".3f", _meaning(MOVES, "travel_time_s")),
+    _c(MOVES, "Travel time [s]", "travel_time_s", ".3f"),
     Col("Smallest clearance [mm]", _mm("min_clearance_m"), ".1f", _meaning(MOVES, "min_clearance_m")),
     Col("In the exempt stretch [mm]", _mm("min_clearance_exempt_m"), ".1f", _meaning(MOVES, "min_clearance_exempt_m")),
     Col("Line deviation [mm]", _mm("line_deviation_m"), ".2f", _meaning(MOVES, "line_deviation_m")),
     Col("Orientation deviation [deg]", lambda r: np.degrees(r["line_rotation_rad"]), ".2f",
         _meaning(MOVES, "line_rotation_rad")),
-    Col("Peak torque / limit", _get("peak_torque_ratio"), ".2f", _meaning(MOVES, "peak_torque_ratio")),
-    Col("Peak torque rate / limit", _get("peak_torque_rate_ratio"), ".2f", _meaning(MOVES, "peak_torque_rate_ratio")),
-    Col("Solver status", _get("solver_status"), tip=_meaning(MOVES, "solver_status")),
-    Col("Touched bodies", _get("touched"), tip=_meaning(MOVES, "touched")),
-    Col("Reason", _get("reason"), tip=_meaning(MOVES, "reason"), cls=lambda r: "w"),
+    _c(MOVES, "Peak torque / limit", "peak_torque_ratio", ".2f"),
+    _c(MOVES, "Peak torque rate / limit", "peak_torque_rate_ratio", ".2f"),
+    _c(MOVES, "Solver status", "solver_status"),
+    _c(MOVES, "Touched bodies", "touched"),
+    _c(MOVES, "Reason", "reason", cls=lambda r: "w"),
 ]
 
 
