@@ -148,6 +148,7 @@ def test_the_comparison_pairs_segments_by_their_ends_and_sums_the_cycle():
     assert text[4] == f"  c_e 1e-08    optimized       only in A (cycle {only_a:.2f} s)"
     html = compare.comparison_html("st: A against B", "A", "B", cmp, compare.input_changes({}, {}))
     assert "None: the same station file" in html and "Smallest clearance B [mm]" in html
+    assert "<td class=\"t bad\">converged / missing</td>" in html and "<td class=\"t\">ok</td>" in html
 
 
 def test_the_inputs_that_changed_are_listed_and_nothing_else():

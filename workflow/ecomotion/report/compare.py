@@ -136,6 +136,10 @@ def _signed(v):
     return format(float(v), "+.1f") if finite(v) else ""
 
 
+def _statuses(r) -> str:
+    return r["a_status"] if r["a_status"] == r["b_status"] else f"{r['a_status']} / {r['b_status']}"
+
+
 def _changed(r):
     return "bad" if r["status_changed"] else ""
 
@@ -156,7 +160,7 @@ def _cols(first: list[Col], labels) -> list[Col]:
         Col("Smallest clearance B [mm]", _mm("b_min_clearance_m"), ".1f"),
         Col("Peak torque / limit A", _g("a_peak_torque_ratio"), ".3f"),
         Col("Peak torque / limit B", _g("b_peak_torque_ratio"), ".3f"),
-        Col("Status A", _g("a_status"), cls=_changed), Col("Status B", _g("b_status"), cls=_changed)]
+        Col("Status A / B", _statuses, tip="one word where both agree", cls=_changed)]
 
 
 def comparison_html(title: str, label_a: str, label_b: str, cmp: pd.DataFrame, changes: pd.DataFrame,

@@ -17,7 +17,7 @@ from typing import Callable
 import numpy as np
 
 CSS = """
-body{font-family:"DejaVu Sans",Arial,sans-serif;font-size:13px;margin:12px 16px;color:#222}
+body{font-family:"DejaVu Sans",Arial,sans-serif;font-size:13px;margin:10px 10px;color:#222}
 h1{font-size:20px;margin:0 0 4px 0}
 h2{font-size:16px;margin:22px 0 4px 0;border-bottom:1px solid #bbb;padding-bottom:2px}
 h3{font-size:14px;margin:12px 0 4px 0}
