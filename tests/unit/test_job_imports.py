@@ -41,6 +41,8 @@ FORBIDDEN = {
     "order_path": SOLVERS | {"matplotlib", "pinocchio", "coal"},
     "coordinate_cell": SOLVERS | {"jsonschema", "scipy"},
     "report_cell": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "track_trajectory": SOLVERS | {"pandas", "matplotlib", "jsonschema"},
+    "report_tracking": SOLVERS,
 }
 
 

@@ -61,6 +61,8 @@ def report_targets():
                     (("plot_segments", "figures"), ("plot_tcp", "png"), ("export_trajectory", "mcap"))]
         if PREPARED[(station, scenario)].nq == 2:
             out.append(PATHS["plot_cspace"]["png"].format(**wc))
+        if tracking_on(station, scenario):
+            out += [PATHS["report_tracking"][k].format(**wc) for k in ("table", "png")]
         if RATE_FIGURE and (station, scenario) == (RATE_FIGURE["station"], RATE_FIGURE["scenario"]):
             out.append(PATHS["plot_rate_limit"]["png"].format(**wc))
     return out

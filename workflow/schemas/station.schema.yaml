@@ -406,6 +406,63 @@ properties:
           braking_recovery:
             type: boolean
             description: "If given, overrides robot.motors.braking_recovery (whether braking power is recovered)."
+      tracking:
+        type: object
+        description: >
+          Tracking under model error (workflow rule track_trajectory; README "Tracking under model error"): every
+          optimised motion is tracked by a time-varying LQR and by a per-joint PD, both with the nominal
+          feedforward, on the nominal and on perturbed arms, and its tracked clearance is measured densely.
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled: {type: boolean, default: true, description: "Track the station's motions (false: no tracking jobs)."}
+          period_s:
+            type: number
+            default: 0.001
+            description: "The controller period T [s] (industrial drives close their position loops at 0.5-4 ms)."
+          bandwidth_hz:
+            type: number
+            exclusiveMinimum: 0
+            default: 10.0
+            description: >
+              The bandwidth [Hz] of the PD (Kp = omega^2 J_jj, Kd = 2 zeta omega J_jj) and of the LQR's weights
+              (Bryson's rule scaled so that a single joint's LQR is the same loop). 10 Hz: an industrial position
+              loop kept below the lowest structural mode of an arm of the IRB 6640's size.
+          damping: {type: number, exclusiveMinimum: 0, default: 1.0, description: "The damping ratio zeta of both loops."}
+          perturbations:
+            enum: [extremes, corners, montecarlo]
+            default: extremes
+            description: >
+              The perturbed arms: extremes (the nominal arm, and every parameter at its upper or at its lower end, with
+              the delay: 3 arms), corners (the nominal arm and all 64 corners of payload mass, its centre of mass on
+              three axes, friction and rotor inertia, with the delay), montecarlo (the nominal arm and `samples`
+              uniform draws in the ranges, seeded with `seed`, with the delay).
+          samples: {type: integer, minimum: 1, default: 20, description: "Draws of montecarlo."}
+          seed: {type: integer, minimum: 0, default: 0, description: "Seed of montecarlo's draws."}
+          ranges:
+            type: object
+            additionalProperties: false
+            default: {}
+            description: "Half-ranges of the perturbations (README, ecomotion/tracking/perturb.py: why these)."
+            properties:
+              payload_mass: {type: number, minimum: 0, default: 0.2, description: "Relative payload mass error [-]."}
+              payload_com_m: {type: number, minimum: 0, default: 0.02, description: "Payload centre-of-mass shift per flange axis [m]."}
+              friction: {type: number, minimum: 0, default: 0.3, description: "Relative friction error (viscous and Coulomb) [-]."}
+              rotor_inertia: {type: number, minimum: 0, default: 0.1, description: "Relative rotor inertia error [-]."}
+          hold_s: {type: number, minimum: 0, default: 0.1, description: "The end held after each motion, settling measured [s]."}
+          min_clearance_m:
+            type: number
+            default: 0.0
+            description: >
+              A motion whose tracked clearance on its worst arm falls below this [m] is flagged or refused
+              (on_violation). 0: the tracked motion must not touch.
+          on_violation:
+            enum: [flag, refuse]
+            default: flag
+            description: >
+              flag: the motion's verdict in the tracking tables is flagged; refuse: it is refused there, and the run's
+              end summary names it and ends with status 1 (as an incomplete station, unless allow_incomplete). The
+              optimised motion files are never changed.
       optimization:
         type: object
         description: >

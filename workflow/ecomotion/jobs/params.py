@@ -110,6 +110,17 @@ def ocp_params(p: PreparedStation, sg: Segment, c_e: float) -> dict:
     return {**timing_params(p, sg, c_e), "cache_dir": CACHE_DIR, "settings": optimization_settings(p)}
 
 
+def track_params(p: PreparedStation, c_e: float) -> dict:
+    """Tracking of a station's optimised motions at one weight: the geometry and the dynamics they were
+    planned with, the payload (the station file's tool: the perturbations change it) and settings.tracking."""
+    tool = p.definition["tool"]
+    return {"geometry": p.geometry_digest, "c_e": float(c_e), "clearance_m": float(p.settings["clearance_m"]),
+            "segments": [sg.index for sg in p.segments()], **dynamics_params(p),
+            "payload": {"mass_kg": float(tool["mass_kg"]), "com": [float(c) for c in tool["com"]],
+                        "inertia_kgm2": [float(v) for v in tool["inertia_kgm2"]]},
+            "tracking": dict(p.settings.get("tracking") or {})}
+
+
 def prepare_params(p: PreparedStation) -> dict:
     """What the prepared record depends on: the station file, the scenario's overrides, the content key
     and the digests of the other files it read (a changed URDF or mesh prepares it again)."""

@@ -1,4 +1,4 @@
-"""Station figures (matplotlib, Agg): Pareto front, TCP trace in the cell, configuration space, takt, Gantt.
+"""Station figures (matplotlib, Agg): Pareto front, TCP trace, configuration space, takt, Gantt, tracking.
 
 Each segment's joint motions are :mod:`.joint_figures`, drawn in the same style.
 
@@ -297,4 +297,43 @@ def gantt_figure(schedule: pd.DataFrame, title: str, stem: str | Path) -> list[P
     ax.grid(axis="x", alpha=0.3)
     ax.set_title(title)
     fig.tight_layout()
+    return save(fig, stem)
+
+
+# -- tracking under model error -----------------------------------------------------------------
+TRACKING_STYLE = {"lqr": {"color": "tab:orange", "ls": "-", "marker": "o", "label": "LQR + feedforward"},
+                  "pd": {"color": "tab:blue", "ls": "--", "marker": "s", "label": "PD + feedforward"}}
+
+
+def tracking_figure(worst: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
+    """Per weight one column: per segment the tracked clearance on its worst arm (LQR, PD) against the planned
+    one and d_c (top), and the largest TCP deviation there (bottom); ``worst``: report.tracking.worst_per_segment."""
+    weights = sorted(worst["c_e"].unique())
+    fig, axes = plt.subplots(2, max(1, len(weights)), figsize=(2.0 + 3.4 * max(1, len(weights)), 6.4),
+                             sharex=True, sharey="row", constrained_layout=True, squeeze=False)
+    for j, ce in enumerate(weights):
+        g = worst[worst["c_e"] == ce]
+        top, bottom = axes[0][j], axes[1][j]
+        planned = g.drop_duplicates("segment").sort_values("segment")
+        top.plot(planned["segment"], 1e3 * planned["planned_clearance_m"], color="0.5", lw=1.0, label="planned")
+        for ctrl, st in TRACKING_STYLE.items():
+            c = g[g["controller"] == ctrl].sort_values("segment")
+            if not len(c):
+                continue
+            top.plot(c["segment"], 1e3 * c["min_clearance_m"], ms=3, lw=1.0, **st)
+            bottom.plot(c["segment"], 1e3 * c["max_tcp_deviation_m"], ms=3, lw=1.0, **st)
+        dc = float(g["clearance_required_m"].iloc[0])
+        top.axhline(1e3 * dc, **LIMIT, label=f"d_c = {1e3 * dc:g} mm")
+        allowed = float(g["min_clearance_allowed_m"].iloc[0])
+        top.axhline(1e3 * allowed, color="k", lw=0.8, ls="-.", label=f"min_clearance_m = {1e3 * allowed:g} mm")
+        top.set_yscale("symlog", linthresh=20.0)
+        top.set_title(f"c_e = {ce_text(ce)}", fontsize=9)
+        bottom.set_xlabel("segment")
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("smallest clearance, worst arm [mm]")
+    axes[1][0].set_ylabel("largest TCP deviation, worst arm [mm]")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=8)
+    fig.suptitle(f"{title}: the motions tracked on perturbed arms (worst arm per segment)", fontsize=10)
     return save(fig, stem)

@@ -11,6 +11,7 @@ Nothing here imports pandas or pyarrow: the segment jobs write their rows with p
 from __future__ import annotations
 
 from .table import table as _table
+from .tracking_columns import GAINS, TRACKING, TRACKING_STATION
 
 # -- per segment (the jobs plan_path, tune_velocity, solve_ocp) ------------------------------------
 PLAN_STATS = _table(
@@ -395,5 +396,7 @@ CELL = _table(
     ("meetings_time_s", "float", "wall time of finding the meetings [s]"),
 )
 
+
 TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, LINE, SAMPLES,
-          MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL)
+          MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL,
+          TRACKING, GAINS, TRACKING_STATION)

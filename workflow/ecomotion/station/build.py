@@ -122,7 +122,7 @@ def build_station(p: PreparedStation):
                         tuple(float(c) for c in s.get("electrical_weights", ())), dict(s.get("drives", {})),
                         dict(s.get("plant", {})), float(s.get("approach_m", 0.0)), bool(s.get("allow_zero_approach")),
                         dict(s.get("process") or NO_PROCESS), p.sequence, dict(s.get("torque_rate") or {}),
-                        dict(s.get("optimization") or {}))
+                        dict(s.get("optimization") or {}), dict(s.get("tracking") or {}))
     from .approach import WeldApproach
 
     approaches = tuple(WeldApproach(float(a["distance_m"]), np.array(a["q"], float), np.array(a["T_weld"], float),

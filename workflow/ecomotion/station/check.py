@@ -12,6 +12,7 @@ without solving anything.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from pathlib import Path
 
@@ -83,7 +84,7 @@ def _settings(raw: dict) -> Settings:
                     tuple(float(c) for c in s["electrical_weights"]), dict(s["drives"]), dict(plant), approach,
                     zero_ok, _process(file, s["process"], raw.get("welds") or []),
                     checked_settings(file, s["sequence"], [w["name"] for w in raw.get("welds") or []]),
-                    _torque_rate(file, s["torque_rate"]), dict(s["optimization"]))
+                    _torque_rate(file, s["torque_rate"]), dict(s["optimization"]), _tracking(file, s["tracking"]))
 
 
 RAMP_TIME_RANGE_S = (1e-3, 10.0)
@@ -114,6 +115,26 @@ def _seconds(file, field: str, value, key: str) -> None:
     if value > PROCESS_MAX_S[key]:
         raise StationError(file, field, f"is {value:g} s, more than {PROCESS_MAX_S[key]:g} s",
                            f"process times are in seconds: {value / 1000:g} for {value:g} ms?")
+
+
+#: settings.tracking.period_s: 0.1 to 10 ms (a slip into milliseconds shows there)
+PERIOD_RANGE_S = (1e-4, 1e-2)
+
+
+def _tracking(file, tr: dict) -> dict:
+    """settings.tracking checked: the controller period, the relative ranges below 1 (an arm keeps a payload
+    and a friction), the hold; the defaults filled in by the schema."""
+    lo, hi = PERIOD_RANGE_S
+    if not lo <= tr["period_s"] <= hi:
+        raise StationError(file, "settings.tracking.period_s", f"must be between {lo:g} and {hi:g} s, got "
+                                                               f"{tr['period_s']}", "e.g. 0.001 (not milliseconds)")
+    for key in ("payload_mass", "friction", "rotor_inertia"):
+        if not tr["ranges"][key] < 1:
+            raise StationError(file, f"settings.tracking.ranges.{key}",
+                               f"must be below 1 (a relative error), got {tr['ranges'][key]}")
+    if not tr["hold_s"] <= 10:
+        raise StationError(file, "settings.tracking.hold_s", f"must be at most 10 s, got {tr['hold_s']}")
+    return json.loads(json.dumps(tr))
 
 
 def _process(file, pr: dict, welds: list) -> dict:

@@ -50,6 +50,7 @@ class Settings:
     sequence: dict = field(default_factory=lambda: dict(GIVEN))  # the weld order (ecomotion.sequencing)
     torque_rate: dict = field(default_factory=dict)  # enabled, ramp_time_s, limits (ecomotion.dynamics.torque_rate)
     optimization: dict = field(default_factory=dict)  # step (iii)'s settings over the built-in ones
+    tracking: dict = field(default_factory=dict)  # settings.tracking, checked (ecomotion.tracking.evaluate)
 
     @property
     def closed(self) -> bool:
