@@ -68,6 +68,17 @@ def report_targets():
     return out
 
 
+# -- tracking (track.smk)
+def tracking_on(station, scenario):
+    """settings.tracking.enabled of a station (on by default)."""
+    return bool((PREPARED[(station, scenario)].settings.get("tracking") or {}).get("enabled", True))
+
+
+def tracking_tables(wc):
+    return expand(PATHS["track_trajectory"]["table"], station=wc.station, scenario=wc.scenario,
+                  ce=ce_labels(wc.station, wc.scenario))
+
+
 def rate_figure_trajectory(wc, scenario):
     """The optimised trajectory of the rate figure's segment and weight in one scenario (config rate_figure)."""
     rf = RATE_FIGURE

@@ -2,15 +2,6 @@
 # perturbed arms (settings.tracking), and the station's table and figure over its weights.
 
 
-def tracking_on(station, scenario):
-    return bool((PREPARED[(station, scenario)].settings.get("tracking") or {}).get("enabled", True))
-
-
-def tracking_tables(wc):
-    return expand(PATHS["track_trajectory"]["table"], station=wc.station, scenario=wc.scenario,
-                  ce=ce_labels(wc.station, wc.scenario))
-
-
 rule track_trajectory:
     message:
         "Tracking the motions of {wildcards.station}/{wildcards.scenario} at c_e={wildcards.ce} (LQR, PD, perturbed)"

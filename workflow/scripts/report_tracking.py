@@ -6,7 +6,7 @@ import pandas as pd
 
 from ecomotion.jobs.log import start_log
 from ecomotion.report.figures import tracking_figure
-from ecomotion.report.tracking import station_tracking, tracking_html, tracking_text, worst_per_segment
+from ecomotion.report.tracking import station_tracking, tracking_html, tracking_text
 from ecomotion.results.io import read_table, write_table, write_text
 
 
@@ -16,7 +16,7 @@ def main(input, output, params, log):
     station = station_tracking(rows)
     write_table(station, output.table)
     write_text(tracking_html(params.title, station, rows), output.html)
-    tracking_figure(worst_per_segment(rows), params.title, Path(output.png).with_suffix(""))
+    tracking_figure(rows, params.title, Path(output.png).with_suffix(""))
     print("\n".join(tracking_text(station)))
 
 

@@ -4,7 +4,8 @@ A station (and scenario) is complete when every segment has a verified
 trajectory for every energy weight and method, i.e. no row of its
 ``report/segments.parquet`` is ``failed`` (a fallback is complete: it is the
 verified velocity-tuned motion) and every approach and depart move at the welds
-(``approach_moves/moves.parquet``) is verified. :func:`summarize` turns the tables of the
+(``approach_moves/moves.parquet``) is verified; and no motion is refused by its tracked clearance
+(settings.tracking.on_violation refuse, ``report/tracking.parquet``). :func:`summarize` turns the tables of the
 stations a run reported into a few lines, one per incomplete station; the
 Snakefile prints them and ends the run with a non-zero status unless the
 config allows incomplete stations (``allow_incomplete``).
@@ -12,7 +13,7 @@ config allows incomplete stations (``allow_incomplete``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pandas as pd
@@ -31,12 +32,20 @@ class StationOutcome:
     segments: int
     failed: tuple[tuple[int, str], ...]  # (segment index, one-line description) per failed segment
     failed_moves: tuple[str, ...] = ()  # one-line description per failed approach or depart move
+    refused: tuple[str, ...] = ()  # per weight and controller with refused motions (settings.tracking)
 
     @property
     def complete(self) -> bool:
-        return not self.failed and not self.failed_moves
+        return not self.failed and not self.failed_moves and not self.refused
 
     def line(self) -> str:
+        refused = (f"ecomotion: refused: {self.label}: motions whose tracked clearance falls below "
+                   f"settings.tracking.min_clearance_m: {'; '.join(self.refused)}")
+        if not self.failed and not self.failed_moves:
+            return refused
+        return self._incomplete() + ("\n" + refused if self.refused else "")
+
+    def _incomplete(self) -> str:
         items = [d for _, d in self.failed] + list(self.failed_moves)
         shown = "; ".join(items[:SHOWN])
         more = f"; and {len(items) - SHOWN} more" if len(items) > SHOWN else ""
@@ -71,14 +80,27 @@ def station_outcome(label: str, segments: pd.DataFrame, plans: pd.DataFrame | No
     return StationOutcome(label, int(segments["segment"].nunique()), tuple(failed), bad_moves)
 
 
+def refused_motions(tracking: pd.DataFrame) -> tuple[str, ...]:
+    """From a station's tracking table (report/tracking.parquet): one item per weight and controller with
+    refused motions (settings.tracking.on_violation refuse)."""
+    if "refused" not in tracking:
+        return ()
+    bad = tracking[tracking["refused"] > 0]
+    return tuple(f"c_e {r['c_e']:g} {r['controller']}: {int(r['refused'])} of {int(r['segments'])} segments (worst "
+                 f"seg{int(r['worst_segment']):02d}, {1e3 * r['worst_clearance_m']:.1f} mm)" for _, r in bad.iterrows())
+
+
 def read_outcome(label: str, segments_file: str | Path, plans_file: str | Path | None = None,
-                 moves_file: str | Path | None = None) -> StationOutcome | None:
+                 moves_file: str | Path | None = None, tracking_file: str | Path | None = None) -> StationOutcome | None:
     """The outcome of a station from its report files; None if the run did not report it."""
     if not Path(segments_file).exists():
         return None
     plans = read_table(plans_file) if plans_file is not None and Path(plans_file).exists() else None
     moves = read_table(moves_file) if moves_file is not None and Path(moves_file).exists() else None
-    return station_outcome(label, read_table(segments_file), plans, moves)
+    out = station_outcome(label, read_table(segments_file), plans, moves)
+    if tracking_file is not None and Path(tracking_file).exists():
+        out = replace(out, refused=refused_motions(read_table(tracking_file)))
+    return out
 
 
 def summarize(outcomes: list[StationOutcome | None]) -> list[str]:
@@ -96,5 +118,6 @@ def run_summary(stations) -> list[str]:
     return summarize([read_outcome(f"{station}/{scenario}",
                                    PATHS["report_station"]["segments"].format(station=station, scenario=scenario),
                                    PATHS["collect_plans"]["table"].format(station=station, scenario=scenario),
-                                   PATHS["approach_moves"]["table"].format(station=station, scenario=scenario))
+                                   PATHS["approach_moves"]["table"].format(station=station, scenario=scenario),
+                                   PATHS["report_tracking"]["table"].format(station=station, scenario=scenario))
                       for station, scenario in stations])

@@ -305,35 +305,41 @@ TRACKING_STYLE = {"lqr": {"color": "tab:orange", "ls": "-", "marker": "o", "labe
                   "pd": {"color": "tab:blue", "ls": "--", "marker": "s", "label": "PD + feedforward"}}
 
 
-def tracking_figure(worst: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
-    """Per weight one column: per segment the tracked clearance on its worst arm (LQR, PD) against the planned
-    one and d_c (top), and the largest TCP deviation there (bottom); ``worst``: report.tracking.worst_per_segment."""
-    weights = sorted(worst["c_e"].unique())
+def tracking_figure(rows: pd.DataFrame, title: str, stem: str | Path, top_dc: float = 5.0) -> list[Path]:
+    """Per weight one column: per segment the smallest tracked clearance over the arms (LQR, PD) against the
+    planned one and d_c (top; drawn up to ``top_dc`` d_c, larger values at the top edge), and the largest TCP
+    deviation over the arms (bottom); ``rows``: the tracking jobs' rows (TRACKING)."""
+    sim = rows[rows["status"].isin(("ok", "diverged"))]
+    weights = sorted(sim["c_e"].unique())
     fig, axes = plt.subplots(2, max(1, len(weights)), figsize=(2.0 + 3.4 * max(1, len(weights)), 6.4),
                              sharex=True, sharey="row", constrained_layout=True, squeeze=False)
+    dc = float(sim["clearance_required_m"].iloc[0]) if len(sim) else 0.01
+    top = 1e3 * top_dc * dc
     for j, ce in enumerate(weights):
-        g = worst[worst["c_e"] == ce]
-        top, bottom = axes[0][j], axes[1][j]
-        planned = g.drop_duplicates("segment").sort_values("segment")
-        top.plot(planned["segment"], 1e3 * planned["planned_clearance_m"], color="0.5", lw=1.0, label="planned")
+        g = sim[sim["c_e"] == ce]
+        up, down = axes[0][j], axes[1][j]
+        planned = g.groupby("segment")["planned_clearance_m"].min()
+        up.plot(planned.index, np.minimum(1e3 * planned.to_numpy(), top), color="0.5", lw=1.0, label="planned")
         for ctrl, st in TRACKING_STYLE.items():
-            c = g[g["controller"] == ctrl].sort_values("segment")
+            c = g[g["controller"] == ctrl]
             if not len(c):
                 continue
-            top.plot(c["segment"], 1e3 * c["min_clearance_m"], ms=3, lw=1.0, **st)
-            bottom.plot(c["segment"], 1e3 * c["max_tcp_deviation_m"], ms=3, lw=1.0, **st)
-        dc = float(g["clearance_required_m"].iloc[0])
-        top.axhline(1e3 * dc, **LIMIT, label=f"d_c = {1e3 * dc:g} mm")
+            clr = c.assign(_c=np.where(c["status"].eq("diverged"), -np.inf, c["min_clearance_m"])).groupby("segment")["_c"].min()
+            up.plot(clr.index, np.clip(1e3 * clr.to_numpy(), -top, top), ms=3, lw=1.0, **st)
+            dev = c.groupby("segment")["max_tcp_deviation_m"].max()
+            down.plot(dev.index, 1e3 * dev.to_numpy(), ms=3, lw=1.0, **st)
+        up.axhline(1e3 * dc, **LIMIT, label=f"d_c = {1e3 * dc:g} mm")
         allowed = float(g["min_clearance_allowed_m"].iloc[0])
-        top.axhline(1e3 * allowed, color="k", lw=0.8, ls="-.", label=f"min_clearance_m = {1e3 * allowed:g} mm")
-        top.set_yscale("symlog", linthresh=20.0)
-        top.set_title(f"c_e = {ce_text(ce)}", fontsize=9)
-        bottom.set_xlabel("segment")
-        for ax in (top, bottom):
+        up.axhline(1e3 * allowed, color="k", lw=0.8, ls="-.", label=f"min_clearance_m = {1e3 * allowed:g} mm")
+        up.set_ylim(min(0.0, 1e3 * allowed) - 0.05 * top, 1.05 * top)
+        up.set_title(f"c_e = {ce_text(ce)}", fontsize=9)
+        down.set_xlabel("segment")
+        down.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+        for ax in (up, down):
             ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("smallest clearance, worst arm [mm]")
-    axes[1][0].set_ylabel("largest TCP deviation, worst arm [mm]")
+    axes[0][0].set_ylabel(f"smallest clearance over the arms [mm]\n(above {top:g} mm: at the top edge)", fontsize=8)
+    axes[1][0].set_ylabel("largest TCP deviation over the arms [mm]", fontsize=8)
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=8)
-    fig.suptitle(f"{title}: the motions tracked on perturbed arms (worst arm per segment)", fontsize=10)
+    fig.suptitle(f"{title}: the motions tracked on perturbed arms", fontsize=10)
     return save(fig, stem)

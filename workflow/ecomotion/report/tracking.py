@@ -46,6 +46,7 @@ def station_tracking(rows: pd.DataFrame) -> pd.DataFrame:
             worst_segment=int(w.loc[k, "segment"]), worst_perturbation=str(w.loc[k, "perturbation"]),
             clearance_required_m=dc, margin_m=float(w["worst_clearance_m"].min()) - dc,
             below_dc=int((w["worst_clearance_m"] < dc).sum()), flagged=int(w["verdict"].isin(FLAGGED).sum()),
+            refused=int(w["verdict"].eq("refused").sum()),
             min_clearance_allowed_m=float(g["min_clearance_allowed_m"].iloc[0]),
             saturated_periods=int(g["saturated_periods"].sum()), diverged=int(g["status"].eq("diverged").sum())))
     return pd.DataFrame(out, columns=TRACKING_STATION.names)

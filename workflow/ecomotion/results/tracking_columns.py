@@ -69,6 +69,7 @@ TRACKING_STATION = _table(
     ("margin_m", "float", "worst_clearance_m - d_c: negative where the tracked motion comes closer than d_c [m]"),
     ("below_dc", "int", "segments whose worst tracked clearance is below d_c"),
     ("flagged", "int", "segments flagged or refused (worst tracked clearance below min_clearance_allowed_m)"),
+    ("refused", "int", "of those, segments refused (settings.tracking.on_violation refuse)"),
     ("min_clearance_allowed_m", "float", "settings.tracking.min_clearance_m [m]"),
     ("saturated_periods", "int", "controller periods with a clipped torque, all segments and arms"),
     ("diverged", "int", "simulations that diverged"),

@@ -9,7 +9,7 @@ arm (a perturbed one) use the smooth Coulomb law with the optimisation's ``eps``
 explicit integration chatter at every rest, and the two laws differ only below about 0.03 rad/s.
 
 The linearisation (:meth:`Plant.linearize`) is pinocchio's ``computeABADerivatives`` (armature
-included) with the friction's derivative; ``tests/unit/test_tracking.py`` checks it against finite
+included) with the friction's derivative; ``tests/unit/test_tracking_control.py`` checks it against finite
 differences of the forward dynamics and against the casadi RNEA of :mod:`ecomotion.dynamics.symbolic`.
 """
 

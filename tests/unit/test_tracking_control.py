@@ -3,6 +3,7 @@ the dense clearance of a tracked motion and the refusal of a motion that grazes.
 
 The motions are built here (rest-to-rest, constant acceleration per interval: exactly a midpoint trajectory),
 so no planner or solver runs; the stations carry the default dynamics (drive model: rotor inertia and friction).
+(Not tests/unit/test_tracking.py: tests/workflow/test_tracking.py is another tracking, of what an edit reruns.)
 """
 
 from __future__ import annotations
@@ -243,3 +244,47 @@ def test_a_perturbed_payload_changes_only_the_flange_link(two_dof_default):
     assert np.allclose(masses(same), masses(nom), atol=1e-9)
     diff = masses(heavy) - masses(nom)
     assert diff[-1] == pytest.approx(0.2 * payload.mass_kg) and np.allclose(diff[:-1], 0.0)
+
+
+def test_station_table_and_the_run_summary_name_a_refused_motion(two_dof_default):
+    """report.tracking.station_tracking over tracked rows: the worst arm per segment, margins against d_c, the
+    flagged and refused counts; a refused motion makes the station incomplete in the run's end summary."""
+    import pandas as pd
+
+    from ecomotion.jobs.outcome import StationOutcome, refused_motions, summarize
+    from ecomotion.report.tracking import station_tracking, worst_per_segment
+    from ecomotion.results.columns import TRACKING, TRACKING_STATION
+
+    st = two_dof_default
+    traj = rest_to_rest(st.home, np.radians([44.0, -24.0]), 0.8)
+    rows = [dict(r, segment=s, c_e=0.0, motion_status="converged") for s in (0, 1)
+            for r in track_motion(st, Payload.of(st.raw["tool"]), traj, TrackingSettings()).rows]
+    planned = rows[0]["planned_clearance_m"]
+    judged = pd.DataFrame([TRACKING.row(**r) for r in verdicts(rows, planned - 3e-5, "refuse")])
+    table = station_tracking(judged)
+    assert list(table.columns) == TRACKING_STATION.names and set(table["controller"]) == {"lqr", "pd"}
+    lqr = table[table["controller"] == "lqr"].iloc[0]
+    assert lqr["refused"] == lqr["flagged"] == 2 and lqr["worst_perturbation"] == "heavy"
+    assert lqr["worst_clearance_m"] < planned and lqr["margin_m"] == pytest.approx(lqr["worst_clearance_m"] - 0.01)
+    assert len(worst_per_segment(judged)) == 4  # 2 segments x 2 controllers
+    refused = refused_motions(table)
+    assert len(refused) == 2 and "2 of 2 segments" in refused[0]
+    out = StationOutcome("two_dof/base", 2, (), (), refused)
+    assert not out.complete and summarize([out])[0].startswith("ecomotion: refused: two_dof/base")
+    ok = verdicts(rows, 0.0, "refuse")
+    assert refused_motions(station_tracking(pd.DataFrame([TRACKING.row(**r) for r in ok]))) == ()
+
+
+def test_a_controller_period_in_milliseconds_is_refused(tmp_path, root):
+    """settings.tracking.period_s is checked: 1 (a millisecond written as 1) is refused with one line naming it."""
+    import shutil
+
+    from ecomotion.errors import StationError
+    from ecomotion.station.check import load_station
+
+    d = tmp_path / "two_dof"
+    shutil.copytree(root / "stations" / "two_dof", d)
+    f = d / "station.yaml"
+    f.write_text(f.read_text().replace("settings:\n", "settings:\n  tracking: {period_s: 1}\n", 1))
+    with pytest.raises(StationError, match="settings.tracking.period_s"):
+        load_station(d)
