@@ -71,7 +71,8 @@ class Plant:
 
     def friction_slope(self, qd: np.ndarray) -> np.ndarray:
         """d tau_f / d qd per joint [Nm s/rad] (the friction is joint by joint)."""
-        return self.viscous + self.coulomb / self.eps / np.cosh(np.asarray(qd, float) / self.eps) ** 2
+        t = np.tanh(np.asarray(qd, float) / self.eps)
+        return self.viscous + self.coulomb / self.eps * (1.0 - t * t)  # sech^2 without cosh's overflow
 
     def forward(self, q, qd, tau) -> np.ndarray:
         """qdd [rad/s^2] under the torques ``tau`` [Nm]: ABA with the friction on the right side."""

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ..dynamics.trajectory import MidpointTrajectory
 from .lqr import GainSchedule
@@ -140,30 +141,37 @@ def simulate(ref: Reference, arm: Plant, schedule: GainSchedule, u_max: np.ndarr
     q_ref, qd_ref, _ = ref.sample(times)
     x_ref = np.hstack([q_ref, qd_ref])
     u_max = np.asarray(u_max, float)
-    x = np.concatenate([ref.trajectory.q[0], ref.trajectory.qd[0]])
+    q, v = ref.trajectory.q[0].copy(), ref.trajectory.qd[0].copy()
     X = np.empty((len(times), 2 * n))
-    X[0] = x
+    X[0, :n], X[0, n:] = q, v
     saturated, diverged, last = 0, False, len(times) - 1
-    forward = arm.forward
+    model, data, aba = arm.model, arm.data, pin.aba
+    Fv, Fc, ieps, lo = arm.viscous, arm.coulomb, 1.0 / arm.eps, -u_max
 
-    def f(x, tau):
-        clipped = np.minimum(np.maximum(tau, -u_max), u_max)
-        return np.concatenate([x[n:], forward(x[:n], x[n:], clipped)]), bool(np.any(clipped != tau))
+    def acc(q, v, tau):
+        """qdd and whether a torque was clipped (the friction inline: this is the inner loop)."""
+        t = np.minimum(np.maximum(tau, lo), u_max)
+        return aba(model, data, q, v, t - Fv * v - Fc * np.tanh(v * ieps)), bool((t != tau).any())
 
     for k, (hs, ffs) in enumerate(steps.period):
         j = max(k - delay, 0)
         u_fb = -schedule.gains[k] @ (X[j] - x_ref[j])
         sat = False
         for h, ff in zip(hs, ffs):
-            k1, s1 = f(x, ff[0] + u_fb)
-            k2, s2 = f(x + h / 2 * k1, ff[1] + u_fb)
-            k3, s3 = f(x + h / 2 * k2, ff[1] + u_fb)
-            k4, s4 = f(x + h * k3, ff[2] + u_fb)
-            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            h2 = 0.5 * h
+            a1, s1 = acc(q, v, ff[0] + u_fb)
+            v2 = v + h2 * a1
+            a2, s2 = acc(q + h2 * v, v2, ff[1] + u_fb)
+            v3 = v + h2 * a2
+            a3, s3 = acc(q + h2 * v2, v3, ff[1] + u_fb)
+            v4 = v + h * a3
+            a4, s4 = acc(q + h * v3, v4, ff[2] + u_fb)
+            q = q + (h / 6.0) * (v + 2.0 * (v2 + v3) + v4)
+            v = v + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
             sat |= s1 or s2 or s3 or s4
         saturated += sat
-        X[k + 1] = x
-        if not np.all(np.isfinite(x)) or np.abs(x[:n] - q_ref[k + 1]).max() > DIVERGED_RAD:
+        X[k + 1, :n], X[k + 1, n:] = q, v
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))) or np.abs(q - q_ref[k + 1]).max() > DIVERGED_RAD:
             diverged, last = True, k + 1
             break
     X = X[:last + 1]
