@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from ecomotion.dynamics.trajectory import MidpointTrajectory
-from ecomotion.tracking.evaluate import FLAGGED, REFUSED, VERDICT_OK, TrackingSettings, track_motion, verdicts
+from ecomotion.tracking.evaluate import FLAGGED, REFUSED, VERDICT_OK, TrackingSettings, verdicts
 from ecomotion.tracking.lqr import LqrWeights, PdGains, discretize, lqr_schedule, pd_schedule
 from ecomotion.tracking.measure import dense_clearance, deviation, tracked_clearance
 from ecomotion.tracking.perturb import NOMINAL, Perturbation, perturbations
@@ -159,36 +159,40 @@ def test_at_equal_bandwidth_lqr_stabilises_a_pose_where_gravity_defeats_the_pd(f
     assert not lqr.diverged and np.abs(lqr.q[-1] - lqr.q[-200]).max() < 1e-3  # settled in the last 0.2 s
 
 
-def test_a_grazing_motion_is_refused_and_a_clear_one_is_not(two_dof_default):
-    """A motion built to graze: its cell's d_c is put a hair (0.03 mm) below the planned motion's dense
-    clearance, and settings.tracking.min_clearance_m = d_c. On the nominal arm it keeps d_c (verdict ok); tracked
-    on the perturbed arms (its TCP deviation is 0.2 mm) the heavy one comes 0.1 mm closer, below d_c: refused with
-    on_violation refuse, flagged with flag. The same motion in a cell whose d_c is 2 cm lower is not refused."""
+@pytest.fixture(scope="module")
+def grazing(two_dof_default):
+    """A motion built to graze, tracked by the job's own step with the refusal setting: a 0.8 s move towards
+    the wall (ending 2 cm from it) in a cell whose d_c is put a hair (0.03 mm) below the planned motion's dense
+    clearance, and settings.tracking {min_clearance_m: d_c, on_violation: refuse}. Returns (d_c, the job's rows).
+    (The clearances are distances, independent of d_c: the tests below judge the same rows at other thresholds.)"""
+    from ecomotion.steps.track import track_step
+
     st = two_dof_default
-    traj = rest_to_rest(st.home, np.radians([44.0, -24.0]), 0.8)  # towards the wall, ending 2 cm from it
-    cm = st.collision_model()
+    traj = rest_to_rest(st.home, np.radians([44.0, -24.0]), 0.8)
     ref = Reference(traj, nominal_plant(st.robot))
     q, _, _, times = ref.grid()
-    planned, _ = dense_clearance(cm, times, q)
-    settings = TrackingSettings.of({"min_clearance_m": 0.0})
-    payload = Payload.of(st.raw["tool"])
+    d_c = dense_clearance(st.collision_model(), times, q)[0].min_clearance_m - 3e-5
+    cell = SimpleNamespace(robot=st.robot, collision_model=lambda: st.collision_model(d_c))
+    settings = TrackingSettings.of({"min_clearance_m": d_c, "on_violation": "refuse"})
+    rows, gains = track_step(cell, Payload.of(st.raw["tool"]), [(0, traj, "converged")], 0.0, settings)
+    assert len(gains) == 1 and len(gains[0]["k"]) == ref.steps + 1
+    return d_c, rows
 
-    def tracked(d_c):
-        cell = SimpleNamespace(robot=st.robot, collision_model=lambda: st.collision_model(d_c))
-        return [dict(r, segment=0) for r in track_motion(cell, payload, traj, settings).rows]
 
-    d_c = planned.min_clearance_m - 3e-5
-    rows = tracked(d_c)
+def test_a_grazing_motion_is_refused_and_a_clear_one_is_not(grazing):
+    """On the nominal arm the grazing motion keeps d_c; tracked on the perturbed arms (its TCP deviation is
+    0.2 mm) the heavy one comes 0.1 mm closer, below d_c: the job refuses it (on_violation refuse), flags it
+    with flag. The same motion against a threshold 2 cm lower is not refused, nor on the nominal arm alone."""
+    d_c, rows = grazing
     nominal = [r for r in rows if r["perturbation"] == "nominal"]
     assert all(r["min_clearance_m"] >= d_c for r in nominal)
     assert all(r["max_tcp_deviation_m"] > 1e-4 for r in rows if r["perturbation"] != "nominal")
     assert min(r["min_clearance_m"] for r in rows) < d_c
-    refused = verdicts(rows, d_c, "refuse")
-    assert {r["verdict"] for r in refused} == {REFUSED}
+    assert {r["verdict"] for r in rows} == {REFUSED}  # the setting, through the job's step
+    assert all(r["min_clearance_allowed_m"] == d_c and r["clearance_required_m"] == d_c for r in rows)
     assert {r["verdict"] for r in verdicts(rows, d_c, "flag")} == {FLAGGED}
     assert {r["verdict"] for r in verdicts(nominal, d_c, "refuse")} == {VERDICT_OK}
-    clear = verdicts(tracked(d_c - 0.02), d_c - 0.02, "refuse")
-    assert {r["verdict"] for r in clear} == {VERDICT_OK}
+    assert {r["verdict"] for r in verdicts(rows, d_c - 0.02, "refuse")} == {VERDICT_OK}
     with pytest.raises(ValueError, match="on_violation"):
         verdicts(rows, d_c, "ignore")
 
@@ -246,26 +250,26 @@ def test_a_perturbed_payload_changes_only_the_flange_link(two_dof_default):
     assert diff[-1] == pytest.approx(0.2 * payload.mass_kg) and np.allclose(diff[:-1], 0.0)
 
 
-def test_station_table_and_the_run_summary_name_a_refused_motion(two_dof_default):
-    """report.tracking.station_tracking over tracked rows: the worst arm per segment, margins against d_c, the
-    flagged and refused counts; a refused motion makes the station incomplete in the run's end summary."""
+def test_station_table_and_the_run_summary_name_a_refused_motion(grazing):
+    """report.tracking.station_tracking over the job's rows (the grazing motion as two segments): the worst arm
+    per segment, margins against d_c, the flagged and refused counts; a refused motion makes the station
+    incomplete in the run's end summary, and the same rows judged at 0 refuse nothing."""
     import pandas as pd
 
     from ecomotion.jobs.outcome import StationOutcome, refused_motions, summarize
     from ecomotion.report.tracking import station_tracking, worst_per_segment
     from ecomotion.results.columns import TRACKING, TRACKING_STATION
 
-    st = two_dof_default
-    traj = rest_to_rest(st.home, np.radians([44.0, -24.0]), 0.8)
-    rows = [dict(r, segment=s, c_e=0.0, motion_status="converged") for s in (0, 1)
-            for r in track_motion(st, Payload.of(st.raw["tool"]), traj, TrackingSettings()).rows]
+    d_c, job = grazing
+    rows = [dict(r, segment=s) for s in (0, 1) for r in job]
     planned = rows[0]["planned_clearance_m"]
-    judged = pd.DataFrame([TRACKING.row(**r) for r in verdicts(rows, planned - 3e-5, "refuse")])
+    judged = pd.DataFrame(rows)
     table = station_tracking(judged)
     assert list(table.columns) == TRACKING_STATION.names and set(table["controller"]) == {"lqr", "pd"}
     lqr = table[table["controller"] == "lqr"].iloc[0]
     assert lqr["refused"] == lqr["flagged"] == 2 and lqr["worst_perturbation"] == "heavy"
-    assert lqr["worst_clearance_m"] < planned and lqr["margin_m"] == pytest.approx(lqr["worst_clearance_m"] - 0.01)
+    assert lqr["worst_clearance_m"] < planned and lqr["margin_m"] == pytest.approx(lqr["worst_clearance_m"] - d_c)
+    assert lqr["below_dc"] == 2 and lqr["arms"] == 3
     assert len(worst_per_segment(judged)) == 4  # 2 segments x 2 controllers
     refused = refused_motions(table)
     assert len(refused) == 2 and "2 of 2 segments" in refused[0]
