@@ -305,40 +305,49 @@ TRACKING_STYLE = {"lqr": {"color": "tab:orange", "ls": "-", "marker": "o", "labe
                   "pd": {"color": "tab:blue", "ls": "--", "marker": "s", "label": "PD + feedforward"}}
 
 
-def tracking_figure(rows: pd.DataFrame, title: str, stem: str | Path, top_dc: float = 5.0) -> list[Path]:
-    """Per weight one column: per segment the smallest tracked clearance over the arms (LQR, PD) against the
-    planned one and d_c (top; drawn up to ``top_dc`` d_c, larger values at the top edge), and the largest TCP
-    deviation over the arms (bottom); ``rows``: the tracking jobs' rows (TRACKING)."""
+def tracking_figure(rows: pd.DataFrame, title: str, stem: str | Path, top_mm: float = 5.0) -> list[Path]:
+    """Per weight one column, per segment: the clearance less d_c of the planned motion and of the tracked one
+    on its worst arm (LQR, PD; top, drawn up to ``top_mm`` above d_c, larger values at the top edge), the
+    clearance the tracking used (planned less tracked, worst arm; middle) and the largest TCP deviation over
+    the arms (bottom); ``rows``: the tracking jobs' rows (TRACKING)."""
     sim = rows[rows["status"].isin(("ok", "diverged"))]
     weights = sorted(sim["c_e"].unique())
-    fig, axes = plt.subplots(2, max(1, len(weights)), figsize=(2.0 + 3.4 * max(1, len(weights)), 6.4),
+    fig, axes = plt.subplots(3, max(1, len(weights)), figsize=(2.0 + 3.4 * max(1, len(weights)), 8.4),
                              sharex=True, sharey="row", constrained_layout=True, squeeze=False)
     dc = float(sim["clearance_required_m"].iloc[0]) if len(sim) else 0.01
-    top = 1e3 * top_dc * dc
+    allowed = float(sim["min_clearance_allowed_m"].iloc[0]) if len(sim) else 0.0
+    lowest = float(np.min(np.concatenate([sim["min_clearance_m"][sim["status"].eq("ok")].to_numpy(),
+                                          sim["planned_clearance_m"].to_numpy(), [dc]])))
+    bottom = min(-1.0, 1.2e3 * (lowest - dc))  # [mm] below d_c
     for j, ce in enumerate(weights):
         g = sim[sim["c_e"] == ce]
-        up, down = axes[0][j], axes[1][j]
+        up, mid, down = axes[0][j], axes[1][j], axes[2][j]
         planned = g.groupby("segment")["planned_clearance_m"].min()
-        up.plot(planned.index, np.minimum(1e3 * planned.to_numpy(), top), color="0.5", lw=1.0, label="planned")
+        up.plot(planned.index, np.minimum(1e3 * (planned.to_numpy() - dc), top_mm), color="0.5", lw=1.0,
+                label="planned")
         for ctrl, st in TRACKING_STYLE.items():
             c = g[g["controller"] == ctrl]
             if not len(c):
                 continue
             clr = c.assign(_c=np.where(c["status"].eq("diverged"), -np.inf, c["min_clearance_m"])).groupby("segment")["_c"].min()
-            up.plot(clr.index, np.clip(1e3 * clr.to_numpy(), -top, top), ms=3, lw=1.0, **st)
+            up.plot(clr.index, np.clip(1e3 * (clr.to_numpy() - dc), bottom, top_mm), ms=3, lw=1.0, **st)
+            used = planned.loc[clr.index].to_numpy() - clr.to_numpy()
+            mid.plot(clr.index, np.minimum(1e3 * used, 1e3 * dc), ms=3, lw=1.0, **st)
             dev = c.groupby("segment")["max_tcp_deviation_m"].max()
             down.plot(dev.index, 1e3 * dev.to_numpy(), ms=3, lw=1.0, **st)
-        up.axhline(1e3 * dc, **LIMIT, label=f"d_c = {1e3 * dc:g} mm")
-        allowed = float(g["min_clearance_allowed_m"].iloc[0])
-        up.axhline(1e3 * allowed, color="k", lw=0.8, ls="-.", label=f"min_clearance_m = {1e3 * allowed:g} mm")
-        up.set_ylim(min(0.0, 1e3 * allowed) - 0.05 * top, 1.05 * top)
+        up.axhline(0.0, **LIMIT, label=f"d_c = {1e3 * dc:g} mm")
+        if bottom <= 1e3 * (allowed - dc) <= top_mm:
+            up.axhline(1e3 * (allowed - dc), color="k", lw=0.8, ls="-.", label=f"min_clearance_m = {1e3 * allowed:g} mm")
+        up.set_ylim(bottom, 1.05 * top_mm)
         up.set_title(f"c_e = {ce_text(ce)}", fontsize=9)
+        mid.set_ylim(bottom=0.0)
         down.set_xlabel("segment")
         down.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
-        for ax in (up, down):
+        for ax in (up, mid, down):
             ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel(f"smallest clearance over the arms [mm]\n(above {top:g} mm: at the top edge)", fontsize=8)
-    axes[1][0].set_ylabel("largest TCP deviation over the arms [mm]", fontsize=8)
+    axes[0][0].set_ylabel(f"clearance - d_c, worst arm [mm]\n(above {top_mm:g} mm: at the top edge)", fontsize=8)
+    axes[1][0].set_ylabel("clearance used by tracking\n(planned - tracked) [mm]", fontsize=8)
+    axes[2][0].set_ylabel("largest TCP deviation\nover the arms [mm]", fontsize=8)
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=8)
     fig.suptitle(f"{title}: the motions tracked on perturbed arms", fontsize=10)
