@@ -43,6 +43,8 @@ FORBIDDEN = {
     "report_cell": SOLVERS | {"matplotlib", "pinocchio", "coal"},
     "review_run": SOLVERS | {"matplotlib", "pinocchio", "coal"},
     "compare_scenarios": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "track_trajectory": SOLVERS | {"pandas", "matplotlib", "jsonschema"},
+    "report_tracking": SOLVERS,
 }
 
 

@@ -61,9 +61,22 @@ def report_targets():
                     (("plot_segments", "figures"), ("plot_tcp", "png"), ("export_trajectory", "mcap"))]
         if PREPARED[(station, scenario)].nq == 2:
             out.append(PATHS["plot_cspace"]["png"].format(**wc))
+        if tracking_on(station, scenario):
+            out += [PATHS["report_tracking"][k].format(**wc) for k in ("table", "png")]
         if RATE_FIGURE and (station, scenario) == (RATE_FIGURE["station"], RATE_FIGURE["scenario"]):
             out.append(PATHS["plot_rate_limit"]["png"].format(**wc))
     return out
+
+
+# -- tracking (track.smk)
+def tracking_on(station, scenario):
+    """settings.tracking.enabled of a station (on by default)."""
+    return bool((PREPARED[(station, scenario)].settings.get("tracking") or {}).get("enabled", True))
+
+
+def tracking_tables(wc):
+    return expand(PATHS["track_trajectory"]["table"], station=wc.station, scenario=wc.scenario,
+                  ce=ce_labels(wc.station, wc.scenario))
 
 
 def rate_figure_trajectory(wc, scenario):

@@ -11,6 +11,7 @@ Nothing here imports pandas or pyarrow: the segment jobs write their rows with p
 from __future__ import annotations
 
 from .table import table as _table
+from .tracking_columns import GAINS, TRACKING, TRACKING_STATION
 
 # -- per segment (the jobs plan_path, tune_velocity, solve_ocp) ------------------------------------
 PLAN_STATS = _table(
@@ -431,4 +432,4 @@ COMPARISON_INPUTS = _table(
 
 TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, LINE, SAMPLES,
           MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL,
-          COMPARISON, COMPARISON_INPUTS)
+          COMPARISON, COMPARISON_INPUTS, TRACKING, GAINS, TRACKING_STATION)
