@@ -10,14 +10,14 @@ CORES ?= 2
 # .snakemake/log/. Off a terminal (CI, a pipe) the plain log is printed as without it. LOGGER= turns it off.
 LOGGER ?= --logger ecomotion
 
-.PHONY: venv run paper electrical line sequence cell compare test lint report lock clean
+.PHONY: venv run paper electrical line sequence cell compare test docs lint report lock clean
 
 venv: $(VENV)/.installed
 
 $(VENV)/.installed: pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -c requirements.lock -e ".[test]"
+	$(BIN)/python -m pip install -q -c requirements.lock -e ".[test,docs]"
 	touch $@
 
 run: venv
@@ -58,6 +58,11 @@ compare: venv
 test: venv
 	$(BIN)/python -m pytest -q --durations=20 tests
 
+# The documentation site from docs/ (mkdocs.yml), into site/; --strict: any warning (a broken link or
+# anchor, a page left out of the nav) fails the build.
+docs: venv
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
+
 lint: venv
 	$(BIN)/snakemake --lint
 	$(BIN)/lint-imports --no-cache
@@ -70,9 +75,9 @@ report: venv
 lock:
 	rm -rf .lock-venv
 	$(PYTHON) -m venv .lock-venv
-	.lock-venv/bin/python -m pip install -q -e ".[test]"
+	.lock-venv/bin/python -m pip install -q -e ".[test,docs]"
 	.lock-venv/bin/python -m pip freeze --exclude-editable > requirements.lock
 	rm -rf .lock-venv
 
 clean:
-	rm -rf results .snakemake report.html
+	rm -rf results .snakemake report.html site
