@@ -399,5 +399,8 @@ def test_the_schema_and_the_docs_name_the_same_robot():
     root = Path(__file__).resolve().parents[2]
     model = station_schema()["properties"]["robot"]["properties"]["model"]["description"]
     assert "IRB 6640-185/2.80" in model
-    assert "IRB 6640-185/2.80" in (root / "README.md").read_text()
+    assert "IRB 6640-185/2.80" in (root / "README.md").read_text()  # the quick start's station
+    assert "IRB 6640-185/2.80" in (root / "docs" / "workflow.md").read_text()  # the layout table
+    for page in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
+        assert "180/2.55" not in page.read_text(), page.name
     assert "180/2.55" not in (root / "workflow" / "ecomotion" / "robot" / "robots" / "irb6640" / "README.md").read_text()

@@ -279,8 +279,8 @@ def test_pareto_front_and_tradeoff():
     assert "<table>" in tables.summary_html(summary)
 
 
-def readme_tables(text: str) -> list[list[str]]:
-    """The column lists of the README: every Markdown table whose rows start with a `name`."""
+def doc_tables(text: str) -> list[list[str]]:
+    """The column lists of the docs: every Markdown table whose rows start with a `name`."""
     out, cur = [], []
     for line in text.splitlines() + [""]:
         m = re.match(r"^\| `([A-Za-z0-9_*]+)` \|", line)
@@ -292,16 +292,16 @@ def readme_tables(text: str) -> list[list[str]]:
     return out
 
 
-def test_readme_lists_every_table_with_its_columns():
-    """Each table of ecomotion.results.columns (and the optimisation's iteration log) has a README column table
-    with exactly its columns, in order."""
+def test_docs_list_every_table_with_its_columns():
+    """Each table of ecomotion.results.columns (and the optimisation's iteration log) has a column table in the
+    docs pages (docs/*.md: docs/reports.md, docs/tracking.md, ...) with exactly its columns, in order."""
     import dataclasses
 
     from ecomotion.ocp.trust_region import IterationLog
 
-    listed = readme_tables((ROOT / "README.md").read_text())
+    listed = [t for page in sorted((ROOT / "docs").glob("*.md")) for t in doc_tables(page.read_text())]
     for table in columns.TABLES:
-        assert table.names in listed, f"README has no column table for {table.name}: {table.names}"
+        assert table.names in listed, f"docs/ has no column table for {table.name}: {table.names}"
     assert [f.name for f in dataclasses.fields(IterationLog)] in listed, "the iteration log's columns"
     assert [c for c in columns.SAMPLES.names if c.startswith("tcp_")] == TCP_COLS
 
