@@ -49,8 +49,12 @@ def test_every_docs_page_is_in_the_nav():
 def test_the_comparison_of_two_scenarios_is_shown_on_a_built_in_example():
     """docs/compare.md: make compare on stud_welding, with its measured per-weight table."""
     text = (ROOT / "docs" / "compare.md").read_text()
-    assert "make compare" in text and "stud_welding" in text
-    assert re.search(r"^\|.*\|\s*$", text, re.M), "a table of the comparison"
+    assert "make compare" in text
+    shown = re.search(r"^stud_welding: scenario base against paper \(A = base, B = paper\): \d+ inputs differ\n"
+                      r"((?:  c_e .*\n)+)", text, re.M)
+    assert shown, "the comparison's output on stud_welding"
+    rows = shown.group(1).splitlines()
+    assert len(rows) == 8 and all(re.search(r"cycle [\d.]+ -> [\d.]+ s, travel [+-]", r) for r in rows)
 
 
 def _network_fetches(site: Path) -> list[str]:
