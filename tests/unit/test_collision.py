@@ -173,7 +173,8 @@ def test_certified_edges_keep_clearance_at_every_dense_sample(tmp_path, pairs):
 
 
 def test_certified_random_edges_in_the_tiny_station(tiny_station):
-    """The README's claim on a real cell (table, wall, the robot's self-collision list)."""
+    """The claim of docs/steps.md (step (i): edges are certified) on a real cell (table, wall, the robot's
+    self-collision list)."""
     cm = tiny_station.collision_model()
     rng = np.random.default_rng(2)
     certified = 0

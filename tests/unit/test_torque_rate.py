@@ -86,7 +86,7 @@ def test_the_rate_stretch_is_the_smallest_scale(two_dof_default):
 
 @pytest.mark.slow
 def test_drives_and_rate_on_and_off_on_the_two_joint_case(two_dof_station, two_dof_default, tmp_path):
-    """What the README documents, on the paper's Fig. 3 case (time-optimal, c_e = 0):
+    """What docs/drives.md documents ("The torque-rate limit"), on the paper's Fig. 3 case (time-optimal, c_e = 0):
 
     * the paper's motion is not one the robot with its drives can follow: with the rotor inertia in, it needs
       more than its torque limits;

@@ -12,7 +12,7 @@ from runs import CELL_CONFIG, SEQUENCE_CONFIG, TEST_CONFIG, clone_run, copy_proj
 @pytest.fixture(scope="session")
 def tiny_run(tmp_path_factory):
     """A temporary project copy in which `snakemake --cores 2 --configfile config/test/config.yaml` ran to
-    the end (the README's command on the tiny station). Read it; a test that changes files works on
+    the end (the command of docs/workflow.md on the tiny station). Read it; a test that changes files works on
     :func:`tiny_copy`."""
     d = copy_project(tmp_path_factory.mktemp("tiny_run"))
     r = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "2", "--configfile", TEST_CONFIG], cwd=d,

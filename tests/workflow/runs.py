@@ -18,7 +18,7 @@ from ecomotion.jobs.layout import PATHS
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from compare_results import differences  # noqa: E402  (the README's comparison of two results trees)
+from compare_results import differences  # noqa: E402  (docs/performance.md: two results trees compared)
 
 TEST_CONFIG = "config/test/config.yaml"
 SEQUENCE_CONFIG = "config/sequence_test/config.yaml"  # the weld-sequencing station tiny_sequence

@@ -4,7 +4,7 @@ Needs a SLURM whose node is idle: .ci/slurm_up.sh starts one on this machine (si
 localhost, no accounting) and .ci/run calls it before the tests. Without one the test is
 skipped, except in CI (the variable CI set), where it fails. Both runs happen in temporary
 copies of the project below /tmp, which the SLURM jobs see (the node is this machine).
-The commands are the README's ("Running on a cluster").
+The commands are docs/clusters.md's ("Running on a cluster").
 """
 
 import json
