@@ -235,7 +235,7 @@ def bounded_minimum(f, a: float, b: float, xatol: float = 1e-5, maxiter: int = 5
     f: scipy.optimize.minimize_scalar(f, bounds=(a, b), method="bounded", options={"xatol": xatol})'s
     ``x``, step for step (scipy 1.x, ``_minimize_scalar_bounded``, BSD-3-Clause; the same arithmetic,
     so the same floats: tests/unit/test_retime.py compares them). Here because importing
-    scipy.optimize was 0.45 s of CPU in every tuning job with friction (README, "Overhead")."""
+    scipy.optimize was 0.45 s of CPU in every tuning job with friction (docs/performance.md, "Overhead")."""
     if not (np.isfinite(a) and np.isfinite(b)):
         raise ValueError("Optimization bounds must be finite scalars.")
     if a > b:

@@ -3,7 +3,7 @@
 Python writes the compiled form of a module it imports (``__pycache__/*.pyc``) unless
 ``PYTHONDONTWRITEBYTECODE`` is set or the folder is read-only; where it is set (as on the machines these
 numbers come from), every job compiled each of the 40 to 60 modules it imports from source again, 0.1 s
-of CPU per job (README, "Overhead"). Python still reads a ``.pyc`` whose recorded source mtime and size
+of CPU per job (docs/performance.md, "Overhead"). Python still reads a ``.pyc`` whose recorded source mtime and size
 match, so the Snakemake process writes the missing and stale ones when it reads the workflow, before any
 job starts (:func:`write_bytecode`: a few ms when none is missing). A source file changed later is
 compiled by the job that imports it, as Python always does: the bytecode never stands in for another source.

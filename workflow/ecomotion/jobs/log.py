@@ -10,7 +10,7 @@ file: its sampler runs in the Snakemake process and polls every process of the m
 It also freezes the garbage collector's view of what the start-up made (:func:`gc.freeze`): the
 modules, classes and functions of the libraries live as long as the job, and without it every
 later full collection, and those of the interpreter's exit, walked all of them again (0.05 to 0.1 s
-of every job's CPU; README, "Overhead"). What the job makes afterwards is collected as always.
+of every job's CPU; docs/performance.md, "Overhead"). What the job makes afterwards is collected as always.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ whole geometry with the dynamics), the settings it uses; a job over the whole st
 prepared record (:func:`station_part`). It reads the robot and the cell from the content-addressed cell
 record of its digest, which the Snakemake process writes when it reads the workflow; no job has the
 prepared station as an input. So an edit reruns exactly the jobs whose definition it changes, in one
-run (README, "What is tracked"). The values are plain JSON (Snakemake stores and compares them).
+run (docs/workflow.md, "What is tracked"). The values are plain JSON (Snakemake stores and compares them).
 """
 
 from __future__ import annotations

@@ -100,7 +100,7 @@ class OcpSettings:
     radius_min_m: float = 1e-4
     backtrack_window: int = 3  # nodes on each side of a failing interval whose boxes shrink
     regularization: float = 1e-3  # weight of sum h ||u/u_max||^2 in the solved objective
-    velocity_regularization: float = 3e-2  # weight of sum h ||qd/qd_max||^2 in the solved objective (README: why 3e-2)
+    velocity_regularization: float = 3e-2  # weight of sum h ||qd/qd_max||^2 in the solved objective (docs/steps.md: why 3e-2)
     acceleration_regularization: float = 1e-2  # weight of sum h ||tau_a qdd/qd_max||^2 (tau_a = 0.1 s)
     travel_regularization: float = 0.0  # weight of sum_j |travel_j| / qd_max_j [s] in the solved objective
     end_torques: bool = True  # torque limits also at both ends of every interval (else midpoints only, as the paper)

@@ -4,7 +4,7 @@ segments (one row per segment, weight and method), station (one row per
 weight and method), pareto (the points of the c_e sweep and the front), the
 cross-station summary, the Table II comparison as text, and the same tables
 rendered as HTML for the Snakemake report. Every column, its type and meaning is in
-:mod:`ecomotion.results.columns` (and the README); names carry their units.
+:mod:`ecomotion.results.columns` (and docs/reports.md); names carry their units.
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """The columns of every table the workflow writes: name, type and meaning, each table in one place.
 
 Each is a :class:`~ecomotion.results.table.Table`, which makes every row of its table, the ok and the
-failed ones alike. The README lists the same columns (a test compares them). Joint columns are
-patterns: ``q*_rad`` is ``q1_rad``, ``q2_rad``, ... in the robot's joint order.
+failed ones alike. The docs list the same columns (docs/reports.md, and the pages of lines, cells, comparisons
+and tracking; a test compares them). Joint columns are patterns: ``q*_rad`` is ``q1_rad``, ``q2_rad``, ... in
+the robot's joint order.
 
 Nothing here imports pandas or pyarrow: the segment jobs write their rows with pyarrow
 (:mod:`ecomotion.results.io`), the report jobs with pandas.
