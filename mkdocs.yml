@@ -14,6 +14,8 @@ theme:
   features:
     - navigation.sections
     - content.code.copy
+extra_css:
+  - stylesheets/extra.css
 plugins:
   - search
 markdown_extensions:
