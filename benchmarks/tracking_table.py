@@ -2,13 +2,13 @@
 
     python benchmarks/tracking_table.py results/stud_welding/base [--tracking-dir tracking]
 
-Reads every ``<dir>/ce*/tracking.parquet`` of the tracking jobs (README "Tracking under model error")
+Reads every ``<dir>/ce*/tracking.parquet`` of the tracking jobs (docs/tracking.md)
 and prints, per weight, one row per segment: the planned motion's dense clearance, and for LQR and
 for PD on the nominal arm and on the segment's worst arm (the one with the smallest tracked
 clearance) the largest joint deviation [mrad], the largest TCP deviation [mm] and the tracked
 clearance [mm] (perturbed: the deviations the largest over the arms, the clearance the worst arm's);
 the worst arm's clearance less d_c; then one summary line per weight and
-controller (the worst over segments and arms). Numbers only, no judgement; the README's tables
+controller (the worst over segments and arms). Numbers only, no judgement; the tables of docs/tracking.md
 are this script's output.
 """
 

@@ -1,7 +1,7 @@
 # SLURM through snakemake-executor-plugin-slurm (pinned in pyproject.toml):
 #   snakemake --profile profiles/slurm
 # Run it on the login node, in a folder that the compute nodes see at the same path
-# (a shared file system); without one, see README "Running on a cluster" (S3 storage).
+# (a shared file system); without one, see docs/clusters.md, "Without a shared file system: S3".
 executor: slurm
 jobs: 100                 # at most this many SLURM jobs queued or running at once
 latency-wait: 60          # a shared file system may show a job's outputs late
@@ -9,7 +9,7 @@ rerun-incomplete: true
 show-failed-logs: true
 
 # Every rule sets threads, mem_mb and runtime (minutes) from measurements
-# (README, "Threads and resources"); these apply only to a rule that does not.
+# (docs/clusters.md, "Threads and resources"); these apply only to a rule that does not.
 default-resources:
   mem_mb: 1000
   runtime: 15
@@ -27,7 +27,7 @@ default-resources:
 slurm-status-command: squeue
 slurm-no-account: true
 
-# Small jobs travel together (README, "Profiles"): a station's tables and its Pareto plot are one SLURM
+# Small jobs travel together (docs/clusters.md, "Profiles"): a station's tables and its Pareto plot are one SLURM
 # job (they run one after the other). A group asks SLURM for the CPUs of the jobs in it that can run at
 # the same time, so jobs that run side by side (a segment's tunings at every weight, the three
 # collections) are not grouped: the group could ask for more CPUs than a node has and never start.
