@@ -44,6 +44,8 @@ from ecomotion.report.wrist import direction_reversals, joint_travel  # noqa: E4
 from ecomotion.station.check import load_station  # noqa: E402
 from ecomotion.station.station import segments
 from ecomotion.dynamics.objective import evaluate  # noqa: E402
+from ecomotion.dynamics.friction import exact_torques  # noqa: E402
+from ecomotion.acceptance.retime import required_stretch  # noqa: E402
 
 WRIST = (3, 4, 5)
 
@@ -134,10 +136,6 @@ def main():
             else:
                 res = optimize(solver, cm, start, obj, settings)
             wall = time.perf_counter() - t0
-            from ecomotion.acceptance.retime import required_stretch
-
-            from ecomotion.dynamics.friction import exact_torques
-
             # as the job checks it: the torques of the exact friction (the NLP's is smooth)
             lam = required_stretch(r.model, exact_torques(r.model, res.trajectory, r.friction), r.qd_max, r.u_max,
                                    friction=r.friction, rate=r.torque_rate)
