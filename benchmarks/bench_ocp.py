@@ -40,7 +40,7 @@ from ecomotion.jobs.layout import ce_label  # noqa: E402
 from ecomotion.station.schema import station_path
 from ecomotion.ocp import OcpSettings, cached_solver, optimize  # noqa: E402
 from ecomotion.ocp.trust_region import problem_for, regularized, solver_options  # noqa: E402
-from ecomotion.report.wrist import direction_reversals, joint_travel  # noqa: E402
+from ecomotion.dynamics.wrist import direction_reversals, joint_travel  # noqa: E402
 from ecomotion.station.check import load_station  # noqa: E402
 from ecomotion.station.station import segments
 from ecomotion.dynamics.objective import evaluate  # noqa: E402
@@ -162,7 +162,7 @@ def main():
                                 acceleration_regularization=0.0, travel_regularization=0.0)
                 ps = cached_solver(r.model, problem_for(r, start.n_phases, start.N, plain, obj), cache_dir=a.cache,
                                    method=a.method, options=options)
-                pol = optimize(ps, cm, res.trajectory, obj, plain)
+                pol = optimize(ps, cm, res.trajectory, obj, plain, turns_of=start)  # the wrist keeps the tuned turns
                 extra["polish"].append((k, ce, J, pol.objective, pol.status, start, pol.trajectory))
         tt = sum(x[1].duration for x in rows), sum(x[2].trajectory.duration for x in rows)
         ee = sum(evaluate(x[1], obj).energy_nm2s for x in rows), sum(evaluate(x[2].trajectory, obj).energy_nm2s

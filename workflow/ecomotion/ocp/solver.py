@@ -238,9 +238,10 @@ class OcpSolver:
             self._put(x, "d", np.abs(np.diff(init.q, axis=0)))
         return x
 
-    def bounds(self, q_lb, q_ub, torque_lb=None, torque_ub=None) -> tuple[np.ndarray, np.ndarray]:
-        """lbx, ubx for per-node position boxes (M+1, n) [rad] intersected with the joint limits, and
-        optional per-midpoint torque bounds (M, n) as fractions of u_max (default -1, 1)."""
+    def bounds(self, q_lb, q_ub, torque_lb=None, torque_ub=None, qd_lb=None, qd_ub=None) -> tuple[np.ndarray, np.ndarray]:
+        """lbx, ubx for per-node position boxes (M+1, n) [rad] intersected with the joint limits,
+        optional per-midpoint torque bounds (M, n) as fractions of u_max (default -1, 1) and optional
+        per-node velocity bounds (M+1, n) [rad/s] within the velocity limits."""
         shape = (self.M + 1, self.n)
         q_lb, q_ub = np.asarray(q_lb, float), np.asarray(q_ub, float)
         if q_lb.shape != shape or q_ub.shape != shape:
@@ -268,6 +269,10 @@ class OcpSolver:
             self._put(lbx, "w", torque_lb)
         if torque_ub is not None:
             self._put(ubx, "w", torque_ub)
+        if qd_lb is not None:
+            self._put(lbx, "qd", np.maximum(self._get(lbx, "qd", self.M + 1), qd_lb))
+        if qd_ub is not None:
+            self._put(ubx, "qd", np.minimum(self._get(ubx, "qd", self.M + 1), qd_ub))
         return lbx, ubx
 
     def constraint_bounds(self, collision_lb: np.ndarray | None = None, end_lb=None, end_ub=None,
@@ -330,7 +335,8 @@ class OcpSolver:
     def solve(self, init: MidpointTrajectory, q_lb, q_ub, objective: Objective = Objective(),
               warm: WarmStart | None = None, *, torque_lb=None, torque_ub=None, collision_rows=None,
               collision_lb=None, end_lb=None, end_ub=None, l1_weights=None, l1_center=None,
-              l1_radius=None, qdd_weights=None, travel_weights=None, rate_holds=None) -> OcpSolution:
+              l1_radius=None, qdd_weights=None, travel_weights=None, rate_holds=None, qd_lb=None,
+              qd_ub=None) -> OcpSolution:
         """Solve with per-node position boxes q_lb, q_ub ((M + 1, n) [rad]) and the optional rows
         (see :meth:`bounds`, :meth:`constraint_bounds`, :meth:`parameters`).
 
@@ -341,7 +347,7 @@ class OcpSolver:
         x0 = self.initial_point(init)
         if self.problem.l1_trust_region and l1_center is not None:
             self._put(x0, "s", np.abs(init.q - np.asarray(l1_center, float)))
-        lbx, ubx = self.bounds(q_lb, q_ub, torque_lb, torque_ub)
+        lbx, ubx = self.bounds(q_lb, q_ub, torque_lb, torque_ub, qd_lb, qd_ub)
         lbg, ubg = self.constraint_bounds(collision_lb, end_lb, end_ub, l1_center, l1_radius, rate_holds)
         if np.any(lbx > ubx):
             return OcpSolution(init, float("nan"), False, INCONSISTENT_BOUNDS, 0, 0.0, None,

@@ -54,6 +54,14 @@ travel terms keep free joints on short, monotone motions. The travel term (the
 time each joint's travel takes at its speed limit) is a constant for a joint that
 moves monotonically, so it moves the optimum only where a joint turns back. J as
 the user defined it is what is reported and compared.
+
+The wrist's turns (``wrist_turns``, on by default; issue 25). Regularising is not enough to keep
+J's optimum from swinging the wrist (docs/steps.md): so the wrist is also constrained. Every wrist
+joint moves in the direction the start (the velocity-tuned motion) moves it between two of its
+turning points (counted with the 0.25 deg dead band), as bounds on the node velocities (0 <= qd or
+qd <= 0), and a wrist joint the start holds still (its motion spans less than the band) stays
+within the band. So the optimised wrist turns back at most where the tuned one does, and travels the
+sum of the spans between its turns: J is then the optimum under the wrist criteria of issue 25.
 """
 
 from __future__ import annotations
@@ -67,6 +75,7 @@ import numpy as np
 from ..dynamics.objective import Objective, evaluate
 from ..dynamics.torque_rate import gravity_rows
 from ..dynamics.trajectory import MidpointTrajectory
+from ..dynamics.wrist import REVERSAL_EXCURSION_RAD, node_directions, positions_with_turns, wrist_joints
 from ..geometry.certificate import certify_trajectory
 from ..geometry.collision import CollisionModel
 from ..geometry.linearize import PairFinder
@@ -104,6 +113,7 @@ class OcpSettings:
     acceleration_regularization: float = 1e-2  # weight of sum h ||tau_a qdd/qd_max||^2 (tau_a = 0.1 s)
     travel_regularization: float = 0.0  # weight of sum_j |travel_j| / qd_max_j [s] in the solved objective
     end_torques: bool = True  # torque limits also at both ends of every interval (else midpoints only, as the paper)
+    wrist_turns: bool = True  # the wrist joints keep the start's turns: no new reversal, a still joint stays still (issue 25)
     ipopt_tol: float = 1e-8
 
 
@@ -191,6 +201,27 @@ def regularized(objective: Objective, pb: OcpProblem, settings: OcpSettings) -> 
     return obj, kw
 
 
+def wrist_bounds(start: MidpointTrajectory, pb: OcpProblem) -> tuple[np.ndarray, ...] | None:
+    """The wrist bounds of ``settings.wrist_turns``: node velocity bounds (M+1, n) that keep the
+    direction the start moves each wrist joint in between its turning points
+    (:func:`ecomotion.dynamics.wrist.node_directions`), and node position bounds (M+1, n) that keep a
+    wrist joint the start holds still (within the dead band) within the band, so that the optimised
+    wrist turns back at most where the start does (None for a robot without a wrist)."""
+    joints = wrist_joints(pb.n)
+    if not joints:
+        return None
+    signs, still = node_directions(start, joints)
+    vmax = np.broadcast_to(pb.qd_max, signs.shape)
+    qd_lb, qd_ub = np.where(signs > 0, 0.0, -vmax), np.where(signs < 0, 0.0, vmax)
+    q_lb, q_ub = np.full(signs.shape, -np.inf), np.full(signs.shape, np.inf)
+    for j in np.flatnonzero(still):
+        x = positions_with_turns(start, j)
+        lo, hi = float(x.min()), float(x.max())
+        pad = 0.45 * max(REVERSAL_EXCURSION_RAD - (hi - lo), 0.0)
+        q_lb[:, j], q_ub[:, j] = lo - pad, hi + pad
+    return qd_lb, qd_ub, q_lb, q_ub
+
+
 def paper_weights(cm: CollisionModel, q: np.ndarray) -> np.ndarray:
     """The paper's 1-norm weights w1_j(q) = max_p ||dp/dq_j||_1 over the robot's support points."""
     return cm.weights(q, norm=1)
@@ -244,8 +275,9 @@ def _near(failed, size: int, window: int) -> np.ndarray:
 
 
 def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, objective: Objective,
-             settings: OcpSettings = OcpSettings()) -> OptimizationResult:
-    """Improve a certified trajectory by trust-region steps of the optimal control problem."""
+             settings: OcpSettings = OcpSettings(), turns_of: MidpointTrajectory | None = None) -> OptimizationResult:
+    """Improve a certified trajectory by trust-region steps of the optimal control problem (with
+    ``wrist_turns``, the wrist keeps the turns of ``turns_of``, default ``start``)."""
     t0 = time.perf_counter()
     pb = solver.problem
     u_max = pb.u_max
@@ -279,6 +311,9 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
     min_clear = certify_trajectory(cm, start).min_clearance_m
     if pb.ramp_time is not None:  # the torque profile starts and ends at the holding torques (fixed ends)
         reg_kw = {**reg_kw, "rate_holds": tuple(gravity_rows(cm.robot.model, start.q[[0, -1]]))}
+    turns = wrist_bounds(start if turns_of is None else turns_of, pb) if settings.wrist_turns else None
+    if turns is not None:
+        reg_kw = {**reg_kw, "qd_lb": turns[0], "qd_ub": turns[1]}
     lin = None
     while accepted < settings.max_iterations:
         ti = time.perf_counter()
@@ -289,6 +324,9 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
                 lin = _Linearisation(finder, current, settings, margin, forced)
             lb, ub = lin.box(radius)
             kw = dict(collision_rows=lin.A, collision_lb=lin.b)
+        step_lb, step_ub = lb, ub
+        if turns is not None:  # a still wrist joint's band, inside the step box
+            lb, ub = np.maximum(lb, turns[2]), np.minimum(ub, turns[3])
         sol = solver.solve(current, lb, ub, obj_solve, warm, **kw, **reg_kw)
         solver_its += sol.iterations
         tr = sol.trajectory
@@ -303,7 +341,7 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
                 lam = sol.multipliers[solver.l1_radius_rows()]
                 box_nodes = int(np.sum(np.abs(lam[1:-1]) > _ACTIVE_MULTIPLIER))
             else:
-                at_box = (np.abs(tr.q - lb) < 1e-7) | (np.abs(tr.q - ub) < 1e-7)
+                at_box = ((np.abs(tr.q - lb) < 1e-7) & (lb <= step_lb)) | ((np.abs(tr.q - ub) < 1e-7) & (ub >= step_ub))
                 at_box[[0, -1]] = False
                 box_nodes = int(np.sum(np.any(at_box & ((ub - lb) > 1e-9), axis=1)))
             if not paper and pb.collision_slots:

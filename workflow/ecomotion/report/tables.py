@@ -17,7 +17,7 @@ import pandas as pd
 from ..dynamics.energy import Motors, electrical_energy
 from ..results.columns import PARETO, SEGMENTS, STATION, SUMMARY
 from ..results.statuses import OPTIMIZED_VALID, TUNED_VALID
-from . import wrist
+from ..dynamics import wrist
 from .cycle_time import cycle_columns
 
 METHODS = ("velocity_tuned", "optimized")
@@ -31,7 +31,7 @@ def _change(new, base) -> float:
 
 # -- segments ------------------------------------------------------------------------------
 def trajectory_table(trajectories: dict, motors: Motors | None) -> pd.DataFrame:
-    """:func:`electrical_table` and the wrist's travel and reversals (:func:`ecomotion.report.wrist.segment_columns`)
+    """:func:`electrical_table` and the wrist's travel and reversals (:func:`ecomotion.dynamics.wrist.segment_columns`)
     per (method, segment, c_e) -> trajectory."""
     el = electrical_table(trajectories, motors)
     rows = [{"segment": int(segment), "c_e": float(ce), "method": method, **wrist.segment_columns(traj)}

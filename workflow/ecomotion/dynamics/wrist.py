@@ -84,6 +84,75 @@ def hysteresis_reversals(x: np.ndarray, band: float = REVERSAL_EXCURSION_RAD) ->
     return count
 
 
+def _turns(x: np.ndarray, band: float) -> tuple[int, list[int]]:
+    """The first direction (+1, -1; 0: x never spans more than ``band``) of the sequence x and the
+    indices of its turning points that survive the hysteresis filter of :func:`hysteresis_reversals`
+    (each the extreme of the excursion it ends)."""
+    d = first = 0
+    hi = lo = x[0]
+    ext = i_hi = i_lo = 0
+    turns: list[int] = []
+    for k in range(1, len(x)):
+        v = x[k]
+        if d == 0:
+            if v > hi:
+                hi, i_hi = v, k
+            if v < lo:
+                lo, i_lo = v, k
+            if hi - lo > band:
+                d = first = 1 if v == hi else -1
+                ext = k
+        elif d * (v - x[ext]) > 0:
+            ext = k
+        elif d * (x[ext] - v) > band:
+            turns.append(ext)
+            d, ext = -d, k
+    return first, turns
+
+
+def node_directions(traj, joints, band: float = REVERSAL_EXCURSION_RAD) -> tuple[np.ndarray, np.ndarray]:
+    """The direction each node of ``traj`` moves joint j in, for the joints ``joints``, and the joints that
+    stand still: a bound for a motion that is to keep this motion's turns (step iii, issue 25).
+
+    Returns ``signs`` (M+1, n) in {-1, 0, +1} and ``still`` (n,) bool. Between two of the motion's
+    turning points (with the dead band, :func:`hysteresis_reversals`) the joint moves one way; a node
+    whose velocity has that run's sign (or is zero) gets it, a node at a turning point or in a hiccup
+    against the run (an excursion within the band) gets 0 (free). A joint whose whole motion spans
+    less than the band is ``still``: its nodes get the direction of its net displacement where they
+    move that way, 0 elsewhere. Another motion whose node velocities keep
+    these signs (v_kj s_kj >= 0) turns joint j at most where this one does, plus inside the free
+    stretches; with constant acceleration per interval it then travels exactly the sum of its runs'
+    spans there."""
+    n = traj.n_joints
+    signs = np.zeros((len(traj.q), n), int)
+    still = np.zeros(n, bool)
+    for j in joints:
+        x = positions_with_turns(traj, j)
+        node = _node_samples(traj, j)
+        first, turns = _turns(x, band)
+        v = traj.qd[:, j]
+        if first == 0:  # still: the net displacement's direction where the start moves that way
+            still[j] = True
+            d = np.sign(traj.q[-1, j] - traj.q[0, j])
+            signs[:, j] = np.where(d * v >= 0, d, 0).astype(int)
+            continue
+        run = np.searchsorted(np.asarray(turns, int), np.arange(len(x)), side="right")  # turns at or before
+        d = first * np.where(run % 2 == 0, 1, -1)
+        at_turn = np.isin(np.arange(len(x)), turns)
+        dn, tn = d[node], at_turn[node]
+        signs[:, j] = np.where(~tn & (dn * v >= 0), dn, 0)
+    return signs, still
+
+
+def _node_samples(traj, j: int) -> np.ndarray:
+    """Indices of the nodes in :func:`positions_with_turns`'s sequence of joint j (M+1,)."""
+    v, a, h = traj.qd[:, j], traj.qdd[:, j], traj.interval_h
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tz = np.where(a != 0.0, -v[:-1] / a, np.nan)
+    inside = ((tz > 0) & (tz < h)).astype(int)
+    return np.concatenate([[0], np.cumsum(1 + inside)])
+
+
 def direction_reversals(traj, band: float = REVERSAL_EXCURSION_RAD) -> np.ndarray:
     """Direction reversals per joint (n,) with the dead band (module docstring)."""
     return np.array([hysteresis_reversals(positions_with_turns(traj, j), band) for j in range(traj.n_joints)], int)
