@@ -6,13 +6,15 @@ stations:
 # Named scenarios: overrides of the stations' settings (N, clearance_m, energy_weights, planner, drives, ...).
 # Results of a scenario go to results/<station>/<scenario>/, so scenarios never overwrite each other.
 # base: the stations as their files say (the drive model where the robot has motor data, the torque-rate
-# limit); paper: the paper's model, rigid-body dynamics without the drives and without a rate limit
+# limit); paper: the paper's model and method, rigid-body dynamics without the drives and without a rate
+# limit, the wrist free but for the regularisation
 # (make paper: Table II as the paper's method gives it, README "Headline").
 scenarios:
   base: {}
   paper:
     drives: {rotor_inertia: false, friction: false}
     torque_rate: {enabled: false}
+    optimization: {wrist_turns: false}
   # base without the torque-rate limit: only the segment of rate_figure runs in it
   no_rate:
     torque_rate: {enabled: false}

@@ -15,7 +15,8 @@ def root():
 #: the scenario paper of config/config.yaml: the paper's rigid-body model, no drives, no torque-rate limit.
 #: The unit tests of a mechanism (the verdict, the trust region, the tables) run on it, as the paper states
 #: the method; the default dynamics (drive model, rate limit) have their own fixtures and tests.
-PAPER = {"drives": {"rotor_inertia": False, "friction": False}, "torque_rate": {"enabled": False}}
+PAPER = {"drives": {"rotor_inertia": False, "friction": False}, "torque_rate": {"enabled": False},
+         "optimization": {"wrist_turns": False}}
 
 
 @pytest.fixture(scope="session")

@@ -7,7 +7,8 @@ import pandas as pd
 import pytest
 
 from ecomotion.dynamics.trajectory import MidpointTrajectory
-from ecomotion.report import tables, wrist
+from ecomotion.dynamics import wrist
+from ecomotion.report import tables
 from ecomotion.results import columns
 
 
@@ -53,6 +54,29 @@ def test_reversals_count_only_beyond_the_dead_band():
     # 6 mrad swings after a 3 mrad start: the first turn has 3 mrad before it, the second 6 mrad on both sides
     assert wrist.hysteresis_reversals([0.0, 0.003, -0.003, 0.003]) == 1
     assert wrist.wrist_joints(6) == [3, 4, 5] and wrist.wrist_joints(7) == [4, 5, 6] and wrist.wrist_joints(2) == []
+
+
+def test_node_directions_keep_the_turns_of_the_motion():
+    """The bound of step (iii)'s wrist_turns: between two turning points (dead band) a node gets its
+    run's direction, a node in a hiccup against the run or a still joint's node against its net motion
+    gets 0 (free); a motion that keeps the signs has no more reversals, and the motion itself keeps them."""
+    band = wrist.REVERSAL_EXCURSION_RAD
+    # joint 0: out 1 rad and back 0.25 rad (the turn at node 4); joint 1: a 1 mrad hiccup in a monotone motion;
+    # joint 2: out 1 mrad and back (still)
+    tr = motion(0.5, [[1.0, 1.0, 2e-3], [1.0, -1.0, 2e-3], [-1.0, 0.996, -2e-3], [-1.0, -1.0, -2e-3],
+                      [-1.0, 1.0, 2e-3], [1.0, -1.0, -2e-3]])
+    signs, still = wrist.node_directions(tr, [0, 1, 2])
+    assert list(still) == [False, False, True]
+    assert list(wrist.direction_reversals(tr)) == [1, 0, 0]
+    assert list(signs[:, 0]) == [1, 1, 1, 1, 0, -1, -1]  # qd 0, .5, 1, .5, 0, -.5, 0: the turn at node 4 is free
+    assert np.all(signs[:, 0] * tr.qd[:, 0] >= 0) and np.all(signs[:, 1] * tr.qd[:, 1] >= 0)
+    assert np.sign(tr.q[-1, 1]) == 1 and set(signs[:, 1]) <= {0, 1}  # the hiccup's node is free, the run's are +1
+    assert np.all(signs[:, 2] * tr.qd[:, 2] >= 0)
+    # a second swing of joint 0 the signs forbid: against the sign at a node that has one
+    twice = motion(0.5, [[1.0], [-1.0], [-1.0], [1.0], [1.0], [-1.0]])
+    assert wrist.direction_reversals(twice)[0] == 2
+    assert np.any(signs[:, 0] * twice.qd[:, 0] < 0)
+    assert band > 1e-3
 
 
 def test_wrist_criteria_per_joint():

@@ -12,6 +12,7 @@ import pytest
 from conftest import PAPER
 from dense_clearance import dense_trajectory_clearance
 from ecomotion.acceptance.measure import dense_limit_ratios
+from ecomotion.dynamics import wrist
 from ecomotion.dynamics.objective import Objective, evaluate
 from ecomotion.geometry.certificate import certify_trajectory
 from ecomotion.geometry.linearize import PairFinder
@@ -224,12 +225,13 @@ def free_wrist(tmp_path_factory):
 
 @pytest.mark.parametrize("c_e", [0.0, 1e-8])
 def test_a_free_wrist_stays_smooth(free_wrist, cache, c_e):
-    """The wrist's torques hardly enter the objective, so its motion is nearly free: with the
-    regularisation it moves monotonically or with one swing (at most two reversals per joint, no
-    node-to-node alternation of the velocity), travels far less than without it, and J stays within
-    2 % of what J alone reaches here (the optimum of u^T u uses the wrist to unload the main axes; measured
-    1.7 % at c_e = 1e-8 with the default velocity weight 3e-2; below 1.5 % with 1e-2, which let joint 4 of
-    stud_welding travel 13.7 % further than velocity tuned)."""
+    """The wrist's torques hardly enter the objective, so its motion is nearly free. With the default
+    wrist_turns the wrist keeps the tuned motion's turns: the tuned wrist stands still here, so the
+    optimised one stays within the 0.25 deg dead band (no reversal counts). Without it, the
+    regularisation alone keeps the wrist monotone or with one swing (at most two reversals per joint, no
+    node-to-node alternation of the velocity) and travelling far less than without it, with J within 2 %
+    of J alone (the optimum of u^T u uses the wrist to unload the main axes: measured 1.7 % at c_e = 1e-8
+    with the default velocity weight 3e-2). Holding the wrist costs J little here."""
     st = free_wrist
     cm, r = st.collision_model(), st.robot
     obj = Objective(c_e)
@@ -237,19 +239,28 @@ def test_a_free_wrist_stays_smooth(free_wrist, cache, c_e):
                           TimingSettings(N=20)).trajectory
     assert np.abs(np.diff(start.q[:, 3:], axis=0)).max() < 1e-12  # the wrist stands still when tuned
     out = {}
-    for name, s in (("default", OcpSettings()), ("none", OcpSettings(regularization=0.0, velocity_regularization=0.0,
-                                                                      acceleration_regularization=0.0))):
+    plain = dict(regularization=0.0, velocity_regularization=0.0, acceleration_regularization=0.0)
+    for name, s in (("default", OcpSettings()), ("free", OcpSettings(wrist_turns=False)),
+                    ("none", OcpSettings(wrist_turns=False, **plain))):
         solver = cached_solver(r.model, problem_for(r, start.n_phases, 20, s), cache_dir=cache,
                                options=solver_options(s))
         res = optimize(solver, cm, start, obj, s)
         assert res.status == "converged"
         out[name] = res
-    tr = out["default"].trajectory
+    held = out["default"].trajectory
+    band = wrist.REVERSAL_EXCURSION_RAD
+    for j in (3, 4, 5):
+        assert np.ptp(wrist.positions_with_turns(held, j)) < band, j
+    assert list(wrist.direction_reversals(held)[3:]) == [0, 0, 0]
+    tr = out["free"].trajectory
     for j in (3, 4, 5):
         assert reversals(tr.qd[:, j]) <= 2, j
-    wrist = lambda t: np.abs(np.diff(t.q[:, 3:], axis=0)).sum()  # noqa: E731
-    assert wrist(tr) < 0.6 * wrist(out["none"].trajectory)
-    assert out["default"].objective <= out["none"].objective * 1.02
+    wrist_travel = lambda t: np.abs(np.diff(t.q[:, 3:], axis=0)).sum()  # noqa: E731
+    assert wrist_travel(tr) < 0.6 * wrist_travel(out["none"].trajectory)
+    assert wrist_travel(held) < 0.1 * wrist_travel(tr)
+    assert out["free"].objective <= out["none"].objective * 1.02
+    assert out["default"].objective <= out["free"].objective * 1.02
+    print(c_e, {k: v.objective for k, v in out.items()}, wrist_travel(held), wrist_travel(tr))
 
 
 def test_a_step_that_can_only_repeat_ends_the_iteration(case, monkeypatch):

@@ -476,6 +476,14 @@ properties:
             description: >
               Regularise the flat directions in the subproblems (the torque, velocity and acceleration terms of
               step iii, README). false: the subproblems minimise J alone (the wrist then swings freely).
+          wrist_turns:
+            type: boolean
+            default: true
+            description: >
+              The wrist joints keep the velocity-tuned motion's turns: between two of its turning points (0.25 deg
+              dead band) each wrist joint moves the way the tuned one does, and a wrist joint the tuned motion holds
+              still stays within the band (docs/steps.md, "The wrist"). false: the paper's method, the wrist free
+              but for the regularisation.
           max_iterations: {type: integer, minimum: 1, description: "Accepted trust-region steps at most."}
           rel_tol: {type: number, exclusiveMinimum: 0, description: "Converged: relative change of the solved objective below this."}
       process:

@@ -201,6 +201,10 @@ def regularized(objective: Objective, pb: OcpProblem, settings: OcpSettings) -> 
     return obj, kw
 
 
+#: the box of a wrist joint that the start does not move at all [rad, rad/s]
+_STILL_RAD = 1e-6
+
+
 def wrist_bounds(start: MidpointTrajectory, pb: OcpProblem) -> tuple[np.ndarray, ...] | None:
     """The wrist bounds of ``settings.wrist_turns``: node velocity bounds (M+1, n) that keep the
     direction the start moves each wrist joint in between its turning points
@@ -217,8 +221,15 @@ def wrist_bounds(start: MidpointTrajectory, pb: OcpProblem) -> tuple[np.ndarray,
     for j in np.flatnonzero(still):
         x = positions_with_turns(start, j)
         lo, hi = float(x.min()), float(x.max())
-        pad = 0.45 * max(REVERSAL_EXCURSION_RAD - (hi - lo), 0.0)
-        q_lb[:, j], q_ub[:, j] = lo - pad, hi + pad
+        if np.all(signs[1:-1, j] != 0):  # monotone: between its ends, which lie within the band
+            q_lb[:, j], q_ub[:, j] = lo, hi
+        elif hi - lo == 0.0:  # it does not move at all: nor does the optimised wrist (no out-and-back within
+            # the band); a box of 1 urad and 1 urad/s rather than fixed variables, which IPOPT would remove
+            q_lb[:, j], q_ub[:, j] = lo - _STILL_RAD, lo + _STILL_RAD
+            qd_lb[:, j], qd_ub[:, j] = -_STILL_RAD, _STILL_RAD
+        else:  # hiccups: the nodes within the band (the motion between them can leave it by its curvature)
+            pad = 0.45 * max(REVERSAL_EXCURSION_RAD - (hi - lo), 0.0)
+            q_lb[:, j], q_ub[:, j] = lo - pad, hi + pad
     return qd_lb, qd_ub, q_lb, q_ub
 
 
