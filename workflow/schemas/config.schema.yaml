@@ -61,6 +61,7 @@ properties:
           additionalProperties: false
           properties:
             regularize: {type: boolean}
+            wrist_turns: {type: boolean}
             max_iterations: {type: integer, minimum: 1}
             rel_tol: {type: number, exclusiveMinimum: 0}
         process:
