@@ -79,6 +79,25 @@ def test_node_directions_keep_the_turns_of_the_motion():
     assert band > 1e-3
 
 
+def test_run_corridors_bound_each_run_and_the_travel():
+    """Each node lies within its runs' tuned range widened by slack x span; a motion within them that keeps
+    the signs travels at most (1 + 2 slack) times as far; a swing further out is outside them."""
+    tr = motion(0.5, [[1.0], [1.0], [-1.0], [-1.0], [-1.0], [1.0]])  # q: 0 .125 .5 .875 1 .875 .75
+    lo, hi = wrist.run_corridors(tr, [0], 0.04)
+    q = tr.q[:, 0]
+    assert np.all((lo[:, 0] <= q) & (q <= hi[:, 0]))
+    # run 1: 0 -> 1 (span 1), run 2: 1 -> 0.75 (span 0.25); the turn's node belongs to both
+    assert lo[0, 0] == pytest.approx(-0.04) and hi[0, 0] == pytest.approx(1.04)
+    assert hi[4, 0] == pytest.approx(1.01) and lo[4, 0] == pytest.approx(0.74)  # both runs: [-.04, 1.04] and [.74, 1.01]
+    assert lo[-1, 0] == pytest.approx(0.74) and hi[-1, 0] == pytest.approx(1.01)
+    further = motion(0.5, [[1.2], [1.0], [-1.2], [-1.0], [-1.0], [1.0]])  # overshoots the turn by 2.5 % of span
+    assert np.any(further.q[:, 0] > hi[:, 0])
+    lo2, hi2 = wrist.run_corridors(tr, [0], 0.0)
+    span = (hi2[:, 0] - lo2[:, 0])
+    assert np.all(span >= 0)
+    assert np.all(np.isinf(wrist.run_corridors(motion(0.5, [[1e-3], [-1e-3]]), [0], 0.04)[0]))  # still: none
+
+
 def test_wrist_criteria_per_joint():
     """Every wrist joint: at most twice the velocity-tuned reversals and at most 10 % more travel."""
     assert wrist.criteria([2, 3, 0], [4, 6, 0], [1.0, 1.0, 1.0], [1.1, 0.5, 1.0])

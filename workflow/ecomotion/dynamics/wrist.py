@@ -153,6 +153,31 @@ def _node_samples(traj, j: int) -> np.ndarray:
     return np.concatenate([[0], np.cumsum(1 + inside)])
 
 
+def run_corridors(traj, joints, slack: float, band: float = REVERSAL_EXCURSION_RAD) -> tuple[np.ndarray, np.ndarray]:
+    """Per node, the range of joint j's positions in the runs of ``traj`` it belongs to (between two turning
+    points with the dead band; a node at a turning point belongs to both runs), widened by ``slack`` times
+    each run's span on both sides: (lo, hi), each (M+1, n), -inf/+inf for the other joints and for a joint
+    without a direction (:func:`node_directions`'s ``still``). Another motion within these bounds whose
+    node velocities keep :func:`node_directions`' signs spans each run by at most (1 + 2 ``slack``) times
+    as far, so it travels at most that much further (up to its turns inside an interval)."""
+    m, n = len(traj.q), traj.n_joints
+    lo, hi = np.full((m, n), -np.inf), np.full((m, n), np.inf)
+    for j in joints:
+        x = positions_with_turns(traj, j)
+        node = _node_samples(traj, j)
+        first, turns = _turns(x, band)
+        if first == 0:
+            continue
+        bounds = [0, *turns, len(x) - 1]
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            xr = x[a:b + 1]
+            pad = slack * abs(x[b] - x[a])
+            inside = (node >= a) & (node <= b)
+            lo[inside, j] = np.maximum(lo[inside, j], xr.min() - pad)
+            hi[inside, j] = np.minimum(hi[inside, j], xr.max() + pad)
+    return lo, hi
+
+
 def direction_reversals(traj, band: float = REVERSAL_EXCURSION_RAD) -> np.ndarray:
     """Direction reversals per joint (n,) with the dead band (module docstring)."""
     return np.array([hysteresis_reversals(positions_with_turns(traj, j), band) for j in range(traj.n_joints)], int)

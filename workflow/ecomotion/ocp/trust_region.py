@@ -75,7 +75,7 @@ import numpy as np
 from ..dynamics.objective import Objective, evaluate
 from ..dynamics.torque_rate import gravity_rows
 from ..dynamics.trajectory import MidpointTrajectory
-from ..dynamics.wrist import REVERSAL_EXCURSION_RAD, node_directions, positions_with_turns, wrist_joints
+from ..dynamics.wrist import REVERSAL_EXCURSION_RAD, node_directions, positions_with_turns, run_corridors, wrist_joints
 from ..geometry.certificate import certify_trajectory
 from ..geometry.collision import CollisionModel
 from ..geometry.linearize import PairFinder
@@ -203,21 +203,27 @@ def regularized(objective: Objective, pb: OcpProblem, settings: OcpSettings) -> 
 
 #: the box of a wrist joint that the start does not move at all [rad, rad/s]
 _STILL_RAD = 1e-6
+#: each of a wrist joint's runs between two turns may span this fraction of its tuned span further at
+#: either end (4 %: the travel at most 8 % further, under the criterion's 10 % with room for the turns
+#: inside an interval)
+_RUN_SLACK = 0.04
 
 
 def wrist_bounds(start: MidpointTrajectory, pb: OcpProblem) -> tuple[np.ndarray, ...] | None:
     """The wrist bounds of ``settings.wrist_turns``: node velocity bounds (M+1, n) that keep the
     direction the start moves each wrist joint in between its turning points
-    (:func:`ecomotion.dynamics.wrist.node_directions`), and node position bounds (M+1, n) that keep a
-    wrist joint the start holds still (within the dead band) within the band, so that the optimised
-    wrist turns back at most where the start does (None for a robot without a wrist)."""
+    (:func:`ecomotion.dynamics.wrist.node_directions`), and node position bounds (M+1, n) that keep
+    each run within its tuned range widened by ``_RUN_SLACK`` of its span at either end
+    (:func:`ecomotion.dynamics.wrist.run_corridors`) and a wrist joint the start holds still (within the
+    dead band) within the band, so that the optimised wrist turns back at most where the start does and
+    travels at most 8 % further (None for a robot without a wrist)."""
     joints = wrist_joints(pb.n)
     if not joints:
         return None
     signs, still = node_directions(start, joints)
     vmax = np.broadcast_to(pb.qd_max, signs.shape)
     qd_lb, qd_ub = np.where(signs > 0, 0.0, -vmax), np.where(signs < 0, 0.0, vmax)
-    q_lb, q_ub = np.full(signs.shape, -np.inf), np.full(signs.shape, np.inf)
+    q_lb, q_ub = run_corridors(start, joints, _RUN_SLACK)
     for j in np.flatnonzero(still):
         x = positions_with_turns(start, j)
         lo, hi = float(x.min()), float(x.max())
