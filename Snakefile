@@ -48,3 +48,8 @@ onsuccess:
         print("\n".join(incomplete), file=sys.stderr)
         if not config["allow_incomplete"]:
             sys.exit(1)
+
+
+# Snakemake reruns a job when its rule or script changes; the package modules its script imports are
+# tracked by a param of every rule with a script: the digest of their code (ecomotion/jobs/code.py).
+track_library_code(workflow.rules)

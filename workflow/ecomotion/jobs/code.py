@@ -1,0 +1,143 @@
+"""The digest of the library code a job runs: its script's imports of the package, followed transitively.
+
+Snakemake reruns a job when its rule or its script changes, not when a module of the package the script
+imports does. Each rule therefore has a param ``library``: :func:`library_digest` of its script, a digest
+of every module of the package the script imports, directly or through other modules (every ``import``
+statement anywhere in a module counts, the ones inside functions too, so the closure is never smaller
+than what runs). A module enters by its syntax tree without docstrings (:func:`_code`), so that editing a
+comment or a docstring reruns nothing and any other edit reruns exactly the jobs whose scripts reach the
+module. The package is the one this process imports, which is the one the jobs import (the same
+environment).
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import json
+import os
+from functools import lru_cache
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1]  # the ecomotion package
+NAME = PACKAGE.name
+
+
+def _module_file(name: str, package: Path = PACKAGE) -> Path | None:
+    """The source file of module ``name`` (dotted, starting with the package's name), or None."""
+    parts = name.split(".")
+    if parts[0] != package.name:
+        return None
+    base = package.joinpath(*parts[1:])
+    for f in (base.with_suffix(".py"), base / "__init__.py"):
+        if f.is_file():
+            return f
+    return None
+
+
+def _module_name(f: Path, package: Path) -> str:
+    rel = f.relative_to(package.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def _imports(tree: ast.AST, name: str, is_package: bool, package: Path) -> set[str]:
+    """The package's modules that ``tree`` (module ``name``) imports, with every package on the way."""
+    out = set()
+    here = name if is_package else name.rpartition(".")[0]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = here.split(".")[:len(here.split(".")) - (node.level - 1)]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            targets = [mod] + [f"{mod}.{a.name}" for a in node.names]  # a name may be a submodule
+        else:
+            continue
+        for t in targets:
+            parts = t.split(".")
+            for k in range(1, len(parts) + 1):
+                sub = ".".join(parts[:k])
+                if _module_file(sub, package) is not None:
+                    out.add(sub)
+    return out
+
+
+def _code(tree: ast.Module) -> str:
+    """The module's syntax tree without its docstrings, as text."""
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant) \
+                    and isinstance(body[0].value.value, str):
+                node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree, annotate_fields=False, include_attributes=False)
+
+
+def _job_part(tree: ast.Module) -> ast.Module:
+    """A script without the standalone branch of its ``if "snakemake" in globals(): ... else: ...`` (the
+    job runs the first branch; the second runs the script by hand, jobs/standalone.py)."""
+    def guard(node):
+        t = getattr(node, "test", None)
+        return (isinstance(node, ast.If) and isinstance(t, ast.Compare) and isinstance(t.left, ast.Constant)
+                and t.left.value == "snakemake")
+    body = [ast.If(test=n.test, body=n.body, orelse=[]) if guard(n) else n for n in tree.body]
+    return ast.Module(body=body, type_ignores=[])
+
+
+@lru_cache(maxsize=None)
+def _parsed(f: Path, package: Path, cache: Path | None = None) -> tuple[str, frozenset]:
+    """A module file's code digest (of :func:`_code`) and the package modules it imports (a script's: those
+    of its job, :func:`_job_part`). With ``cache``, both are kept in a small file named by the digest of the
+    file's bytes and name there, so a Snakemake process parses only the modules that changed."""
+    inside = f.is_relative_to(package)
+    name = _module_name(f, package) if inside else "__script__"
+    raw = f.read_bytes()
+    key = hashlib.sha256(name.encode() + b"\0" + raw).hexdigest()[:24]
+    record = cache / f"{key}.json" if cache is not None else None
+    if record is not None and record.is_file():
+        try:
+            d = json.loads(record.read_text())
+            return d["code"], frozenset(d["imports"])
+        except (OSError, ValueError, KeyError):
+            pass
+    tree = ast.parse(raw, filename=str(f))
+    deps = frozenset(_imports(tree if inside else _job_part(tree), name, f.name == "__init__.py", package))
+    digest = hashlib.sha256(_code(tree).encode()).hexdigest()
+    if record is not None:
+        try:
+            record.parent.mkdir(parents=True, exist_ok=True)
+            tmp = record.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(json.dumps({"code": digest, "imports": sorted(deps)}))
+            os.replace(tmp, record)
+        except OSError:
+            pass
+    return digest, deps
+
+
+def closure(script: str | Path, package: Path = PACKAGE, cache: Path | None = None) -> list[str]:
+    """The package's modules a script runs (sorted names): its imports, followed transitively."""
+    _, todo = _parsed(Path(script).resolve(), package, cache)
+    seen: set[str] = set()
+    todo = set(todo)
+    while todo:
+        m = todo.pop()
+        if m in seen:
+            continue
+        seen.add(m)
+        todo |= set(_parsed(_module_file(m, package), package, cache)[1]) - seen
+    return sorted(seen)
+
+
+def library_digest(script: str | Path, package: Path = PACKAGE, cache: Path | None = None) -> str:
+    """A digest (16 hex digits) of the code of every package module ``script`` runs (:func:`closure`);
+    ``cache``: a folder for the modules' parsed records (:func:`_parsed`)."""
+    h = hashlib.sha256()
+    for m in closure(script, package, cache):
+        h.update(m.encode() + b"\0" + _parsed(_module_file(m, package), package, cache)[0].encode() + b"\0")
+    return h.hexdigest()[:16]
