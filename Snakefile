@@ -52,4 +52,4 @@ onsuccess:
 
 # Snakemake reruns a job when its rule or script changes; the package modules its script imports are
 # tracked by a param of every rule with a script: the digest of their code (ecomotion/jobs/code.py).
-track_library_code(workflow.rules)
+track_library_code(workflow.rules, Path(layout.CACHE_DIR) / "code")

@@ -12,7 +12,7 @@ from ecomotion.messages import did_you_mean
 from ecomotion.jobs.config import config_problem, station_problem
 from ecomotion.jobs import layout
 from ecomotion.jobs.bytecode import write_bytecode
-from ecomotion.jobs.code import library_digest
+from ecomotion.jobs.code import track_library_code
 from ecomotion.jobs import params as job_params
 from ecomotion.station.line import line_path, load_line
 from ecomotion.station.schema import station_path
@@ -33,15 +33,6 @@ validate(config, "../schemas/config.schema.yaml", set_default=True)
 # Every job imports the package: its bytecode is written here, once, not compiled by each job
 # (PYTHONDONTWRITEBYTECODE keeps Python from writing it; README, "Overhead").
 write_bytecode()
-
-
-def track_library_code(rules):
-    """Give every rule with a script the param ``library``: the digest of the package code its script
-    runs (ecomotion/jobs/code.py), so that an edit of a module reruns exactly the jobs that run it."""
-    for r in rules:
-        if r.script and "library" not in r.params._names:
-            script = r.basedir.join(r.script).get_path_or_uri(secret_free=True)
-            r.set_params(library=library_digest(script, cache=Path(layout.CACHE_DIR) / "code"))
 
 
 def _list_changes_params_fix():

@@ -141,3 +141,12 @@ def library_digest(script: str | Path, package: Path = PACKAGE, cache: Path | No
     for m in closure(script, package, cache):
         h.update(m.encode() + b"\0" + _parsed(_module_file(m, package), package, cache)[0].encode() + b"\0")
     return h.hexdigest()[:16]
+
+
+def track_library_code(rules, cache: Path | None = None) -> None:
+    """Give every Snakemake rule with a script the param ``library``: :func:`library_digest` of its script,
+    so that an edit of a module reruns exactly the jobs that run it (called once the rules are defined)."""
+    for r in rules:
+        if r.script and "library" not in r.params._names:
+            script = r.basedir.join(r.script).get_path_or_uri(secret_free=True)
+            r.set_params(library=library_digest(script, cache=cache))
