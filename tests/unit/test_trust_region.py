@@ -296,3 +296,24 @@ def test_a_step_that_can_only_repeat_ends_the_iteration(case, monkeypatch):
     assert tail[-1].radius_min_m == pytest.approx(s.radius_min_m)
     assert (res.status == "converged") == (tail[-1].solved_change < s.rel_tol)
     assert certify_trajectory(cm, res.trajectory).ok
+
+
+def test_the_projection_onto_the_bounds_keeps_the_midpoint_equations(case):
+    """IPOPT keeps a bound only to within its relaxation (1e-8): the solution is clipped onto the bounds, and
+    where the clip moves a velocity (a wrist direction bound at 0), the accelerations of its intervals are
+    taken again from the velocities, so the velocity equations hold to rounding (the positions' equation is
+    off by h/2 times the clip, far inside the verdict's 1e-8)."""
+    _, cm, r, path, start, solver, obj = case
+    x = solver.initial_point(start)
+    lb, ub = np.tile(r.q_lower, (len(start.q), 1)), np.tile(r.q_upper, (len(start.q), 1))
+    qd_lb = start.qd - 1.0
+    qd_lb[3, 0] = start.qd[3, 0] + 2e-8  # the clip has to move this velocity up by 2e-8
+    lbx, ubx = solver.bounds(lb, ub, qd_lb=qd_lb)
+    plain = solver.trajectory(np.clip(x, lbx, ubx)).residuals()
+    assert plain["qd"] > 1e-8
+    projected = solver.trajectory(solver._projected(x, lbx, ubx))
+    assert projected.qd[3, 0] == pytest.approx(start.qd[3, 0] + 2e-8, abs=1e-15)
+    res = projected.residuals()
+    assert res["qd"] < 1e-12  # the velocity equations: exact again
+    assert res["q"] <= 2e-8 * start.interval_h.max()  # the positions' equation: by the velocity's own change, h/2 x 2e-8
+    assert np.array_equal(projected.q, start.q)

@@ -373,11 +373,30 @@ class OcpSolver:
         lam_g = np.array(res["lam_g"]).ravel()
         warm_out = WarmStart(x, np.array(res["lam_x"]).ravel(), lam_g)
         # return the point projected onto the variable bounds (limits and boxes then hold exactly)
-        xc = np.clip(x, lbx, ubx)
+        xc = self._projected(x, lbx, ubx)
         f, g = self.evaluate_constraints(xc, p)
         viol = float(np.max(np.maximum(lbg - g, g - ubg), initial=0.0))
         return OcpSolution(self.trajectory(xc), f, status in CONVERGED_STATUSES, status,
                            int(stats.get("iter_count", 0)), dt, warm_out, viol, lam_g)
+
+    def _projected(self, x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray) -> np.ndarray:
+        """x clipped to the bounds, and the accelerations of the intervals whose end velocities the clip
+        moved taken again from them, qdd_i = (qd_{i+1} - qd_i) / h: IPOPT keeps a bound only to within its
+        relaxation (1e-8 of max(1, |bound|)), and at a velocity bound of 0 (the wrist's direction bounds)
+        the clip alone would leave the velocity equations off by that much."""
+        xc = np.clip(x, lbx, ubx)
+        M, N = self.M, self.problem.N
+        qd_moved = self._get(xc, "qd", M + 1) != self._get(x, "qd", M + 1)
+        if not qd_moved.any():
+            return xc
+        qd = self._get(xc, "qd", M + 1)
+        qdd = self._get(xc, "qdd", M).copy()
+        o = self._off["h"]
+        h = xc[o + np.arange(M) // N][:, None]
+        redo = qd_moved[:-1] | qd_moved[1:]
+        qdd[redo] = ((qd[1:] - qd[:-1]) / h)[redo]
+        self._put(xc, "qdd", qdd)
+        return xc
 
     # ------------------------------------------------------------------ persistence
 
