@@ -381,20 +381,23 @@ class OcpSolver:
 
     def _projected(self, x: np.ndarray, lbx: np.ndarray, ubx: np.ndarray) -> np.ndarray:
         """x clipped to the bounds, and the accelerations of the intervals whose end velocities the clip
-        moved taken again from them, qdd_i = (qd_{i+1} - qd_i) / h: IPOPT keeps a bound only to within its
-        relaxation (1e-8 of max(1, |bound|)), and at a velocity bound of 0 (the wrist's direction bounds)
-        the clip alone would leave the velocity equations off by that much."""
+        moved taken again from them, qdd_i = (qd_{i+1} - qd_i) / h, and those of a phase whose time step it
+        moved: IPOPT keeps a bound only to within its relaxation (1e-8 of max(1, |bound|)), so at a
+        velocity bound of 0 (the wrist's direction bounds) or a time step at h_min = 1e-4 s the clip alone
+        would leave the velocity equations off by that much."""
         xc = np.clip(x, lbx, ubx)
         M, N = self.M, self.problem.N
         qd_moved = self._get(xc, "qd", M + 1) != self._get(x, "qd", M + 1)
-        if not qd_moved.any():
+        o = self._off["h"]
+        phase = o + np.arange(M) // N
+        h_moved = (xc[phase] != x[phase])[:, None]  # a time step clipped at h_min moves its phase's intervals
+        redo = qd_moved[:-1] | qd_moved[1:] | h_moved
+        if not redo.any():
             return xc
         qd = self._get(xc, "qd", M + 1)
         qdd = self._get(xc, "qdd", M).copy()
-        o = self._off["h"]
-        h = xc[o + np.arange(M) // N][:, None]
-        redo = qd_moved[:-1] | qd_moved[1:]
-        qdd[redo] = ((qd[1:] - qd[:-1]) / h)[redo]
+        h = xc[phase][:, None]
+        qdd[redo] = np.broadcast_to((qd[1:] - qd[:-1]) / h, qdd.shape)[redo]
         self._put(xc, "qdd", qdd)
         return xc
 
