@@ -16,19 +16,10 @@ from ecomotion.export.cycle import cycle_parts, timeline_samples, write_cell_mca
 from ecomotion.jobs.log import start_log
 from ecomotion.report.figures import gantt_figure
 from ecomotion.results.columns import CELL, CELL_MEETINGS, CELL_SCHEDULE, CELL_WAITS
-from ecomotion.results.io import (read_meta, read_table, read_trajectory, trajectory_from_columns, write_rows,
-                                  write_table, write_text)
+from ecomotion.results.io import read_trajectory, read_weld_moves, write_rows, write_table, write_text
 from ecomotion.jobs.layout import CACHE_DIR
 from ecomotion.station.build import load_station_part
 from ecomotion.steps.coordinate import RobotInput, coordinate
-
-
-def _moves(path) -> dict:
-    df = read_table(path)
-    if not len(df):
-        return {}
-    N = int(read_meta(path)["N"])
-    return {(w, m): trajectory_from_columns(g.reset_index(drop=True), N) for (w, m), g in df.groupby(["weld", "move"])}
 
 
 def _text(title: str, rows: dict) -> str:
@@ -63,7 +54,7 @@ def main(input, output, params, log):
         n += k
         st = load_station_part(spec["station"], CACHE_DIR)
         robots.append(RobotInput(spec["robot"], st, st.robot, cycle_parts(optimized, tuned),
-                                 _moves(input.moves[len(robots)])))
+                                 read_weld_moves(input.moves[len(robots)])))
     c = params.coordination
     res = coordinate(robots, params.clearance_m, params.c_e, c["resolution_s"], c["time_limit_s"],
                      params.fixed_time_s, params.takt_s)

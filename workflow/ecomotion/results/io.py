@@ -249,3 +249,13 @@ def write_text(text: str, path: str | Path) -> None:
     """Write a text file (HTML, plain text, JSON) atomically, like the tables."""
     with atomic_output(path) as tmp, open(tmp, "w") as f:
         f.write(text)
+
+
+def read_weld_moves(path: str | Path) -> dict:
+    """(weld, "approach" | "depart") -> trajectory of a station's approach and depart moves (the trajectories
+    table of ``approach_moves``; empty for a station without them)."""
+    df = read_table(path)
+    if not len(df):
+        return {}
+    N = int(read_meta(path)["N"])
+    return {(w, m): trajectory_from_columns(g.reset_index(drop=True), N) for (w, m), g in df.groupby(["weld", "move"])}

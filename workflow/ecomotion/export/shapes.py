@@ -1,0 +1,105 @@
+"""The robot's and the cell's collision bodies as drawable shapes, for the playback page and the MCAP scene.
+
+What the planner checks is what is drawn: every collision body of the robot (its links' and its tool's,
+pinocchio's GeometryModel over coal shapes) and of the cell (the station's environment), each as a
+:class:`Shape` (a box, cylinder, sphere, capsule or triangle mesh, with its placement in its parent's
+frame). A robot's shapes hang on its joints: :func:`joint_poses` gives the joints' poses in the station
+frame at a configuration by pinocchio's forward kinematics, and :func:`link_frames` names the URDF links
+(the model's body frames) with the parent each hangs on, for the link transforms of the MCAP.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from ..robot.hulls import mesh_arrays
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A drawable body: ``kind`` box (``dims`` = full size x, y, z), cylinder or capsule (radius, length of
+    the straight part; the axis is z), sphere (radius,) or mesh (``mesh`` = vertices, triangles), at
+    ``placement`` (4 x 4) in its parent's frame."""
+
+    name: str
+    kind: str
+    dims: tuple
+    placement: np.ndarray
+    mesh: tuple | None = None
+
+
+def _matrix(M: pin.SE3) -> np.ndarray:
+    return np.asarray(M.homogeneous, float)
+
+
+def _convex_mesh(g: coal.ConvexBase) -> tuple[np.ndarray, np.ndarray]:
+    from scipy.spatial import ConvexHull
+
+    pts = np.array([np.asarray(g.point(i), float) for i in range(g.num_points)])
+    hull = ConvexHull(pts)
+    return pts, np.asarray(hull.simplices, np.int64)
+
+
+def shape_of(name: str, g: coal.CollisionGeometry, placement: pin.SE3, mesh=None) -> Shape:
+    """The shape of one coal geometry (``mesh``: its vertices and triangles where known)."""
+    M = _matrix(placement)
+    if isinstance(g, coal.Box):
+        return Shape(name, "box", tuple(2.0 * np.asarray(g.halfSide, float)), M)
+    if isinstance(g, coal.Capsule):
+        return Shape(name, "capsule", (float(g.radius), 2.0 * float(g.halfLength)), M)
+    if isinstance(g, coal.Cylinder):
+        return Shape(name, "cylinder", (float(g.radius), 2.0 * float(g.halfLength)), M)
+    if isinstance(g, coal.Sphere):
+        return Shape(name, "sphere", (float(g.radius),), M)
+    if mesh is not None:
+        return Shape(name, "mesh", (), M, (np.asarray(mesh[0], float), np.asarray(mesh[1], np.int64)))
+    if isinstance(g, coal.BVHModelBase):
+        return Shape(name, "mesh", (), M, mesh_arrays(g))
+    if isinstance(g, coal.ConvexBase):
+        return Shape(name, "mesh", (), M, _convex_mesh(g))
+    raise ValueError(f"cannot draw the body {name}: unknown coal shape {type(g).__name__}")
+
+
+def robot_shapes(robot) -> list[tuple[int, Shape]]:
+    """(joint index, shape in the joint's frame) of every collision body of the robot and its tool."""
+    return [(int(g.parentJoint), shape_of(g.name, g.geometry, g.placement))
+            for g in robot.geometry.geometryObjects]
+
+
+def cell_shapes(environment) -> list[Shape]:
+    """The cell's bodies (a station's ``environment``) in the station frame."""
+    return [shape_of(b.name, b.geometry, b.placement, b.mesh) for b in environment]
+
+
+def joint_poses(robot, q: np.ndarray) -> np.ndarray:
+    """(njoints, 4, 4): every joint's pose in the station frame at q (joint 0, the universe, is the identity)."""
+    model = robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, np.asarray(q, float))
+    return np.array([_matrix(data.oMi[i]) for i in range(model.njoints)])
+
+
+def link_frames(robot) -> list[tuple[int, str, str]]:
+    """(frame index, link, parent link or "" for the station) of every body frame of the model (the URDF's
+    links) and the TCP frame, parents before children."""
+    model = robot.model
+    keep = {i for i, f in enumerate(model.frames) if f.type == pin.FrameType.BODY} | {int(robot.tcp_frame)}
+    out = []
+    for i in sorted(keep):
+        p = model.frames[i].parentFrame
+        while p not in keep and p != 0:
+            p = model.frames[p].parentFrame
+        out.append((i, model.frames[i].name, model.frames[p].name if p in keep and p != i else ""))
+    return out
+
+
+def frame_poses(robot, q: np.ndarray, frames: list[int]) -> np.ndarray:
+    """(len(frames), 4, 4): the frames' poses in the station frame at q."""
+    model = robot.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, np.asarray(q, float))
+    return np.array([_matrix(data.oMf[i]) for i in frames])

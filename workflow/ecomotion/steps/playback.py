@@ -1,0 +1,125 @@
+"""The whole cycle of a station or cell as motions to play: travel, approach, weld dwell, depart, waits.
+
+A station's cycle is its blocks back to back (:func:`ecomotion.steps.coordinate.robot_cycle`: each
+segment's motion, then the approach move, the weld's process time standing still, the depart move), once
+with the optimised motions (the velocity-tuned one where the optimisation fell back or failed, as the
+export takes them) and once with the velocity-tuned motions only. A cell's optimised cycle is the one its
+coordination job certified, rebuilt from its schedule table (the blocks at their start ticks, waits
+standing); its velocity-tuned cycle is coordinated here the same way (:func:`ecomotion.steps.coordinate.
+coordinate`). Each variant is an :class:`ecomotion.export.playback.Variant`; one that cannot be built
+(a segment without a motion, a failed coordination) is left out and named in the notes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..coordination import certify, motion, schedule
+from ..export.cycle import cycle_parts
+from ..export.playback import Variant
+from .coordinate import RobotInput, coordinate, robot_cycle
+
+
+def tuned_parts(tuned: list) -> list:
+    """The cycle's parts with the velocity-tuned motion of every segment (None where it failed)."""
+    return cycle_parts([(None, {})] * len(tuned), tuned)
+
+
+def _cycle_motion(cyc: motion.Cycle) -> tuple[motion.Motion, list]:
+    parts, phases, t = [], [], 0.0
+    for b in cyc.blocks:
+        parts.append(b.motion)
+        phases += [(kind, f"{b.segment} {label}" if kind == "move" else label, t + a, t + e)
+                   for kind, label, a, e in b.pieces]
+        t += b.duration
+    return motion.joined(parts), phases
+
+
+def station_variants(ri_optimized: RobotInput, ri_tuned: RobotInput) -> tuple[dict, list[str]]:
+    """{"optimized": Variant, "velocity_tuned": Variant} of one robot's station (the ones that exist), notes."""
+    out, notes = {}, []
+    for name, ri in (("optimized", ri_optimized), ("velocity_tuned", ri_tuned)):
+        cyc, why = robot_cycle(ri)
+        if cyc is None:
+            notes.append(f"no {name.replace('_', '-')} cycle: {why}")
+            continue
+        m, phases = _cycle_motion(cyc)
+        out[name] = Variant({ri.name: m}, {ri.name: phases})
+    return out, notes
+
+
+def schedule_variant(robots: list[RobotInput], sched: pd.DataFrame) -> Variant:
+    """The cell's coordinated cycle from its schedule table (CELL_SCHEDULE rows): every robot's blocks at
+    the start ticks the coordination chose, standing in its waits and after its last block."""
+    motions, phases = {}, {}
+    end = int(round(sched["end_s"].max() / schedule.TICK_S))
+    for ri in robots:
+        cyc, why = robot_cycle(ri)
+        if cyc is None:
+            raise ValueError(f"the cell's schedule names {ri.name}, whose cycle cannot be built: {why}")
+        rows = sched[(sched["robot"] == ri.name) & (sched["block"] >= 0) & (sched["kind"] != "wait")]
+        starts = [int(round(rows[rows["block"] == k]["start_s"].min() / schedule.TICK_S))
+                  for k in range(len(cyc.blocks))]
+        motions[ri.name] = certify.timeline(cyc, starts, end)
+        mine = sched[sched["robot"] == ri.name]
+        phases[ri.name] = [(r.kind, f"{r.segment} {r.label}" if r.kind == "move" else r.label,
+                            float(r.start_s), float(r.end_s)) for r in mine.itertuples()]
+    return Variant(motions, phases)
+
+
+def cell_variants(optimized: list[RobotInput], tuned: list[RobotInput], sched: pd.DataFrame, coordination: dict,
+                  d_c: float, c_e: float, fixed_time_s: float, takt_s) -> tuple[dict, list[str]]:
+    """{"optimized": the certified cycle of the cell's job, "velocity_tuned": coordinated here}, notes."""
+    out, notes = {}, []
+    if len(sched):
+        out["optimized"] = schedule_variant(optimized, sched)
+    else:
+        notes.append("no optimised cycle: the cell's coordination failed")
+    res = coordinate(tuned, d_c, c_e, coordination["resolution_s"], coordination["time_limit_s"], fixed_time_s, takt_s)
+    if res.ok:
+        rows = pd.DataFrame(res.rows["schedule"])
+        out["velocity_tuned"] = Variant(dict(res.timelines),
+                                        {r: [(x.kind, f"{x.segment} {x.label}" if x.kind == "move" else x.label,
+                                              float(x.start_s), float(x.end_s))
+                                             for x in rows[rows["robot"] == r].itertuples()] for r in res.timelines})
+    else:
+        cell = next(r for r in res.rows["cell"] if r["robot"] == "cell")
+        notes.append(f"no velocity-tuned cycle: its coordination failed ({cell['reason']})")
+    return out, notes
+
+
+def sample_variant(variant: Variant, rate_hz: float) -> tuple[np.ndarray, dict]:
+    """The variant's times every 1/rate from 0 and its end, and (q, qd) per robot at them."""
+    from ..export.playback import keyframe_times
+
+    duration = max(float(m.duration) for m in variant.motions.values())
+    times = keyframe_times(duration, rate_hz)
+    return times, {r: m.sample(np.minimum(times, m.duration)) for r, m in variant.motions.items()}
+
+
+def render(title: str, robots: list[RobotInput], environment, variants: dict, notes: list[str], html_path,
+           mcap_path, fps: float, rate_hz: float, meta: dict) -> dict:
+    """Write the playback page (every variant) and the MCAP of the scene (the first variant: the optimised
+    cycle where there is one); returns the page's facts. A cell's robots get frame prefixes ``<robot>/``."""
+    from ..export.playback import PlaybackRobot, playback_page
+    from ..export.scene import write_scene_mcap
+    from ..export.shapes import cell_shapes, robot_shapes
+    from ..results.io import write_text
+
+    if not variants:
+        raise ValueError(f"{title}: no cycle to play ({'; '.join(notes)})")
+    cell = cell_shapes(environment)
+    placed = [PlaybackRobot(ri.name, ri.robot, robot_shapes(ri.robot), frozenset(
+        g.name for g, link in zip(ri.robot.geometry.geometryObjects, ri.robot.link_of) if link == "tool"))
+        for ri in robots]
+    page, facts = playback_page(title, placed, cell, variants, fps, note="; ".join(notes))
+    write_text(page, html_path)
+    first = next(iter(variants))
+    times, state = sample_variant(variants[first], rate_hz)
+    single = len(robots) == 1
+    write_scene_mcap(mcap_path, [{"name": pr.name, "prefix": "" if single else f"{pr.name}/", "robot": pr.robot,
+                                  "shapes": pr.shapes, "tools": pr.tool_names, "q": state[pr.name][0],
+                                  "qd": state[pr.name][1]} for pr in placed], cell, times,
+                     meta | {"variant": first, "rate_hz": rate_hz, "duration_s": float(times[-1]), "notes": notes})
+    return facts | {"notes": notes, "mcap_variant": first}
