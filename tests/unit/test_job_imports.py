@@ -45,6 +45,8 @@ FORBIDDEN = {
     "compare_scenarios": SOLVERS | {"matplotlib", "pinocchio", "coal"},
     "track_trajectory": SOLVERS | {"pandas", "matplotlib", "jsonschema"},
     "report_tracking": SOLVERS,
+    "playback_station": SOLVERS | {"matplotlib", "jsonschema"},
+    "playback_cell": SOLVERS | {"matplotlib", "jsonschema"},
 }
 
 

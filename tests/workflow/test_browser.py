@@ -4,8 +4,10 @@ Each page loads without a console error or a page error and without any network 
 the browser makes is recorded: only file: and data: URLs), and its first screen (1280 x 800) shows the
 station table; a screenshot of each is saved in the test's folder (its path printed: pytest -s). The
 pages come from the tiny station's run (tiny_run), the two-robot station's (cell_run), and a run of the
-tiny station in the scenarios base and paper compared (config compare). Skipped where Chromium or
-Playwright is missing, unless CI is set (.ci/run installs Chromium).
+tiny station in the scenarios base and paper compared (config compare). The 3D playback pages of the tiny
+station and of the two-robot station play there too: drawn (a canvas that is not blank), the play control
+runs the time, two times of the motion look different, the velocity-tuned motion switches in. Skipped
+where Chromium or Playwright is missing, unless CI is set (.ci/run installs Chromium).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -170,3 +173,75 @@ def test_two_scenarios_compared(browser, compared, tiny_run, tmp_path):
     pd.testing.assert_frame_equal(pd.read_parquet(out / "comparison.parquet"), cmp)
     pd.testing.assert_frame_equal(pd.read_parquet(out / "inputs.parquet"), inputs)
     print(r.stdout)
+
+
+def _playback_facts(page_path: Path) -> dict:
+    import re
+
+    text = page_path.read_text()
+    data = re.search(r'<script id="playback-data" type="application/json">(.*?)</script>', text, re.S).group(1)
+    return __import__("json").loads(data)["facts"]
+
+
+def _canvas_shot(page, path: Path):
+    from PIL import Image
+
+    page.locator("#meshcat-pane canvas").screenshot(path=str(path))
+    return np.asarray(Image.open(path).convert("RGB"), dtype=np.int16)
+
+
+def test_the_playback_covers_the_whole_cycle(tiny_run, cell_run):
+    """Each playback page's motions last the cycle of the station's table (travel, approach, depart and the
+    welds' process times: all but the fixed time), and a cell's page the coordinated cycle."""
+    station = pd.read_parquet(tiny_run / "results" / "tiny" / "base" / "report" / "station.parquet")
+    for _, r in station.iterrows():
+        page = tiny_run / PATHS["playback_station"]["html"].format(station="tiny", scenario="base",
+                                                                    ce=f"{r['c_e']:g}")
+        facts = _playback_facts(page)
+        assert facts["variants"][r["method"]]["duration_s"] == pytest.approx(r["cycle_time_s"] - r["fixed_time_s"],
+                                                                             abs=1e-6)
+    cell = pd.read_parquet(cell_run / "results" / "tiny_cell" / "base" / "cell" / "cell.parquet")
+    for _, r in cell[cell["robot"] == "cell"].iterrows():
+        page = cell_run / PATHS["playback_cell"]["html"].format(cell="tiny_cell", scenario="base", ce=f"{r['c_e']:g}")
+        facts = _playback_facts(page)
+        assert facts["robots"] == ["left", "right"] and facts["cell"]
+        assert facts["variants"]["optimized"]["duration_s"] == pytest.approx(r["finish_s"], abs=0.011)
+
+
+@pytest.mark.parametrize("run", ["tiny_run", "cell_run"])
+def test_the_playback_plays_in_the_browser(browser, run, request, tmp_path):
+    """The page loads from disk with no request beyond file: and data: and no error; its canvas is drawn; the
+    play control advances the time; two times of the motion look different; the variants switch."""
+    root = request.getfixturevalue(run)
+    pages = sorted((root / "results").glob("*/base/playback/ce*.html")) + \
+        sorted((root / "results").glob("*/base/cell/ce*/playback.html"))
+    assert pages, "no playback page"
+    path = pages[-1]
+    page = open_page(browser, path, tmp_path / f"playback_{run}_t0.png")
+    page.wait_for_function("() => window.viewer && viewer.animator.duration > 0")
+    duration = page.evaluate("() => viewer.animator.duration")
+    assert duration == pytest.approx(next(iter(_playback_facts(path)["variants"].values()))["duration_s"], rel=1e-6)
+    first = _canvas_shot(page, tmp_path / f"playback_{run}_canvas0.png")
+    assert len(np.unique(first.reshape(-1, 3), axis=0)) > 200, "the canvas is blank"
+    # scrub to the middle of the cycle (meshcat's time slider calls seek): the robots stand elsewhere
+    page.evaluate(f"() => {{ viewer.animator.seek({duration / 2}); viewer.animator.display_progress({duration / 2}); }}")
+    page.wait_for_timeout(300)
+    middle = _canvas_shot(page, tmp_path / f"playback_{run}_canvas1.png")
+    changed = np.abs(first - middle).sum(axis=2) > 30
+    assert changed.mean() > 0.002, "the robot did not move between two times"
+    print(f"\nscreenshots of {path.name}: {tmp_path}")
+    # meshcat's play control (its Animations folder) runs the clock
+    page.evaluate("() => { viewer.animator.reset(); }")
+    page.locator("#meshcat-pane .dg .property-name", has_text="play").first.click()
+    page.wait_for_timeout(800)
+    t = page.evaluate("() => viewer.animator.time")
+    assert 0 < t <= duration
+    assert page.locator("#readout").inner_text().startswith("t = ")
+    assert page.locator("#readout").inner_text() != "t = 0.00 s"
+    # the velocity-tuned motion switches in (its own duration) and the time is kept
+    page.locator("#variants input[value='velocity_tuned']").check()
+    page.wait_for_timeout(200)
+    assert "velocity tuned" in page.locator("#readout").inner_text()
+    assert page.evaluate("() => viewer.animator.duration") == pytest.approx(
+        _playback_facts(path)["variants"]["velocity_tuned"]["duration_s"], rel=1e-6)
+    page.screenshot(path=str(tmp_path / f"playback_{run}_tuned.png"))

@@ -35,6 +35,35 @@ rule coordinate_cell:
         "../scripts/coordinate_cell.py"
 
 
+rule playback_cell:
+    message:
+        "3D playback of the cycle of {wildcards.cell}/{wildcards.scenario} at c_e={wildcards.ce} (HTML, MCAP)"
+    input:
+        tuned=cell_cycle_files("velocity_tuned"),
+        optimized=cell_cycle_files("optimized"),
+        moves=cell_files(PATHS["approach_moves"]["trajectories"]),
+        schedule=PATHS["coordinate_cell"]["schedule"],
+    output:
+        **layout.outputs("playback_cell"),
+    params:
+        title=lambda wc: f"{wc.cell}/{wc.scenario}, c_e = {wc.ce}",
+        c_e=lambda wc: float(wc.ce),
+        fps=PLAYBACK_FPS,
+        rate_hz=PLAYBACK_MCAP_HZ,
+        **{k: (lambda wc, k=k: coordinate_params(wc)[k])
+           for k in ("robots", "clearance_m", "fixed_time_s", "takt_s", "coordination")},
+    log:
+        PATHS["playback_cell"]["log"],
+    threads: 1
+    resources:
+        mem_mb=1500,
+        runtime=30,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/playback_cell.py"
+
+
 rule report_cell:
     message:
         "Cell tables of {wildcards.cell}/{wildcards.scenario}"

@@ -46,4 +46,5 @@ def cell_targets():
         out += [PATHS["report_cell"]["text"].format(cell=cell, scenario=sc)]
         for ce in cell_ce_labels(cell, sc):
             out += [PATHS["coordinate_cell"][k].format(cell=cell, scenario=sc, ce=ce) for k in ("png", "mcap")]
+            out += [PATHS["playback_cell"][k].format(cell=cell, scenario=sc, ce=ce) for k in ("html", "mcap")]
     return out

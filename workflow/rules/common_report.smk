@@ -1,6 +1,9 @@
 # Inputs and params of the report rules (report.smk): the trajectories of a station in a fixed
 # order, what the figure jobs take from the prepared station, and the final targets. No algorithms here.
 from ecomotion.export.cycle import SAMPLE_RATE_HZ
+from ecomotion.export.playback import FPS as PLAYBACK_FPS
+
+PLAYBACK_MCAP_HZ = 50.0  # the 3D MCAP's samples (the link transforms of every robot)
 
 METHOD_RULES = {"velocity_tuned": "tune_velocity", "optimized": "solve_ocp"}
 REPORT_CATEGORY = "{station} ({scenario})"
@@ -59,6 +62,8 @@ def report_targets():
         for ce in ce_labels(station, scenario):
             out += [PATHS[r][k].format(ce=ce, **wc) for r, k in
                     (("plot_segments", "figures"), ("plot_tcp", "png"), ("export_trajectory", "mcap"))]
+            if not layout.station_robot(station):  # a cell's robots play in the cell's page
+                out += [PATHS["playback_station"][k].format(ce=ce, **wc) for k in ("html", "mcap")]
         if PREPARED[(station, scenario)].nq == 2:
             out.append(PATHS["plot_cspace"]["png"].format(**wc))
         if tracking_on(station, scenario):
@@ -66,6 +71,26 @@ def report_targets():
         if RATE_FIGURE and (station, scenario) == (RATE_FIGURE["station"], RATE_FIGURE["scenario"]):
             out.append(PATHS["plot_rate_limit"]["png"].format(**wc))
     return out
+
+
+def playback_part(wc):
+    """What the playback reads of the station: its part (station_part) and the welds' process times."""
+    p = prepared_of(wc)
+    return job_params.station_part(p) | {"process": dict(p.settings["process"])}
+
+
+def playback_page(station, scenario, ce):
+    """The playback page of a station at a weight: a cell's robot's is its cell's page."""
+    robot = layout.station_robot(station)
+    if robot:
+        return PATHS["playback_cell"]["html"].format(cell=station.split(".")[0], scenario=scenario, ce=ce)
+    return PATHS["playback_station"]["html"].format(station=station, scenario=scenario, ce=ce)
+
+
+def cell_playback_targets():
+    """Every cell's playback page and MCAP at every weight."""
+    return [PATHS["playback_cell"][k].format(cell=c, scenario=sc, ce=ce) for (c, sc) in CELLS
+            for ce in ce_labels(CELLS[(c, sc)][0], sc) for k in ("html", "mcap")]
 
 
 # -- tracking (track.smk)
@@ -115,7 +140,8 @@ def review_station(station, scenario):
                       "rate_limit": PATHS["plot_rate_limit"]["png"].format(**wc) if rate else ""},
             "weights": [{"c_e": c, "segments": PATHS["plot_segments"]["figures"].format(ce=layout.ce_label(c), **wc),
                          "tcp": PATHS["plot_tcp"]["png"].format(ce=layout.ce_label(c), **wc),
-                         "export": PATHS["export_trajectory"]["mcap"].format(ce=layout.ce_label(c), **wc)}
+                         "export": PATHS["export_trajectory"]["mcap"].format(ce=layout.ce_label(c), **wc),
+                         "playback": playback_page(station, scenario, layout.ce_label(c))}
                         for c in p.weights]}
 
 

@@ -197,6 +197,34 @@ rule export_trajectory:
         "../scripts/export_trajectory.py"
 
 
+rule playback_station:
+    message:
+        "3D playback of the cycle of {wildcards.station}/{wildcards.scenario} at c_e={wildcards.ce} (HTML, MCAP)"
+    input:
+        tuned=cycle_files("velocity_tuned"),
+        optimized=cycle_files("optimized"),
+        moves=PATHS["approach_moves"]["trajectories"],
+    output:
+        **layout.outputs("playback_station"),
+    params:
+        station=playback_part,
+        robot=lambda wc: layout.station_robot(wc.station) or "robot",
+        title=lambda wc: f"{wc.station}/{wc.scenario}, c_e = {wc.ce}",
+        c_e=lambda wc: float(wc.ce),
+        fps=PLAYBACK_FPS,
+        rate_hz=PLAYBACK_MCAP_HZ,
+    log:
+        PATHS["playback_station"]["log"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/playback_station.py"
+
+
 rule summarize_stations:
     message:
         "Summary over all stations and scenarios"
@@ -263,7 +291,7 @@ rule review_run:
                for c in review_cells() for w in c["weights"]],
         summary=PATHS["summarize_stations"]["html"],  # linked
         # not read: the files the page links to, so that asking for the page makes them
-        linked=report_targets() + compare_targets(),
+        linked=report_targets() + compare_targets() + cell_playback_targets(),
     output:
         html=config["review_page"],
     params:

@@ -58,6 +58,9 @@ PATHS = {
                         "log": RES + "/logs/plot_rate_limit.log"},
     "export_trajectory": {"mcap": RES + "/export/ce{ce}.mcap", "samples": RES + "/export/ce{ce}_samples.parquet",
                           "log": RES + "/logs/export_trajectory_ce{ce}.log"},
+    # the whole cycle in 3D at one weight: the playback page (meshcat) and the MCAP of the scene (Foxglove)
+    "playback_station": {"html": RES + "/playback/ce{ce}.html", "mcap": RES + "/playback/ce{ce}.mcap",
+                         "log": RES + "/logs/playback_station_ce{ce}.log"},
     "track_trajectory": {"table": RES + "/tracking/ce{ce}/tracking.parquet", "gains": RES + "/tracking/ce{ce}/gains.parquet",
                          "log": RES + "/logs/track_trajectory_ce{ce}.log"},
     "report_tracking": {"table": RES + "/report/tracking.parquet", "html": RES + "/report/tracking.html",
@@ -72,6 +75,8 @@ PATHS = {
                         "mcap": CELL_RES + "/ce{ce}/cell.mcap", "samples": CELL_RES + "/ce{ce}/samples.parquet",
                         "png": CELL_RES + "/ce{ce}/gantt.png", "svg": CELL_RES + "/ce{ce}/gantt.svg",
                         "log": "results/{cell}/{scenario}/logs/coordinate_cell_ce{ce}.log"},
+    "playback_cell": {"html": CELL_RES + "/ce{ce}/playback.html", "mcap": CELL_RES + "/ce{ce}/playback.mcap",
+                      "log": "results/{cell}/{scenario}/logs/playback_cell_ce{ce}.log"},
     "report_cell": {"cell": CELL_RES + "/cell.parquet", "segments": CELL_RES + "/segments.parquet",
                     "station": CELL_RES + "/station.parquet", "text": CELL_RES + "/comparison.txt",
                     "log": "results/{cell}/{scenario}/logs/report_cell.log"},
