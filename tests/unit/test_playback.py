@@ -197,10 +197,17 @@ def test_the_mcap_has_the_scene_the_urdfs_and_every_link_transform(cell_stations
         links = {e.get("name") for e in ET.fromstring(desc["data"]).iter("link")}
         assert links and all(n.startswith(r["prefix"]) for n in links)
         assert links <= set(frames)
+    # the robots' bodies hang on link frames the transforms move (tiny_cell's arms have two joints: the
+    # bodies of the locked ones ride on link_2), every body of each robot is drawn
     (_, bodies), = got["topics"]["/robot_bodies"]
-    tool_frames = {e["frame_id"] for e in bodies["entities"]}
-    assert {"left/link_6", "right/link_6", "left/base_link"} <= tool_frames
+    body_frames = {e["frame_id"] for e in bodies["entities"]}
+    assert {"left/base_link", "left/link_2", "right/base_link", "right/link_2"} <= body_frames <= set(frames)
     assert all(e["frame_locked"] for e in bodies["entities"])
+    for r in robots:
+        drawn = sum(len(e["cubes"]) + len(e["cylinders"]) + len(e["triangles"]) +
+                    sum(1 for _ in e["spheres"]) for e in bodies["entities"] if e["frame_id"].startswith(r["prefix"]))
+        expected = sum({"box": 1, "cylinder": 1, "sphere": 1, "capsule": 3, "mesh": 1}[s.kind] for _, s in r["shapes"])
+        assert drawn == expected, r["name"]
 
 
 def test_a_mesh_body_becomes_a_triangle_list():

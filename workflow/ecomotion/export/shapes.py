@@ -10,7 +10,9 @@ frame at a configuration by pinocchio's forward kinematics, and :func:`link_fram
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from functools import cache
 
 import coal
 import numpy as np
@@ -83,17 +85,40 @@ def joint_poses(robot, q: np.ndarray) -> np.ndarray:
     return np.array([_matrix(data.oMi[i]) for i in range(model.njoints)])
 
 
+@cache
+def urdf_parents(urdf: str) -> dict[str, str]:
+    """Child link -> parent link of every joint of a URDF file (fixed joints included)."""
+    root = ET.parse(urdf).getroot()
+    out = {}
+    for joint in root.iter("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is not None and child is not None:
+            out[child.get("link")] = parent.get("link")
+    return out
+
+
 def link_frames(robot) -> list[tuple[int, str, str]]:
     """(frame index, link, parent link or "" for the station) of every body frame of the model (the URDF's
-    links) and the TCP frame, parents before children."""
+    links) and the TCP frame (on the flange), parents before children. The parents are the URDF's: a
+    reduced model's frames (locked joints) do not always name theirs."""
     model = robot.model
-    keep = {i for i, f in enumerate(model.frames) if f.type == pin.FrameType.BODY} | {int(robot.tcp_frame)}
-    out = []
-    for i in sorted(keep):
-        p = model.frames[i].parentFrame
-        while p not in keep and p != 0:
-            p = model.frames[p].parentFrame
-        out.append((i, model.frames[i].name, model.frames[p].name if p in keep and p != i else ""))
+    parents = urdf_parents(str(robot.urdf))
+    names = {model.frames[i].name: i for i in range(len(model.frames)) if model.frames[i].type == pin.FrameType.BODY}
+    tcp = model.frames[int(robot.tcp_frame)].name
+    parent_of = {n: parents.get(n, "") for n in names} | {tcp: robot.flange}
+    out, done = [], set()
+
+    def add(name):
+        if name in done:
+            return
+        p = parent_of[name] if parent_of[name] in parent_of else ""
+        if p:
+            add(p)
+        done.add(name)
+        out.append((names.get(name, int(robot.tcp_frame)), name, p))
+
+    for n in sorted(parent_of, key=lambda n: names.get(n, int(robot.tcp_frame))):
+        add(n)
     return out
 
 
