@@ -141,6 +141,7 @@ def test_no_job_solves_a_station(done):
     users = sorted(f for rule in PER_SEGMENT for f in (logs / rule).glob("*.log"))
     users += sorted(logs.glob("plot_segments_*.log")) + sorted(logs.glob("plot_tcp_*.log"))
     users += sorted(logs.glob("export_trajectory_*.log")) + sorted(logs.glob("track_trajectory_*.log"))
-    assert len(users) == 3 + 6 + 6 + 2 * 4
+    users += sorted(logs.glob("playback_station_*.log"))
+    assert len(users) == 3 + 6 + 6 + 2 * 5
     for f in users:
         assert "(no inverse kinematics)" in f.read_text(), f
