@@ -232,7 +232,7 @@ def test_the_playback_plays_in_the_browser(browser, run, request, tmp_path):
     print(f"\nscreenshots of {path.name}: {tmp_path}")
     # meshcat's play control (its Animations folder) runs the clock
     page.evaluate("() => { viewer.animator.reset(); }")
-    page.locator("#meshcat-pane .dg .property-name", has_text="play").first.click()
+    page.locator(".dg li.function .property-name", has_text="play").first.click()
     page.wait_for_timeout(800)
     t = page.evaluate("() => viewer.animator.time")
     assert 0 < t <= duration
