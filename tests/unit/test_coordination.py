@@ -15,7 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ecomotion.coordination import certify, motion, schedule
+from ecomotion.coordination import certify, schedule
+from ecomotion.dynamics import motion as mo
+from ecomotion.export import timeline
 from ecomotion.coordination.conflicts import block_meeting
 from ecomotion.coordination.proximity import Placed, RobotPair
 from ecomotion.dynamics.objective import Objective
@@ -43,10 +45,10 @@ def crossing():
     cycles, placed = {}, {}
     for r in ("left", "right"):
         st = load_station(CELL, None, r)
-        blocks = [motion.block(r, 0, "seg00", f"home -> {st.weld_names[0]}", _tuned(st, st.home, st.welds[0]),
+        blocks = [timeline.block(r, 0, "seg00", f"home -> {st.weld_names[0]}", _tuned(st, st.home, st.welds[0]),
                                (st.weld_names[0], None, 0.5, None, st.welds[0])),
-                  motion.block(r, 1, "seg01", f"{st.weld_names[0]} -> home", _tuned(st, st.welds[0], st.home), None)]
-        cycles[r] = motion.Cycle(r, tuple(blocks), st.home)
+                  timeline.block(r, 1, "seg01", f"{st.weld_names[0]} -> home", _tuned(st, st.welds[0], st.home), None)]
+        cycles[r] = timeline.Cycle(r, tuple(blocks), st.home)
         placed[r] = Placed(st.robot, r)
     cons = schedule.meetings(cycles, placed, D_C, RES)
     return cycles, placed, cons, schedule.solve(cycles, cons, 30.0)
@@ -60,7 +62,7 @@ def _dense(cycles, placed, starts, cycle_ticks, step=1e-3):
 def test_motion_matches_its_trajectory_and_bounds_its_speed():
     st = load_station(CELL, None, "left")
     tr = _tuned(st, st.home, st.welds[0])
-    m = motion.of_trajectory(tr)
+    m = mo.of_trajectory(tr)
     times = np.linspace(0, tr.duration, 97)
     q, qd, _ = tr.sample(times)
     mq, mqd = m.sample(times)

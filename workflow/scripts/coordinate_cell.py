@@ -13,11 +13,11 @@ import math
 import pandas as pd
 
 from ecomotion.export.cycle import cycle_parts, timeline_samples, write_cell_mcap
+from ecomotion.export.timeline import weld_moves
 from ecomotion.jobs.log import start_log
 from ecomotion.report.figures import gantt_figure
 from ecomotion.results.columns import CELL, CELL_MEETINGS, CELL_SCHEDULE, CELL_WAITS
-from ecomotion.results.io import (read_meta, read_table, read_trajectory, trajectory_from_columns, write_rows,
-                                  write_table, write_text)
+from ecomotion.results.io import read_meta, read_table, read_trajectory, write_rows, write_table, write_text
 from ecomotion.jobs.layout import CACHE_DIR
 from ecomotion.station.build import load_station_part
 from ecomotion.steps.coordinate import RobotInput, coordinate
@@ -25,10 +25,7 @@ from ecomotion.steps.coordinate import RobotInput, coordinate
 
 def _moves(path) -> dict:
     df = read_table(path)
-    if not len(df):
-        return {}
-    N = int(read_meta(path)["N"])
-    return {(w, m): trajectory_from_columns(g.reset_index(drop=True), N) for (w, m), g in df.groupby(["weld", "move"])}
+    return weld_moves(df, int(read_meta(path)["N"])) if len(df) else {}
 
 
 def _text(title: str, rows: dict) -> str:

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .motion import Cycle, Motion, joined, standing
+from ..dynamics.motion import Motion, joined, standing
+from ..export.timeline import Cycle
 from .proximity import RobotPair
 from .schedule import TICK_S, Schedule
 

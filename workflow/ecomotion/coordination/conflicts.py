@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .motion import Motion
+from ..dynamics.motion import Motion
 from .proximity import RobotPair
 
 MIN_SLACK_M = 1e-5

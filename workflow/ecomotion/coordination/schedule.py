@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .conflicts import block_meeting, hold_meeting, swapped
-from .motion import Cycle
+from ..export.timeline import Cycle
 from .proximity import Placed, RobotPair
 
 TICK_S = 1e-3

@@ -220,7 +220,7 @@ def read_mcap(path: str | Path) -> dict[str, list[tuple[int, dict]]]:
 
 def sample_timeline(robot: Robot, motion, times: np.ndarray) -> dict[str, np.ndarray]:
     """As :func:`sample_motion`, for a robot's motion over a coordinated cell's cycle
-    (:class:`ecomotion.coordination.motion.Motion`: constant acceleration per interval)."""
+    (:class:`ecomotion.dynamics.motion.Motion`: constant acceleration per interval)."""
     times = np.asarray(times, float)
     q, qd = motion.sample(times)
     qdd = motion.a[motion._k(times)]

@@ -16,12 +16,11 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
 
-from ..coordination import certify, motion, schedule
+from ..coordination import certify, schedule
 from ..coordination.proximity import Placed, RobotPair
 from ..results.columns import CELL, CELL_MEETINGS, CELL_SCHEDULE, CELL_WAITS
-from ..station.station import segments
+from ..export import timeline
 
 log = logging.getLogger("ecomotion")
 
@@ -40,34 +39,18 @@ class RobotInput:
 @dataclass(frozen=True)
 class CellResult:
     rows: dict  # table name -> rows
-    cycles: dict  # robot -> motion.Cycle (empty when incomplete)
+    cycles: dict  # robot -> timeline.Cycle (empty when incomplete)
     schedule: schedule.Schedule | None
     timelines: dict  # robot -> motion.Motion over the cell's cycle (empty unless certified)
     ok: bool
 
 
-def robot_cycle(ri: RobotInput) -> tuple[motion.Cycle | None, str]:
+def robot_cycle(ri: RobotInput) -> tuple[timeline.Cycle | None, str]:
     """The robot's blocks, or None and why not (a segment without a motion, a failed weld move)."""
-    p = ri.station
-    segs = segments(p)
-    weld_times = list(p.settings.process.get("weld_times_s", [])) or [0.0] * len(p.weld_names)
-    blocks = []
-    for sg, (k, method, traj) in zip(segs, ri.parts):
-        if traj is None:
-            return None, f"{ri.name}: {sg.id} ({sg.start_name} -> {sg.end_name}) has no valid motion"
-        weld = None
-        if sg.end_name != "home":
-            w = p.weld_names.index(sg.end_name)
-            dist = float(p.approaches[w].distance_m) if p.approaches else 0.0
-            app, dep = ri.moves.get((sg.end_name, "approach")), ri.moves.get((sg.end_name, "depart"))
-            if dist > 0 and (app is None or dep is None):
-                return None, f"{ri.name}: the approach or depart move of {sg.end_name} failed"
-            weld = (sg.end_name, app, float(weld_times[w]), dep, np.asarray(p.welds[w], float))
-        blocks.append(motion.block(ri.name, sg.index, sg.id, f"{sg.start_name} -> {sg.end_name}", traj, weld))
-    return motion.Cycle(ri.name, tuple(blocks), np.asarray(p.home, float)), ""
+    return timeline.station_cycle(ri.name, ri.station, ri.parts, ri.moves)
 
 
-def _where(cycle: motion.Cycle, k: int) -> str:
+def _where(cycle: timeline.Cycle, k: int) -> str:
     """Where a robot stands in hold k (before block k; after the last)."""
     if k >= len(cycle.blocks):
         return cycle.blocks[-1].name.split(" -> ")[-1] + " (cycle done)"

@@ -1,8 +1,15 @@
-"""A robot's motion as piecewise constant acceleration in time, and its cycle as blocks and holds."""
+"""A motion as piecewise constant acceleration in time: standing, joined, of a midpoint trajectory.
+
+:class:`Motion` is the form every robot motion of a cycle takes once it is placed in time: a segment's
+optimised or velocity-tuned trajectory (the midpoint rule reads q as quadratic between nodes), an
+approach or depart move, a robot standing at a weld or in a wait. The cycle's timeline
+(:mod:`ecomotion.export.timeline`), the coordination of a cell (:mod:`ecomotion.coordination`) and the
+controller models of the robot programs (:mod:`ecomotion.export.controllers`) all use it. numpy only.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -45,6 +52,12 @@ class Motion:
         tau = np.clip(times - self.t0[k], 0.0, self.h[k])[:, None]
         return self.q0[k] + self.v0[k] * tau + 0.5 * self.a[k] * tau ** 2, self.v0[k] + self.a[k] * tau
 
+    def sample_all(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, qd and qdd at many times (qdd of the interval a time falls in; at a node, the later one's)."""
+        times = np.asarray(times, float)
+        q, qd = self.sample(times)
+        return q, qd, self.a[self._k(times)]
+
     def speed(self, t0: float, t1: float) -> np.ndarray:
         """Per joint, the largest |qd| on [t0, t1] (qd is piecewise linear: the window's ends and the
         interval ends inside it)."""
@@ -85,56 +98,3 @@ def joined(parts: list[Motion]) -> Motion:
     offs = np.concatenate([[0.0], np.cumsum([p.duration for p in parts])])
     return Motion(np.concatenate([p.t0 + o for p, o in zip(parts, offs)]), np.concatenate([p.h for p in parts]),
                   np.vstack([p.q0 for p in parts]), np.vstack([p.v0 for p in parts]), np.vstack([p.a for p in parts]))
-
-
-@dataclass(frozen=True)
-class Block:
-    """What a robot does between two waits: a segment's motion, then the next weld (approach, process
-    time, depart); ``pieces`` are (kind, label, start, end) in the block's time: move, approach, weld, depart."""
-
-    robot: str
-    index: int  # the segment's index in the cycle
-    segment: str  # seg00, seg01, ...
-    name: str  # "home -> stud_07"
-    motion: Motion
-    pieces: tuple[tuple[str, str, float, float], ...] = field(default=())
-
-    @property
-    def duration(self) -> float:
-        return self.motion.duration
-
-
-@dataclass(frozen=True)
-class Cycle:
-    """One robot's cycle: its blocks in order (waits go before each); it stands at ``home`` before the
-    first and at the last block's end after it."""
-
-    robot: str
-    blocks: tuple[Block, ...]
-    home: np.ndarray
-
-    @property
-    def busy_s(self) -> float:
-        return float(sum(b.duration for b in self.blocks))
-
-    def hold_config(self, k: int) -> np.ndarray:
-        """Where the robot stands in hold k: before block k (k = len(blocks): after the last)."""
-        return self.blocks[k].motion.start if k < len(self.blocks) else self.blocks[-1].motion.end
-
-
-def block(robot: str, index: int, segment: str, name: str, move, weld: tuple | None) -> Block:
-    """A block of a segment's trajectory ``move`` and ``weld`` = (weld name, approach trajectory or None,
-    process time [s], depart trajectory or None, q at the weld) for the weld the segment ends at."""
-    parts = [of_trajectory(move)]
-    pieces = [("move", name, 0.0, parts[0].duration)]
-    t = parts[0].duration
-    if weld is not None:
-        wname, approach, process_s, depart, q_weld = weld
-        for kind, m in (("approach", of_trajectory(approach) if approach is not None else None),
-                        ("weld", standing(q_weld, process_s) if process_s > 0 else None),
-                        ("depart", of_trajectory(depart) if depart is not None else None)):
-            if m is not None and m.duration > 0:
-                parts.append(m)
-                pieces.append((kind, wname, t, t + m.duration))
-                t += m.duration
-    return Block(robot, index, segment, name, joined(parts), tuple(pieces))
