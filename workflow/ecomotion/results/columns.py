@@ -395,5 +395,37 @@ CELL = _table(
     ("meetings_time_s", "float", "wall time of finding the meetings [s]"),
 )
 
+# -- robot programs (the job export_program: ecomotion.export.program) -----------------------------
+REPLAY = _table(
+    "program/ce<c_e>/replay.parquet",
+    ("c_e", "float", "the weight of the cycle's motions (the optimised motion at it, else the velocity-tuned)"),
+    ("format", "str", "rapid (ABB RAPID, MoveAbsJ \\T), urscript (servoj stream) or ros2 (trajectory_msgs/JointTrajectory)"),
+    ("piece", "int", "the piece of the cycle's timeline (0, 1, ...; -1: the whole cycle)"),
+    ("block", "int", "its block: the segment it belongs to (a wait: the segment after it; -1: the whole cycle)"),
+    ("segment", "str", "the segment (seg00, ...; empty for the whole cycle)"),
+    ("kind", "str", "move, approach, weld, depart or wait; cycle for the whole cycle"),
+    ("label", "str", "the move (from -> to), the weld, or where the robot waits"),
+    ("method", "str", "optimized or velocity_tuned (the motion's), standing (weld dwell, wait)"),
+    ("start_s", "float", "the piece's planned start in the cycle [s]"),
+    ("planned_s", "float", "its planned duration (the whole cycle's for the cycle row) [s]"),
+    ("replayed_s", "float", "its duration as the controller runs the program [s]"),
+    ("targets", "int", "what the program gives the controller for it: servoj setpoints, MoveAbsJ targets, trajectory points"),
+    ("move_s", "float", "the time per setpoint, MoveAbsJ move or point (median) [s]"),
+    ("deviation_rad", "float", "largest joint deviation of the replay from the planned motion (1 ms samples and the program's knots; servoj: at its setpoints) [rad]"),
+    ("tolerance_rad", "float", "the deviation the format allows (its settings) [rad]"),
+    ("deviation_joint", "str", "the joint of the largest deviation"),
+    ("deviation_at_s", "float", "where in the piece [s]"),
+    ("tcp_deviation_m", "float", "largest distance of the replay's TCP from the planned TCP [m]"),
+    ("min_clearance_m", "float", "smallest clearance of the replay, sampled every 1 mm of robot motion (the tip's contact exempt at the welds, as the moves') [m]"),
+    ("clearance_pair", "str", "the two closest bodies there"),
+    ("clearance_samples", "int", "clearance queries of the replay [-]"),
+    ("velocity_ratio", "float", "largest |qd| / qd_max of the replay [-]"),
+    ("torque_ratio", "float", "largest |u| / u_max of the replay (RNEA with the drive model) [-]"),
+    ("torque_rate_ratio", "float", "largest |rate| / rho of the replay's gearbox torque at the planned profile's times (empty without a limit) [-]"),
+    ("status", "str", "ok (replayed within the tolerance, clearance and limits held) or refused"),
+    ("reason", "str", "why it was refused (empty otherwise); the cycle row names the first refused piece"),
+)
+
 TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, LINE, SAMPLES,
-          MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL)
+          MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL,
+          REPLAY)
