@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= 2
 
-.PHONY: venv run paper electrical line sequence cell test lint report lock clean
+.PHONY: venv run paper electrical line sequence cell ur10 test lint report lock clean
 
 venv: $(VENV)/.installed
 
@@ -39,6 +39,10 @@ sequence: venv
 cell: venv
 	$(BIN)/snakemake --cores $(CORES) --configfile config/cell/config.yaml
 	$(BIN)/snakemake --report results/cell_report.html --configfile config/cell/config.yaml
+
+ur10: venv
+	$(BIN)/snakemake --cores $(CORES) --configfile config/ur10/config.yaml
+	$(BIN)/snakemake --report results/ur10_report.html --configfile config/ur10/config.yaml
 
 test: venv
 	$(BIN)/python -m pytest -q --durations=20 tests

@@ -20,6 +20,7 @@ include: "workflow/rules/approach.smk"
 include: "workflow/rules/timing.smk"
 include: "workflow/rules/ocp.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/program.smk"
 include: "workflow/rules/line.smk"
 include: "workflow/rules/cell.smk"
 

@@ -23,3 +23,9 @@ run_scenarios:
 # Lines (lines/<name>.yaml): their stations join the run; results/lines/<name>/ gets the line table
 # (the built-in line: make line, i.e. --configfile config/line/config.yaml).
 lines: []
+# The robot programs of every station and weight (README "Robot programs"): ROS 2 for every robot,
+# URScript for the UR joints, RAPID for the built-in IRB 6640; each replayed and checked.
+program:
+  ros2: {rate_hz: 500.0, tolerance_rad: 1.0e-4}
+  urscript: {period_s: 0.002, lookahead_time_s: 0.03, gain: 2000, tolerance_rad: 1.0e-4}
+  rapid: {tolerance_rad: 1.0e-3, min_move_s: 0.02, max_move_s: 0.2}

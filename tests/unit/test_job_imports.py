@@ -35,6 +35,7 @@ FORBIDDEN = {
     "plot_cspace": SOLVERS,
     "plot_rate_limit": SOLVERS,
     "export_trajectory": SOLVERS | {"matplotlib"},
+    "export_program": SOLVERS | {"matplotlib", "jsonschema"},
     "approach_moves": {"casadi", "ompl", "matplotlib", "jsonschema"},
     "sweep_pair": {"casadi", "pandas", "matplotlib", "jsonschema"},
     "order_welds": SOLVERS | {"matplotlib", "pinocchio", "coal"},

@@ -1,6 +1,7 @@
 # Inputs and params of the report rules (report.smk): the trajectories of a station in a fixed
 # order, what the figure jobs take from the prepared station, and the final targets. No algorithms here.
 from ecomotion.export.cycle import SAMPLE_RATE_HZ
+from ecomotion.export.formats import formats_for
 
 METHOD_RULES = {"velocity_tuned": "tune_velocity", "optimized": "solve_ocp"}
 REPORT_CATEGORY = "{station} ({scenario})"
@@ -49,6 +50,39 @@ def figure_threads(wc):
     return 2 if len(SEGMENTS[(wc.station, wc.scenario)]) >= 8 else 1
 
 
+def program_station(wc):
+    """What export_program reads of the station: the part the figures read, and the process times (the
+    welds' dwells are part of the program)."""
+    p = prepared_of(wc)
+    return job_params.station_part(p) | {"process": dict(p.settings["process"])}
+
+
+def program_params(wc):
+    """The formats the robot has, what RAPID needs of the robot (locked joints, the tool's load) and the
+    config's program section (rates, periods, tolerances)."""
+    p = prepared_of(wc)
+    robot, tool = p.definition.get("robot", {}), p.definition.get("tool", {})
+    return {"formats": formats_for(robot.get("model"), p.joint_names),
+            "locked_deg": {k: float(v) for k, v in (robot.get("locked_joints_deg") or {}).items()},
+            "tool": {k: tool[k] for k in ("mass_kg", "com", "inertia_kgm2") if k in tool},
+            "program": config["program"]}
+
+
+def program_schedule(wc):
+    """A cell's robot: the cell's schedule at the job's weight (its blocks' starts, the waits); else nothing."""
+    robot = layout.station_robot(wc.station)
+    if not robot:
+        return []
+    return [PATHS["coordinate_cell"]["schedule"].format(cell=wc.station.split(".")[0], scenario=wc.scenario,
+                                                         ce=wc.ce)]
+
+
+def program_files(wc):
+    """The replay tables of every weight of a station (its review HTML shows them)."""
+    return [PATHS["export_program"]["replay"].format(station=wc.station, scenario=wc.scenario, ce=ce)
+            for ce in ce_labels(wc.station, wc.scenario)]
+
+
 def report_targets():
     """Every station's tables, figures and exports, and the summary over all stations."""
     out = [PATHS["summarize_stations"]["table"]]
@@ -58,7 +92,8 @@ def report_targets():
                 PATHS["prepare_station"]["station"].format(**wc)]
         for ce in ce_labels(station, scenario):
             out += [PATHS[r][k].format(ce=ce, **wc) for r, k in
-                    (("plot_segments", "figures"), ("plot_tcp", "png"), ("export_trajectory", "mcap"))]
+                    (("plot_segments", "figures"), ("plot_tcp", "png"), ("export_trajectory", "mcap"),
+                     ("export_program", "replay"))]
         if PREPARED[(station, scenario)].nq == 2:
             out.append(PATHS["plot_cspace"]["png"].format(**wc))
         if RATE_FIGURE and (station, scenario) == (RATE_FIGURE["station"], RATE_FIGURE["scenario"]):

@@ -15,6 +15,7 @@ rule report_station:
         moves=PATHS["approach_moves"]["table"],
         trajectories=trajectory_files,
         sequence=order_inputs,
+        programs=program_files,
     output:
         segments=PATHS["report_station"]["segments"],
         station=PATHS["report_station"]["station"],

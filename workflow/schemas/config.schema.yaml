@@ -138,6 +138,39 @@ properties:
       segment: {type: string, pattern: "^seg[0-9][0-9]$"}
       ce: {type: number, minimum: 0}
     default: {station: stud_welding, scenario: base, without: no_rate, segment: seg07, ce: 1.0e-8}
+  program:
+    type: object
+    description: >-
+      The robot programs of every station and weight (job export_program, README "Robot programs"):
+      ROS 2 for every robot, URScript for a robot with the UR joints, RAPID for the built-in IRB 6640;
+      each written, read back, replayed by its controller model and checked against the planned cycle.
+    additionalProperties: false
+    default: {}
+    properties:
+      ros2:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          rate_hz: {type: number, exclusiveMinimum: 0, maximum: 10000, default: 500.0, description: "Points of the JointTrajectory per second (every piece's start and end besides) [Hz]."}
+          tolerance_rad: {type: number, exclusiveMinimum: 0, default: 1.0e-4, description: "Largest joint deviation of the controller's quintic replay from the plan [rad]."}
+      urscript:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          period_s: {type: number, exclusiveMinimum: 0, maximum: 0.1, default: 0.002, description: "The controller period, one servoj setpoint each: e-Series 0.002 s, CB series 0.008 s."}
+          lookahead_time_s: {type: number, minimum: 0.03, maximum: 0.2, default: 0.03, description: "servoj's lookahead_time [s] (URScript's range 0.03 to 0.2)."}
+          gain: {type: number, minimum: 100, maximum: 2000, default: 2000, description: "servoj's gain (URScript's range 100 to 2000)."}
+          tolerance_rad: {type: number, exclusiveMinimum: 0, default: 1.0e-4, description: "Largest joint deviation of the setpoints from the plan [rad]."}
+      rapid:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          tolerance_rad: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: "Largest joint deviation of the controller's blended moves from the plan [rad]."}
+          min_move_s: {type: number, exclusiveMinimum: 0, default: 0.02, description: "Shortest MoveAbsJ move the targets may be spaced at [s]; a piece that needs shorter moves is refused."}
+          max_move_s: {type: number, exclusiveMinimum: 0, default: 0.2, description: "Longest MoveAbsJ move (the spacing tried first) [s]."}
   allow_incomplete:
     type: boolean
     description: >-

@@ -9,7 +9,7 @@ from ecomotion.dynamics.energy import Motors
 from ecomotion.jobs.log import start_log
 from ecomotion.report import tables
 from ecomotion.report.cycle_time import format_cycle
-from ecomotion.results.columns import MOVES, ORDERS
+from ecomotion.results.columns import MOVES, ORDERS, REPLAY
 from ecomotion.results.io import read_table, read_trajectory, write_table, write_text
 from ecomotion.sequencing.record import cycle_names, format_orders, read_order
 
@@ -29,6 +29,9 @@ def main(input, output, params, log):
     write_table(pareto, output.pareto)
     notes = [tables.tradeoff_text(tables.tradeoff(pareto, energy=e)) for e in ("energy_nm2s", "electrical_energy_j")]
     extra = [(moves.assign(valid=moves["status"].eq("ok")), "Approach and depart moves at the welds", MOVES.meanings)]
+    programs = tables.program_table([read_table(f) for f in input.programs])
+    extra.append((programs, "Robot programs: each format's replay of the whole cycle per weight, and every refused "
+                            "piece (program/ce<c_e>/replay.parquet has every piece)", REPLAY.meanings))
     text = (f"dynamics: {params.dynamics}\n" + tables.format_comparison(params.station, totals) + "\n\n"
             + format_cycle(totals))
     if input.sequence:  # sequence.order optimise: the given order against the optimised one

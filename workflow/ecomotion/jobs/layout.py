@@ -56,6 +56,8 @@ PATHS = {
                         "log": RES + "/logs/plot_rate_limit.log"},
     "export_trajectory": {"mcap": RES + "/export/ce{ce}.mcap", "samples": RES + "/export/ce{ce}_samples.parquet",
                           "log": RES + "/logs/export_trajectory_ce{ce}.log"},
+    "export_program": {"replay": RES + "/program/ce{ce}/replay.parquet", "text": RES + "/program/ce{ce}/replay.txt",
+                       "files": RES + "/program/ce{ce}/files", "log": RES + "/logs/export_program_ce{ce}.log"},
     "report_line": {"table": "results/lines/{line}/line.parquet", "text": "results/lines/{line}/line.txt",
                     "png": "results/lines/{line}/takt.png", "svg": "results/lines/{line}/takt.svg",
                     "log": "results/lines/{line}/logs/report_line.log"},

@@ -347,6 +347,17 @@ def html_table(df: pd.DataFrame, caption: str, columns: dict[str, str] | None = 
     return f"<table><caption>{html.escape(caption)}</caption><tr>{head}</tr>{''.join(body)}</table>"
 
 
+def program_table(replays: list[pd.DataFrame]) -> pd.DataFrame | None:
+    """The robot programs' replay rows for the review page: the whole cycle of every format and weight,
+    and every refused piece, with ``valid`` (ok) for the colouring; None without any."""
+    frames = [df for df in replays if df is not None and len(df)]
+    if not frames:
+        return None
+    df = pd.concat(frames, ignore_index=True)
+    df = df[(df["piece"] < 0) | (df["status"] != "ok")]
+    return df.assign(valid=df["status"].eq("ok")).reset_index(drop=True)
+
+
 def station_html(title: str, description: str, station: pd.DataFrame, segments: pd.DataFrame,
                  notes: list[str] = (), extra: tuple = ()) -> str:
     """The station's tables as one self-contained HTML page (rows in red: failed or incomplete); ``extra``:

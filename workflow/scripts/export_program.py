@@ -1,0 +1,51 @@
+"""The robot programs of a station's whole cycle at one weight (travel, approach, weld dwell, depart; a
+cell's robot with the waits of its schedule): RAPID, URScript and ROS 2 as the robot has them, each
+read back, replayed by its controller model and checked against the planned cycle (replay.parquet,
+replay.txt); a refused format's files end in .refused (README "Robot programs").
+"""
+
+from pathlib import Path
+
+from ecomotion.export.cycle import cycle_parts
+from ecomotion.export.program import Info, Settings, export_programs, refused_rows, summary
+from ecomotion.export.replay import Context
+from ecomotion.export.timeline import schedule_starts, station_cycle, timeline, weld_moves
+from ecomotion.jobs.layout import CACHE_DIR
+from ecomotion.jobs.log import start_log
+from ecomotion.results.columns import REPLAY
+from ecomotion.results.io import read_meta, read_table, read_trajectory, write_rows, write_text
+from ecomotion.sequencing.record import cycle_names
+from ecomotion.station.build import load_station_part
+
+
+def main(input, output, params, log):
+    start_log(log)
+    st = load_station_part(params.station, CACHE_DIR)
+    parts = cycle_parts([read_trajectory(f) for f in input.optimized], [read_trajectory(f) for f in input.tuned])
+    moves = read_table(input.moves)
+    moves = weld_moves(moves, int(read_meta(input.moves)["N"])) if len(moves) else {}
+    cycle, why = station_cycle(st.name, st, parts, moves, cycle_names(input.sequence, params.names))
+    starts = None
+    if cycle is not None and params.robot:  # one robot of a cell: its blocks where the cell's schedule puts them
+        sched = [r for r in read_table(input.schedule[0]).to_dict("records") if r["robot"] == params.robot]
+        if sched:
+            starts = schedule_starts(sched, params.robot)
+        else:
+            cycle, why = None, f"{st.name}: the cell's coordination has no schedule at this weight (see its coordination.txt)"
+    info = Info(params.title, params.c_e, tuple(st.robot.joint_names), dict(params.locked_deg), dict(params.tool))
+    if cycle is None:
+        rows, lines = refused_rows(params.formats, params.c_e, st.name, why), [f"every format refused: {why}"]
+        Path(output.files).mkdir(parents=True, exist_ok=True)
+        write_text(f"no program: {why}\n", Path(output.files) / "REFUSED.txt")
+    else:
+        rows, lines = export_programs(Context.of_station(st), timeline(cycle, starts), params.formats,
+                                      Settings.of(params.program), output.files, info)
+    write_rows(REPLAY, rows, output.replay, meta={"station": params.title, "c_e": params.c_e,
+                                                   "formats": list(params.formats)})
+    text = summary(params.title, params.c_e, rows, lines)
+    write_text(text, output.text)
+    print(text)
+
+
+if "snakemake" in globals():
+    main(snakemake.input, snakemake.output, snakemake.params, snakemake.log[0])  # noqa: F821
