@@ -208,16 +208,20 @@ def replay_urscript(ctx: Context, tl, s: Settings, folder: Path, info: Info) -> 
 # -- RAPID ----------------------------------------------------------------------------------------
 def _rapid_moves(ctx: Context, p, s: Settings) -> tuple[np.ndarray, float]:
     """The targets of a moving piece: the fewest evenly timed moves (no longer than max_move_s) whose replay
-    keeps the deviation, the limits and the clearance; if none with moves of min_move_s or more does, the
-    densest (its replay refuses it)."""
+    keeps the deviation, the limits and the clearance (each count the free fit first, then where the limits
+    break the fit within the plan's range, :func:`.rapid.place_targets`); if none with moves of
+    min_move_s or more does, the densest (its replay refuses it)."""
     D = p.duration_s
     M = max(2, math.ceil(D / s.rapid_max_move_s))
     while True:
-        P, T = rapid.place_targets(p.trajectory, M)
-        motion = BlendedMoves(P[0], [("move", P[k], T, k == M) for k in range(1, M + 1)])
-        quick = check_piece(ctx, p, motion, s.rapid_tolerance_rad, clearance=False)
-        if quick["status"] == "ok" and check_piece(ctx, p, motion, s.rapid_tolerance_rad)["status"] == "ok":
-            return P, T
+        for within in (False, True):
+            P, T = rapid.place_targets(p.trajectory, M, within)
+            motion = BlendedMoves(P[0], [("move", P[k], T, k == M) for k in range(1, M + 1)])
+            quick = check_piece(ctx, p, motion, s.rapid_tolerance_rad, clearance=False)
+            if quick["status"] == "ok" and check_piece(ctx, p, motion, s.rapid_tolerance_rad)["status"] == "ok":
+                return P, T
+            if "velocity" not in quick["reason"] and "torque" not in quick["reason"]:
+                break  # the fit within the plan's range only helps with the limits
         nxt = max(M + 1, math.ceil(M * 1.25))
         if D / nxt < s.rapid_min_move_s:
             return P, T

@@ -99,14 +99,41 @@ def _integrals(knots: np.ndarray, times: np.ndarray) -> np.ndarray:
     return out
 
 
-def place_targets(traj, moves: int) -> tuple[np.ndarray, float]:
+def _envelopes(m, knots: np.ndarray, T: float, moves: int) -> tuple[np.ndarray, ...]:
+    """The planned motion's range near each unknown of :func:`place_targets`: (velocity low, high) over each
+    move (moves, n), (acceleration low, high) over each blend window (moves + 1, n)."""
+    t_nodes = np.append(m.t0, m.duration)
+    qd_nodes = np.vstack([m.v0, (m.v0[-1] + m.a[-1] * m.h[-1])[None, :]])
+
+    def vel(a, b):
+        inside = (t_nodes > a) & (t_nodes < b)
+        _, ends = m.sample(np.array([a, min(b, m.duration)]))
+        vals = np.vstack([ends, qd_nodes[inside]])
+        return vals.min(axis=0), vals.max(axis=0)
+
+    def acc(a, b):
+        k0, k1 = int(m._k(a + 1e-12)), int(m._k(max(b - 1e-12, 0.0)))
+        vals = m.a[k0:k1 + 1]
+        return vals.min(axis=0), vals.max(axis=0)
+
+    v = [vel(k * T, (k + 1) * T) for k in range(moves)]
+    w = [acc(knots[j], knots[j + 1]) for j in range(moves + 1)]
+    return (np.array([x[0] for x in v]), np.array([x[1] for x in v]), np.array([x[0] for x in w]),
+            np.array([x[1] for x in w]))
+
+
+def place_targets(traj, moves: int, within_plan: bool = False) -> tuple[np.ndarray, float]:
     """Targets (moves + 1, n) [rad] and the move time [s] of one rest-to-rest piece, evenly spaced in time,
     so that :class:`.controllers.BlendedMoves` runs through the planned motion. Its velocity is linear
     between the moves' midpoints, where it takes the line velocities c_k, from rest at the start to rest at
     the end; the targets follow from them (P_k+1 - P_k = T c_k, the first and last lines 4/3 steeper
     than their chords, Craig's end segments). The c_k are the least-squares fit of the positions on a 1 ms
-    grid and the plan's nodes, with the last target the planned end exactly, and a light pull
-    (:data:`FIT_VELOCITY_WEIGHT`) towards the planned velocities at the midpoints."""
+    grid and the plan's nodes, with the last target the planned end exactly and a light pull
+    (:data:`FIT_VELOCITY_WEIGHT`) towards the planned velocities at the midpoints. ``within_plan``: also
+    within the plan's own range, each c_k within the planned velocities over its move and each blend's
+    acceleration within the planned accelerations over its window (so that the replay keeps the plan's
+    velocity limits and its torques stay near the plan's, at some cost in deviation; a quadratic
+    programme per joint, scipy's SLSQP, from the unconstrained fit)."""
     if moves < 2:
         raise ValueError("RAPID: a piece needs at least two moves")
     from ..dynamics.motion import of_trajectory
@@ -124,12 +151,47 @@ def place_targets(traj, moves: int) -> tuple[np.ndarray, float]:
     e = T * coef  # the end constraint: q0 + T sum(coef c) = q1
     _, w = m.sample(np.minimum(knots[1:-1], D))  # the planned velocities there
     mu = FIT_VELOCITY_WEIGHT * len(times) / moves * T ** 2
-    K = np.block([[B.T @ B + mu * np.eye(moves), e[:, None]], [e[None, :], np.zeros((1, 1))]])
+    H = B.T @ B + mu * np.eye(moves)
+    K = np.block([[H, e[:, None]], [e[None, :], np.zeros((1, 1))]])
     rhs = np.vstack([B.T @ (q_plan - q0) + mu * w, (q1 - q0)[None, :]])
     c = np.linalg.solve(K, rhs)[:moves]
+    if within_plan:
+        _within(c, m, knots, T, moves, H, rhs[:moves], e, q1 - q0)
     P = np.vstack([q0[None, :], q0[None, :] + T * np.cumsum(coef[:, None] * c, axis=0)])
     P[-1] = q1
     return P, T
+
+
+def _within(c, m, knots, T, moves, H, rhs, e, dq) -> None:
+    """c (moves, n) moved, joint by joint, into the plan's range (:func:`place_targets`), in place."""
+    from scipy.optimize import minimize
+
+    v_lo, v_hi, a_lo, a_hi = _envelopes(m, knots, T, moves)
+    # blend window j's acceleration: (c_j - c_j-1) / width_j, with c_-1 = c_M = 0
+    width = np.diff(knots)
+    G = np.zeros((moves + 1, moves))
+    for j in range(moves + 1):
+        if j < moves:
+            G[j, j] = 1.0 / width[j]
+        if j > 0:
+            G[j, j - 1] = -1.0 / width[j]
+    tol = 1e-9
+    for i in range(c.shape[1]):
+        acc = G @ c[:, i]
+        if np.all(c[:, i] >= v_lo[:, i] - tol) and np.all(c[:, i] <= v_hi[:, i] + tol) and \
+                np.all(acc >= a_lo[:, i] - tol) and np.all(acc <= a_hi[:, i] + tol):
+            continue
+        b = rhs[:, i]
+        x0 = np.clip(c[:, i], v_lo[:, i], v_hi[:, i])
+        res = minimize(lambda x: 0.5 * x @ H @ x - b @ x, x0, jac=lambda x: H @ x - b, method="SLSQP",
+                       bounds=list(zip(v_lo[:, i], v_hi[:, i])),
+                       constraints=[{"type": "eq", "fun": lambda x: np.array([e @ x - dq[i]]),
+                                     "jac": lambda x: e[None, :]},
+                                    {"type": "ineq", "fun": lambda x: np.concatenate([G @ x - a_lo[:, i],
+                                                                                      a_hi[:, i] - G @ x]),
+                                     "jac": lambda x: np.vstack([G, -G])}],
+                       options={"maxiter": 200, "ftol": 1e-14})
+        c[:, i] = res.x
 
 
 # -- the program text -------------------------------------------------------------------------

@@ -14,11 +14,14 @@ program fixes (its knots):
   verified, :mod:`ecomotion.station.approach`): at a weld and in the last d_c + 5 mm along its normal,
   every pair but (tip, touched body);
 * the joint position, velocity and torque limits (pinocchio's RNEA with the drive model's rotor inertia
-  and friction, :mod:`ecomotion.dynamics.friction`), within the verdict's tolerance (0.5 %), and the
+  and friction, :mod:`ecomotion.dynamics.friction`), within the verdict's tolerance (0.5 %) of the limit
+  or of the planned motion's own largest ratio on the same samples, whichever is higher (a plan holds
+  its limits at its collocation points; between them its dense torque can exceed them by about 1 %,
+  which a program that replays it exactly is not refused for), and the
   torque-rate limit on the gearbox torque (:mod:`ecomotion.dynamics.torque_rate`), on the plan's own
   profile coarsened to the program's resolution: the replay's link-side torque averaged over windows of
   the plan's intervals that last at least twice the program's knot spacing (a servo period, a point
-  spacing, a move), and g(q) at the rests, slope by slope (a profile finer than the program resolves
+  spacing, a move) and span no rest, and g(q) at the rests, slope by slope (a profile finer than the program resolves
   would measure how the model differentiates, not the motion), within :data:`RATE_TOL`;
 * the piece's duration against the planned one.
 
@@ -42,6 +45,10 @@ GRID_S = 1e-3  # the time samples of every check [s]
 STEP_M = 1e-3  # robot motion between two clearance samples, at most [m]
 CLEARANCE_TOL_M = 1e-6  # a replay may come this much closer than d_c (rounding of the written values)
 POSITION_TOL_RAD = 1e-6  # beyond the joint limits
+#: a joint moves (its Coulomb friction opposes its velocity) above this; below it, at a rest, the friction's
+#: direction is its acceleration's: the written velocities are rounded (ROS 2 to 1e-9 rad/s), and a rounded
+#: zero must not flip the Coulomb term
+MOVING_RAD_S = 1e-6
 RATE_WINDOW_S = 0.02  # the torque-rate profile of a replay: windows of at least this [s]
 #: a replay's torque rate may exceed the limit by this: the plan sits at the limit, and a controller's smoothing
 #: of its acceleration steps moves the slopes of a 20 ms profile by a few per cent even for a replay within
@@ -141,22 +148,25 @@ def _clearance(ctx: Context, piece, sample, times: np.ndarray) -> tuple[float, t
     return best[0], best[1], best[2], best[3]
 
 
-def _windows(traj, width: float) -> list[np.ndarray]:
-    """The plan's intervals grouped, in order, into windows that last at least ``width`` [s] (the last
-    window takes what is left)."""
+def _windows(traj, width: float, rests=()) -> list[np.ndarray]:
+    """The plan's intervals grouped, in order, into windows that last at least ``width`` [s] and span no
+    rest (node indices ``rests``: a window ends there; the last window before a rest or the end takes what
+    is left)."""
     h = traj.interval_h
-    out, cur, span = [], [], 0.0
+    rests = set(int(r) for r in rests)
+    out, cur, span, run_start = [], [], 0.0, 0
     for k in range(len(h)):
         cur.append(k)
         span += h[k]
-        if span >= width - 1e-12:
-            out.append(np.array(cur))
+        end = k + 1 in rests or k == len(h) - 1
+        if span >= width - 1e-12 or end:
+            if span < width - 1e-12 and len(out) > run_start:  # a short rest of the run joins its last window
+                out[-1] = np.concatenate([out[-1], cur])
+            else:
+                out.append(np.array(cur))
             cur, span = [], 0.0
-    if cur:
-        if out:
-            out[-1] = np.concatenate([out[-1], cur])
-        else:
-            out.append(np.array(cur))
+            if end:
+                run_start = len(out)
     return out
 
 
@@ -178,7 +188,7 @@ def rate_ratio(robot, traj, sample, width: float, per_interval: int = 8) -> floa
     link = np.array([pin.rnea(model, data, q[i], qd[i], qdd[i]) for i in range(len(ts))])
     link = (link - np.asarray(model.armature, float)[None, :] * qdd).reshape(len(h), per_interval, -1).mean(axis=1)
     t_w, tau_w = [], []
-    for w in _windows(traj, width):
+    for w in _windows(traj, width, hold_nodes):
         t_w.append(0.5 * (traj.t[w[0]] + traj.t[w[-1] + 1]))
         tau_w.append((link[w] * h[w, None]).sum(axis=0) / h[w].sum())
     qh, _, _ = sample(traj.t[hold_nodes])
@@ -214,9 +224,16 @@ def check_piece(ctx: Context, piece, replayed, tolerance_rad: float, at_knots: b
         pin.framesForwardKinematics(robot.model, data, qp[k])
         tcp = max(tcp, float(np.linalg.norm(a - data.oMf[robot.tcp_frame].translation)))
     vr = np.abs(qd) / robot.qd_max
-    direction = np.where(np.abs(qd) > 1e-9, qd, qdd)
+    direction = np.where(np.abs(qd) > MOVING_RAD_S, qd, qdd)
     tau = rnea_rows(robot.model, data, q, qd, qdd, robot.friction, direction)
     tr = np.abs(tau) / robot.u_max
+    # the plan's own ratios at the same samples: it holds its limits at its collocation points, and between
+    # them its dense torque may exceed them a little; a program is refused for what it adds to that
+    tp = np.minimum(times, piece.duration_s)
+    qp_, qdp, qddp = plan.sample_all(tp)
+    plan_vr = float((np.abs(qdp) / robot.qd_max).max())
+    plan_tr = float((np.abs(rnea_rows(robot.model, data, qp_, qdp, qddp, robot.friction,
+                                      np.where(np.abs(qdp) > MOVING_RAD_S, qdp, qddp))) / robot.u_max).max())
     knots = np.asarray(replayed.knots, float)
     spacing = float(np.median(np.diff(knots))) if len(knots) > 1 else 0.0
     rate = rate_ratio(robot, piece.trajectory, replayed.sample, max(RATE_WINDOW_S, 2.0 * spacing)) if piece.moving \
@@ -231,10 +248,10 @@ def check_piece(ctx: Context, piece, replayed, tolerance_rad: float, at_knots: b
     if phi < ctx.d_c - CLEARANCE_TOL_M:
         problems.append(f"clearance {phi * 1000:.2f} mm < d_c {ctx.d_c * 1000:.1f} mm at {phi_at:.3f} s "
                         f"({pair[0]} and {pair[1]})")
-    if vr.max() > 1 + ctx.limit_tol:
-        problems.append(f"velocity {vr.max():.4f} of the limit")
-    if tr.max() > 1 + ctx.limit_tol:
-        problems.append(f"torque {tr.max():.4f} of the limit")
+    if vr.max() > max(1.0, plan_vr) + ctx.limit_tol:
+        problems.append(f"velocity {vr.max():.4f} of the limit (the plan's {plan_vr:.4f})")
+    if tr.max() > max(1.0, plan_tr) + ctx.limit_tol:
+        problems.append(f"torque {tr.max():.4f} of the limit (the plan's {plan_tr:.4f})")
     if rate > 1 + RATE_TOL:
         problems.append(f"torque rate {rate:.4f} of the limit")
     if out_of_range > POSITION_TOL_RAD:

@@ -45,7 +45,7 @@ SCHEMA = "\n".join([
     "=" * 80, "MSG: std_msgs/Header", "builtin_interfaces/Time stamp", "string frame_id",
     "=" * 80, "MSG: trajectory_msgs/JointTrajectoryPoint", "float64[] positions", "float64[] velocities",
     "float64[] accelerations", "float64[] effort", "builtin_interfaces/Duration time_from_start", ""])
-DIGITS = {"positions": 9, "velocities": 7, "accelerations": 5}
+DIGITS = {"positions": 10, "velocities": 9, "accelerations": 6}
 STEP_TOL = 1e-6  # accelerations closer than this [rad/s^2] are one (no step)
 
 
@@ -65,17 +65,19 @@ def seconds(d: dict) -> float:
 
 
 def sample_times(duration_s: float, rate_hz: float, nodes=()) -> np.ndarray:
-    """0, 1/rate, 2/rate, ... and the end (a last step shorter than a tenth of a period is merged), with
-    ``nodes`` (the planned motion's, where its acceleration steps) in place of the samples within a
-    tenth of a period of them: no interval of the points spans a step of the plan's acceleration."""
+    """0, 1/rate, 2/rate, ... and the end (a last step shorter than half a period is merged), with
+    ``nodes`` (the planned motion's, where its acceleration steps) in place of the samples within half a
+    period of them: no interval of the points spans a step of the plan's acceleration, and none is much
+    shorter than a period (on a short one the written digits' rounding would show in the spline's
+    acceleration: 1e-10 rad over 0.2 ms is 0.015 rad/s^2)."""
     dt = 1.0 / float(rate_hz)
     t = np.arange(int(np.floor(duration_s / dt + 1e-9)) + 1) * dt
-    if duration_s - t[-1] < 0.1 * dt and len(t) > 1:
+    if duration_s - t[-1] < 0.5 * dt and len(t) > 1:
         t = t[:-1]
     t = np.append(t, duration_s)
     nodes = np.asarray([x for x in nodes if 0.0 < x < duration_s - 1e-12], float)
     if len(nodes):
-        near = (np.abs(t[:, None] - nodes[None, :]) < 0.1 * dt).any(axis=1)
+        near = (np.abs(t[:, None] - nodes[None, :]) < 0.5 * dt).any(axis=1)
         near[[0, -1]] = False
         t = np.unique(np.concatenate([t[~near], nodes]))
     return t
