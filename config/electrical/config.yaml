@@ -10,3 +10,6 @@ scenarios:
     objective: electrical
 run_scenarios:
   - electrical
+# this run's review page and its Snakemake report (make electrical; it links to the report)
+review_page: results/electrical_review.html
+snakemake_report: results/electrical_report.html

@@ -42,6 +42,10 @@ FORBIDDEN = {
     "order_path": SOLVERS | {"matplotlib", "pinocchio", "coal"},
     "coordinate_cell": SOLVERS | {"jsonschema", "scipy"},
     "report_cell": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "review_run": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "compare_scenarios": SOLVERS | {"matplotlib", "pinocchio", "coal"},
+    "track_trajectory": SOLVERS | {"pandas", "matplotlib", "jsonschema"},
+    "report_tracking": SOLVERS,
 }
 
 

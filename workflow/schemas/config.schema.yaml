@@ -141,7 +141,7 @@ properties:
   program:
     type: object
     description: >-
-      The robot programs of every station and weight (job export_program, README "Robot programs"):
+      The robot programs of every station and weight (job export_program, docs/programs.md):
       ROS 2 for every robot, URScript for a robot with the UR joints, RAPID for the built-in IRB 6640;
       each written, read back, replayed by its controller model and checked against the planned cycle.
     additionalProperties: false
@@ -171,6 +171,36 @@ properties:
           tolerance_rad: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: "Largest joint deviation of the controller's blended moves from the plan [rad]."}
           min_move_s: {type: number, exclusiveMinimum: 0, default: 0.02, description: "Shortest MoveAbsJ move the targets may be spaced at [s]; a piece that needs shorter moves is refused."}
           max_move_s: {type: number, exclusiveMinimum: 0, default: 0.2, description: "Longest MoveAbsJ move (the spacing tried first) [s]."}
+  compare:
+    type: array
+    description: >-
+      Scenarios compared side by side: each entry's station runs in both scenarios (they join the run),
+      and results/comparisons/<station>/<a>-vs-<b>/ gets comparison.parquet (per segment and for the
+      cycle: time, energy, clearance, status), inputs.parquet (what differs in the inputs) and
+      comparison.html. A station with several robots is compared robot by robot (<station>.<robot>).
+    items:
+      type: object
+      additionalProperties: false
+      required: [station, a, b]
+      properties:
+        station: {type: string, pattern: "^[A-Za-z0-9_]+(\\.[A-Za-z0-9_]+)?$"}
+        a: {type: string, pattern: "^[A-Za-z0-9_]+$", description: "Scenario A (the reference)."}
+        b: {type: string, pattern: "^[A-Za-z0-9_]+$", description: "Scenario B (changes are B against A)."}
+    default: []
+  snakemake_report:
+    type: string
+    description: >-
+      Where `snakemake --report` writes this run's Snakemake report (the Makefile's targets do), linked
+      from the review page (review_page).
+    default: results/report.html
+  review_page:
+    type: string
+    pattern: "^results/.*[.]html$"
+    description: >-
+      Where the job review_run writes this run's review page (the stations, lines and cells of this
+      config, opening on their cycle times; a file below results/); each overlay of a make target names
+      its own, so that one run's page does not replace another's.
+    default: results/review.html
   allow_incomplete:
     type: boolean
     description: >-

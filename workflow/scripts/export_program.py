@@ -1,7 +1,7 @@
 """The robot programs of a station's whole cycle at one weight (travel, approach, weld dwell, depart; a
 cell's robot with the waits of its schedule): RAPID, URScript and ROS 2 as the robot has them, each
 read back, replayed by its controller model and checked against the planned cycle (replay.parquet,
-replay.txt); a refused format's files end in .refused (README "Robot programs").
+replay.txt); a refused format's files end in .refused (docs/programs.md).
 """
 
 from pathlib import Path

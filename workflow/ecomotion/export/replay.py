@@ -52,7 +52,7 @@ MOVING_RAD_S = 1e-6
 RATE_WINDOW_S = 0.02  # the torque-rate profile of a replay: windows of at least this [s]
 #: a replay's torque rate may exceed the limit by this: the plan sits at the limit, and a controller's smoothing
 #: of its acceleration steps moves the slopes of a 20 ms profile by a few per cent even for a replay within
-#: 1e-8 rad of it (README "Robot programs": ROS 2 at 1 kHz 1.008, servoj 1.024 on ur10_cell)
+#: 1e-8 rad of it (docs/programs.md: ROS 2 at 1 kHz 1.008, servoj 1.024 on ur10_cell)
 RATE_TOL = 0.05
 
 

@@ -4,7 +4,8 @@ One table for the rules (``workflow/rules/*.smk``), the scripts run by hand
 (:mod:`ecomotion.jobs.standalone`), the end-of-run summary and the tests, which find the job
 that wrote a file from these templates. Wildcards: ``station``, ``scenario``, ``segment``
 (seg00, seg01, ...), ``ce`` (an energy weight as :func:`ce_label` writes it), ``origin`` and
-``target`` (a pair's ends: home or weld names, sequence.order optimise).
+``target`` (a pair's ends: home or weld names, sequence.order optimise), ``scenario_a`` and
+``scenario_b`` (two scenarios compared, config ``compare``).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from ..station.cell import split_name
 
 RES = "results/{station}/{scenario}"
 CELL_RES = "results/{cell}/{scenario}/cell"  # a station with several robots: its coordination and cell reports
+CMP = "results/comparisons/{station}/{scenario_a}-vs-{scenario_b}"  # two scenarios of a station side by side
 CACHE_DIR = "results/.cache"  # prepared stations, casadi functions and solvers, all keyed by content
 
 PATHS = {
@@ -58,6 +60,11 @@ PATHS = {
                           "log": RES + "/logs/export_trajectory_ce{ce}.log"},
     "export_program": {"replay": RES + "/program/ce{ce}/replay.parquet", "text": RES + "/program/ce{ce}/replay.txt",
                        "files": RES + "/program/ce{ce}/files", "log": RES + "/logs/export_program_ce{ce}.log"},
+    "track_trajectory": {"table": RES + "/tracking/ce{ce}/tracking.parquet", "gains": RES + "/tracking/ce{ce}/gains.parquet",
+                         "log": RES + "/logs/track_trajectory_ce{ce}.log"},
+    "report_tracking": {"table": RES + "/report/tracking.parquet", "html": RES + "/report/tracking.html",
+                        "png": RES + "/report/figures/tracking.png", "svg": RES + "/report/figures/tracking.svg",
+                        "log": RES + "/logs/report_tracking.log"},
     "report_line": {"table": "results/lines/{line}/line.parquet", "text": "results/lines/{line}/line.txt",
                     "png": "results/lines/{line}/takt.png", "svg": "results/lines/{line}/takt.svg",
                     "log": "results/lines/{line}/logs/report_line.log"},
@@ -72,6 +79,11 @@ PATHS = {
                     "log": "results/{cell}/{scenario}/logs/report_cell.log"},
     "summarize_stations": {"table": "results/summary.parquet", "html": "results/summary.html",
                            "log": "results/logs/summarize_stations.log"},
+    "compare_scenarios": {"table": CMP + "/comparison.parquet", "inputs": CMP + "/inputs.parquet",
+                          "html": CMP + "/comparison.html",
+                          "log": "results/comparisons/{station}/logs/{scenario_a}-vs-{scenario_b}.log"},
+    # the review page's own path is config review_page (default results/review.html), its log beside the others
+    "review_run": {"log": "results/logs/review_run_{page}.log"},
 }
 
 # The inputs of the per-segment jobs: input name -> (rule, output key). The robot and the cell come

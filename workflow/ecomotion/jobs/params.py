@@ -7,7 +7,7 @@ whole geometry with the dynamics), the settings it uses; a job over the whole st
 prepared record (:func:`station_part`). It reads the robot and the cell from the content-addressed cell
 record of its digest, which the Snakemake process writes when it reads the workflow; no job has the
 prepared station as an input. So an edit reruns exactly the jobs whose definition it changes, in one
-run (README, "What is tracked"). The values are plain JSON (Snakemake stores and compares them).
+run (docs/workflow.md, "What is tracked"). The values are plain JSON (Snakemake stores and compares them).
 """
 
 from __future__ import annotations
@@ -108,6 +108,17 @@ def optimization_settings(p: PreparedStation) -> dict:
 def ocp_params(p: PreparedStation, sg: Segment, c_e: float) -> dict:
     """Optimisation of a velocity-tuned segment at one weight, with the solver cache and the settings."""
     return {**timing_params(p, sg, c_e), "cache_dir": CACHE_DIR, "settings": optimization_settings(p)}
+
+
+def track_params(p: PreparedStation, c_e: float) -> dict:
+    """Tracking of a station's optimised motions at one weight: the geometry and the dynamics they were
+    planned with, the payload (the station file's tool: the perturbations change it) and settings.tracking."""
+    tool = p.definition["tool"]
+    return {"geometry": p.geometry_digest, "c_e": float(c_e), "clearance_m": float(p.settings["clearance_m"]),
+            "segments": [sg.index for sg in p.segments()], **dynamics_params(p),
+            "payload": {"mass_kg": float(tool["mass_kg"]), "com": [float(c) for c in tool["com"]],
+                        "inertia_kgm2": [float(v) for v in tool["inertia_kgm2"]]},
+            "tracking": dict(p.settings.get("tracking") or {})}
 
 
 def prepare_params(p: PreparedStation) -> dict:

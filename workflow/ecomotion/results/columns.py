@@ -1,8 +1,9 @@
 """The columns of every table the workflow writes: name, type and meaning, each table in one place.
 
 Each is a :class:`~ecomotion.results.table.Table`, which makes every row of its table, the ok and the
-failed ones alike. The README lists the same columns (a test compares them). Joint columns are
-patterns: ``q*_rad`` is ``q1_rad``, ``q2_rad``, ... in the robot's joint order.
+failed ones alike. The docs list the same columns (docs/reports.md, and the pages of lines, cells, comparisons
+and tracking; a test compares them). Joint columns are patterns: ``q*_rad`` is ``q1_rad``, ``q2_rad``, ... in
+the robot's joint order.
 
 Nothing here imports pandas or pyarrow: the segment jobs write their rows with pyarrow
 (:mod:`ecomotion.results.io`), the report jobs with pandas.
@@ -11,6 +12,8 @@ Nothing here imports pandas or pyarrow: the segment jobs write their rows with p
 from __future__ import annotations
 
 from .table import table as _table
+from .program_columns import REPLAY
+from .tracking_columns import GAINS, TRACKING, TRACKING_STATION
 
 # -- per segment (the jobs plan_path, tune_velocity, solve_ocp) ------------------------------------
 PLAN_STATS = _table(
@@ -395,37 +398,40 @@ CELL = _table(
     ("meetings_time_s", "float", "wall time of finding the meetings [s]"),
 )
 
-# -- robot programs (the job export_program: ecomotion.export.program) -----------------------------
-REPLAY = _table(
-    "program/ce<c_e>/replay.parquet",
-    ("c_e", "float", "the weight of the cycle's motions (the optimised motion at it, else the velocity-tuned)"),
-    ("format", "str", "rapid (ABB RAPID, MoveAbsJ \\T), urscript (servoj stream) or ros2 (trajectory_msgs/JointTrajectory)"),
-    ("piece", "int", "the piece of the cycle's timeline (0, 1, ...; -1: the whole cycle)"),
-    ("block", "int", "its block: the segment it belongs to (a wait: the segment after it; -1: the whole cycle)"),
-    ("segment", "str", "the segment (seg00, ...; empty for the whole cycle)"),
-    ("kind", "str", "move, approach, weld, depart or wait; cycle for the whole cycle"),
-    ("label", "str", "the move (from -> to), the weld, or where the robot waits"),
-    ("method", "str", "optimized or velocity_tuned (the motion's), standing (weld dwell, wait)"),
-    ("start_s", "float", "the piece's planned start in the cycle [s]"),
-    ("planned_s", "float", "its planned duration (the whole cycle's for the cycle row) [s]"),
-    ("replayed_s", "float", "its duration as the controller runs the program [s]"),
-    ("targets", "int", "what the program gives the controller for it: servoj setpoints, MoveAbsJ targets, trajectory points"),
-    ("move_s", "float", "the time per setpoint, MoveAbsJ move or point (median) [s]"),
-    ("deviation_rad", "float", "largest joint deviation of the replay from the planned motion (1 ms samples and the program's knots; servoj: at its setpoints) [rad]"),
-    ("tolerance_rad", "float", "the deviation the format allows (its settings) [rad]"),
-    ("deviation_joint", "str", "the joint of the largest deviation"),
-    ("deviation_at_s", "float", "where in the piece [s]"),
-    ("tcp_deviation_m", "float", "largest distance of the replay's TCP from the planned TCP [m]"),
-    ("min_clearance_m", "float", "smallest clearance of the replay, sampled every 1 mm of robot motion (the tip's contact exempt at the welds, as the moves') [m]"),
-    ("clearance_pair", "str", "the two closest bodies there"),
-    ("clearance_samples", "int", "clearance queries of the replay [-]"),
-    ("velocity_ratio", "float", "largest |qd| / qd_max of the replay [-]"),
-    ("torque_ratio", "float", "largest |u| / u_max of the replay (RNEA with the drive model) [-]"),
-    ("torque_rate_ratio", "float", "largest |rate| / rho of the replay's gearbox torque at the planned profile's times (empty without a limit) [-]"),
-    ("status", "str", "ok (replayed within the tolerance, clearance and limits held) or refused"),
-    ("reason", "str", "why it was refused (empty otherwise); the cycle row names the first refused piece"),
+# -- two station results side by side (compare_scenarios; ecomotion.report.compare) ------------------------
+_SIDE = [(f"{s}_{n}", k, f"{m} in {s.upper()}") for s in ("a", "b") for n, k, m in (
+    ("status", "str", "the row's status (cycle rows: complete or incomplete; missing: no such row)"),
+    ("valid", "bool", "the motion exists and passed its checks (cycle rows: complete)"),
+    ("travel_time_s", "float", "travel time (cycle rows: between the welds, summed) [s]"),
+    ("energy_nm2s", "float", "integral of u^T u dt [N^2 m^2 s]"),
+    ("electrical_energy_j", "float", "electrical energy estimate [J]"),
+    ("min_clearance_m", "float", "smallest clearance (cycle rows: over the segments) [m]"),
+    ("peak_torque_ratio", "float", "largest |u| / u_max (cycle rows: over the segments) [-]"),
+    ("cycle_time_s", "float", "cycle time with approach/depart, process and fixed time (cycle rows only) [s]"))]
+COMPARISON = _table(
+    "comparisons/<station>/<a>-vs-<b>/comparison.parquet",
+    ("c_e", "float", "energy weight (of both sides; a weight only one side swept has the other's columns empty)"),
+    ("method", "str", "velocity_tuned or optimized"),
+    ("start", "str", "the segment's start (cycle: the row of the whole cycle)"),
+    ("end", "str", "the segment's end (empty on cycle rows)"),
+    ("segment", "int", "segment index in A (in B where A has no such segment; -1: the whole cycle)"),
+    ("b_segment", "int", "segment index in B (-1: the whole cycle, -2: B has no such segment)"),
+    *_SIDE,
+    ("travel_time_change_pct", "float", "B against A [%]"),
+    ("energy_change_pct", "float", "B against A, integral of u^T u dt [%]"),
+    ("electrical_energy_change_pct", "float", "B against A, electrical energy [%]"),
+    ("cycle_time_change_pct", "float", "B against A, cycle time (cycle rows only) [%]"),
+    ("status_changed", "bool", "the two statuses differ"),
+)
+COMPARISON_INPUTS = _table(
+    "comparisons/<station>/<a>-vs-<b>/inputs.parquet",
+    ("item", "str",
+     "an input that differs: a path into the prepared record (overrides, definition: the station file as checked "
+     "with the scenario applied, digests, files, motors, settings.dynamics)"),
+    ("a", "str", "its value in A, as JSON (empty: A has no such entry)"),
+    ("b", "str", "its value in B, as JSON"),
 )
 
 TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, LINE, SAMPLES,
           MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL,
-          REPLAY)
+          COMPARISON, COMPARISON_INPUTS, TRACKING, GAINS, TRACKING_STATION, REPLAY)
