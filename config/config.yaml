@@ -28,4 +28,4 @@ lines: []
 program:
   ros2: {rate_hz: 500.0, tolerance_rad: 1.0e-4}
   urscript: {period_s: 0.002, lookahead_time_s: 0.03, gain: 2000, tolerance_rad: 1.0e-4}
-  rapid: {tolerance_rad: 1.0e-3, min_move_s: 0.02, max_move_s: 0.2}
+  rapid: {min_move_s: 0.02, max_move_s: 0.2, max_stretch: 1.5}

@@ -298,7 +298,7 @@ def _rows(rows, fmt):
     return [r for r in rows if r["format"] == fmt]
 
 
-@pytest.mark.parametrize("case, fmt, tol", [("irb", "rapid", 1e-3), ("irb", "ros2", 1e-4),
+@pytest.mark.parametrize("case, fmt, tol", [("irb", "rapid", None), ("irb", "ros2", 1e-4),
                                             ("ur", "urscript", 1e-4), ("ur", "ros2", 1e-4)])
 def test_a_round_trip_reproduces_the_planned_cycle(case, fmt, tol, request):
     folder, rows, lines = request.getfixturevalue(f"{case}_programs")
@@ -308,7 +308,8 @@ def test_a_round_trip_reproduces_the_planned_cycle(case, fmt, tol, request):
     bad = [(r["piece"], r["reason"]) for r in rs if r["status"] != "ok"]
     assert not bad, bad
     cycle = rs[-1]
-    assert cycle["deviation_rad"] <= tol
+    assert cycle["deviation_rad"] <= (tol or cycle["tolerance_rad"])  # RAPID: its interpolation bound
+    assert all(r["deviation_rad"] <= r["tolerance_rad"] for r in rs)
     if fmt == "urscript":
         assert cycle["deviation_rad"] < 1e-7  # the setpoints are the plan's, to the written digits
     assert cycle["min_clearance_m"] >= st.settings.clearance_m - 1e-6
@@ -327,6 +328,109 @@ def test_a_refused_format_carries_no_programs_name(irb, tmp_path):
     assert lines[0].startswith("tiny c_e=0: ROS 2 refused: seg00 move home -> left: deviation")
     assert not (tmp_path / "ros2").exists() and not (tmp_path / "program.mcap").exists()
     assert (tmp_path / "ros2.refused" / "cycle.yaml").exists() and (tmp_path / "program.mcap.refused").exists()
+
+
+# -- RAPID's moves slowed where their replay would leave the limits -----------------------------------
+@pytest.fixture(scope="module")
+def at_limits(irb):
+    """The tiny station's move over the wall at its time-optimal pace (at its velocity and torque limits), as
+    a one-piece cycle: RAPID's blends of some move counts leave the limits at the planned times."""
+    st, _, _ = irb
+    qa, qb = st.approaches[0].q, st.approaches[1].q
+    blk = timeline.block(st.name, 0, "seg01", "left -> right", _tuned(st.robot, [qa, _via(st), qb], st.settings.N),
+                         None, "velocity_tuned")
+    tl = timeline.timeline(timeline.Cycle(st.name, (blk,), qa))
+    return st, tl, tl.pieces[0]
+
+
+def _module(st, piece, P, T, tmp_path):
+    from ecomotion.export import program
+
+    names = st.robot.joint_names
+    text = rapid.write([], rapid.to_degrees(piece.q, names)[0], [(piece.index, piece.name, (
+        "moves", rapid.to_degrees(P, names), round(T, rapid.TIME_DIGITS)))], program._tool(st.robot, {}))
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    (tmp_path / "cycle.mod").write_text(text)
+    return tmp_path
+
+
+def test_rapid_slows_a_piece_at_its_limits_by_the_smallest_stretch_that_holds_them(at_limits, tmp_path):
+    from ecomotion.export import program
+
+    st, tl, piece = at_limits
+    ctx = Context.of_station(st)
+    s = Settings()
+    tol = program.rapid_tolerance(piece, s)
+    strict = dataclasses.replace(ctx, limit_tol=0.0)
+    r = st.robot
+    M = math.ceil(piece.duration_s / s.rapid_max_move_s)
+    while True:  # the writer's move counts: the first whose free fit keeps the tolerance but not the limits
+        P, T = rapid.place_targets(piece.trajectory, M)
+        at_plan = program.check_piece(strict, piece, program._blended(P, T), tol, clearance=False)
+        if at_plan["failed"] and not set(at_plan["failed"]) - program.LIMITS:
+            break
+        M = max(M + 1, math.ceil(M * 1.25))
+        assert piece.duration_s / M >= s.rapid_min_move_s
+    f = program._stretch(ctx, piece, P, T, tol, s)
+    assert 1.0 < f < 1.2
+    at = program.check_piece(strict, piece.stretched(f, r.model, r.friction), program._blended(P, T, f), tol)
+    assert at["status"] == "ok", at["reason"]
+    less = f - 2 * program.STRETCH_TOL  # a little less is not enough: the smallest
+    below = program.check_piece(strict, piece.stretched(less, r.model, r.friction), program._blended(P, T, less), tol,
+                                clearance=False)
+    assert {"velocity", "torque", "torque_rate"} & set(below["failed"])
+    # the module with the moves slowed: its replay holds the limits, the row says by how much and what it costs
+    rows, cycle = program.replay_rapid(ctx, tl, s, _module(st, piece, P, T * f, tmp_path / "slow"), _info(st))
+    assert rows[0]["status"] == "ok" and cycle["status"] == "ok", (rows[0]["reason"], cycle["reason"])
+    assert rows[0]["stretch"] == pytest.approx(f, abs=1e-5)
+    assert cycle["replayed_s"] == pytest.approx(f * piece.duration_s, abs=1e-5) and cycle["stretch"] == rows[0]["stretch"]
+    assert rows[0]["deviation_rad"] <= rows[0]["tolerance_rad"]
+    assert rows[0]["min_clearance_m"] >= st.settings.clearance_m - 1e-6
+    # at the planned times it is refused for the limits; a cell's robot is not slowed (its schedule's times
+    # keep it clear of the other robot)
+    rows, cycle = program.replay_rapid(ctx, tl, s, _module(st, piece, P, T, tmp_path / "fast"), _info(st))
+    assert rows[0]["stretch"] == 1.0 and re.search(r"(velocity|torque) \d", rows[0]["reason"]), rows[0]["reason"]
+    cell = dataclasses.replace(tl, scheduled=True)
+    rows, cycle = program.replay_rapid(ctx, cell, s, tmp_path / "slow", _info(st))
+    assert rows[0]["status"] == "refused" and "a cell's robot keeps its schedule's times" in rows[0]["reason"]
+    # the writer: the fewest moves within the tolerance and the clearance, slowed no more than this fit needs
+    P2, T2, f2 = program._rapid_moves(ctx, piece, s)
+    assert 1.0 <= f2 <= f + program.STRETCH_TOL
+
+
+def test_rapids_tolerance_is_its_interpolation_bound():
+    """A bang-bang move whose switch falls where two blend windows meet is followed exactly, one whose switch
+    falls inside a window by at most the bound, (a_hi - a_lo) w^2 / 8 of the window width w."""
+    from ecomotion.dynamics.trajectory import MidpointTrajectory
+
+    N, D, a = 24, 0.6, np.array([3.0])
+
+    def bang(switch):
+        t = np.linspace(0, D, N + 1)[:, None]
+        v_s = a * switch
+        q = np.where(t < switch, 0.5 * a * t ** 2, 0.5 * a * switch ** 2 + v_s * (t - switch)
+                     - 0.5 * a * switch / (D - switch) * (t - switch) ** 2)
+        qd = np.where(t < switch, a * t, v_s - a * switch / (D - switch) * (t - switch))
+        k = int(round(switch / (D / N)))
+        qdd = np.vstack([np.tile(a, (k, 1)), np.tile(-a * switch / (D - switch), (N - k, 1))])
+        return MidpointTrajectory(np.array([D / N]), N, q, qd, qdd, np.zeros((N, 1)))
+
+    # moves of 0.15 s: blend windows 0-0.075, 0.075-0.225, ..., targets at their centres (0.15, 0.3, ...)
+    for switch in (0.225, 0.25, 0.30):  # a window's edge, inside a window, at a target
+        moves = 4
+        traj = bang(switch)
+        P, T = rapid.place_targets(traj, moves)
+        m = controllers.BlendedMoves(P[0], [("move", P[k], T, k == moves) for k in range(1, moves + 1)])
+        ts = np.linspace(0, D, 601)
+        from ecomotion.dynamics.motion import of_trajectory
+
+        dev = np.abs(m.sample(ts)[0] - of_trajectory(traj).sample(ts)[0]).max()
+        bound = rapid.interpolation_bound(traj, [T] * moves)[0]
+        assert dev <= bound
+        if switch == 0.225:  # every window at one constant acceleration: followed exactly
+            assert bound == pytest.approx(math.radians(1e-4)) and dev < 1e-9
+        else:
+            assert bound > 100 * math.radians(1e-4)
 
 
 # -- coarsened programs that cut the corner over the wall are refused -----------------------------------

@@ -168,9 +168,9 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          tolerance_rad: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: "Largest joint deviation of the controller's blended moves from the plan [rad]."}
           min_move_s: {type: number, exclusiveMinimum: 0, default: 0.02, description: "Shortest MoveAbsJ move the targets may be spaced at [s]; a piece that needs shorter moves is refused."}
           max_move_s: {type: number, exclusiveMinimum: 0, default: 0.2, description: "Longest MoveAbsJ move (the spacing tried first) [s]."}
+          max_stretch: {type: number, minimum: 1, default: 1.5, description: "Largest factor by which the MoveAbsJ \\T of a piece may be slowed so that its replay holds the velocity, torque and torque-rate limits; beyond it the piece is refused."}
   compare:
     type: array
     description: >-

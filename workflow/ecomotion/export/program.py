@@ -14,7 +14,7 @@ from __future__ import annotations
 import logging
 import math
 import shutil
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -40,9 +40,9 @@ class Settings:
     servo_lookahead_s: float = 0.03
     servo_gain: float = 2000.0
     servo_tolerance_rad: float = 1e-4
-    rapid_tolerance_rad: float = 1e-3
     rapid_min_move_s: float = 0.02
     rapid_max_move_s: float = 0.2
+    rapid_max_stretch: float = 1.5
 
     @classmethod
     def of(cls, program: dict) -> "Settings":
@@ -51,8 +51,8 @@ class Settings:
         return cls(float(r.get("rate_hz", d.ros2_rate_hz)), float(r.get("tolerance_rad", d.ros2_tolerance_rad)),
                    float(u.get("period_s", d.servo_period_s)), float(u.get("lookahead_time_s", d.servo_lookahead_s)),
                    float(u.get("gain", d.servo_gain)), float(u.get("tolerance_rad", d.servo_tolerance_rad)),
-                   float(s.get("tolerance_rad", d.rapid_tolerance_rad)), float(s.get("min_move_s", d.rapid_min_move_s)),
-                   float(s.get("max_move_s", d.rapid_max_move_s)))
+                   float(s.get("min_move_s", d.rapid_min_move_s)), float(s.get("max_move_s", d.rapid_max_move_s)),
+                   float(s.get("max_stretch", d.rapid_max_stretch)))
 
 
 @dataclass(frozen=True)
@@ -71,18 +71,23 @@ def _header(info: Info, what: str) -> list[str]:
             "replayed by ecomotion and checked against the planned motion (replay.parquet, replay.txt)"]
 
 
-def _row(piece, fmt: str, c_e: float, replayed_s: float, targets: int, move_s: float, tol: float, check: dict) -> dict:
+def _row(piece, fmt: str, c_e: float, replayed_s: float, targets: int, move_s: float, check: dict,
+         stretch: float = 1.0) -> dict:
+    check = {k: v for k, v in check.items() if k != "failed"}
     return dict(c_e=c_e, format=fmt, piece=piece.index, block=piece.block, segment=piece.segment, kind=piece.kind,
                 label=piece.label, method=piece.method, start_s=piece.start_s, planned_s=piece.duration_s,
-                replayed_s=replayed_s, targets=targets, move_s=move_s, tolerance_rad=tol, **check)
+                replayed_s=replayed_s, stretch=stretch, targets=targets, move_s=move_s, **check)
 
 
 def _cycle_row(fmt: str, tl, c_e: float, replayed_s: float, tol: float, rows: list[dict], cycle_tol_s: float,
                problems: list[str]) -> dict:
-    """The whole cycle: the pieces' worst values, the cycle time, and the first refusal."""
+    """The whole cycle: the pieces' worst values, the cycle time (against the plan's and what the pieces'
+    stretches add to it), and the first refusal."""
     bad = [r for r in rows if r["status"] != "ok"]
-    if abs(replayed_s - tl.duration_s) > cycle_tol_s:
-        problems = problems + [f"cycle time {replayed_s:.4f} s against {tl.duration_s:.4f} s planned"]
+    added = float(sum(r["replayed_s"] - r["planned_s"] for r in rows if r.get("stretch", 1.0) > 1.0))
+    if abs(replayed_s - tl.duration_s - added) > cycle_tol_s:
+        problems = problems + [f"cycle time {replayed_s:.4f} s against {tl.duration_s:.4f} s planned"
+                               + (f" and {added:.4f} s of stretches" if added else "")]
     if bad:
         problems = [f"{bad[0]['segment']} {bad[0]['kind']} {bad[0]['label']}: {bad[0]['reason']}"
                     + (f" (and {len(bad) - 1} more pieces)" if len(bad) > 1 else "")] + problems
@@ -91,6 +96,7 @@ def _cycle_row(fmt: str, tl, c_e: float, replayed_s: float, tol: float, rows: li
     low = min(rows, key=lambda r: r["min_clearance_m"]) if rows else {}
     return dict(c_e=c_e, format=fmt, piece=-1, block=-1, segment="", kind="cycle", label=tl.robot, method="",
                 start_s=0.0, planned_s=tl.duration_s, replayed_s=replayed_s,
+                stretch=max((r.get("stretch", 1.0) for r in rows), default=1.0),
                 targets=int(sum(r["targets"] for r in rows)), move_s=worst("move_s", min), tolerance_rad=tol,
                 deviation_rad=worst("deviation_rad"), deviation_joint=dev.get("deviation_joint", ""),
                 deviation_at_s=dev.get("start_s", 0.0) + dev.get("deviation_at_s", 0.0),
@@ -161,8 +167,7 @@ def replay_ros2(ctx: Context, tl, s: Settings, folder: Path, info: Info) -> tupl
             problems.append(f"ros2/{f.name}: not the cycle's points of piece {p.index}")
         dur = float(pa["time"][-1])
         chk = check_piece(ctx, p, Window(model, offset, dur), s.ros2_tolerance_rad)
-        rows.append(_row(p, "ros2", info.c_e, dur, len(pa["time"]), float(np.median(np.diff(pa["time"]))),
-                         s.ros2_tolerance_rad, chk))
+        rows.append(_row(p, "ros2", info.c_e, dur, len(pa["time"]), float(np.median(np.diff(pa["time"]))), chk))
         offset += dur
     return rows, _cycle_row("ros2", tl, info.c_e, float(arr["time"][-1]), s.ros2_tolerance_rad, rows, 1e-6, problems)
 
@@ -200,31 +205,87 @@ def replay_urscript(ctx: Context, tl, s: Settings, folder: Path, info: Info) -> 
         chk = check_piece(ctx, p, Window(stream, p.start_s, p.duration_s), s.servo_tolerance_rad, at_knots=True)
         t = periods_of.get(p.index, np.zeros(0))
         rows.append(_row(p, "urscript", info.c_e, float(t.sum()), len(t), float(np.median(t)) if len(t) else math.nan,
-                         s.servo_tolerance_rad, chk))
+                         chk))
     return rows, _cycle_row("urscript", tl, info.c_e, stream.duration, s.servo_tolerance_rad, rows,
                             s.servo_period_s + 1e-9, problems)
 
 
 # -- RAPID ----------------------------------------------------------------------------------------
-def _rapid_moves(ctx: Context, p, s: Settings) -> tuple[np.ndarray, float]:
-    """The targets of a moving piece: the fewest evenly timed moves (no longer than max_move_s) whose replay
-    keeps the deviation, the limits and the clearance (each count the free fit first, then where the limits
-    break the fit within the plan's range, :func:`.rapid.place_targets`); if none with moves of
-    min_move_s or more does, the densest (its replay refuses it)."""
+LIMITS = {"velocity", "torque", "torque_rate"}  # what slowing a piece's moves down mends
+STRETCH_TOL = 1e-4  # the bisection of a stretch stops this close to the smallest that holds [-]
+
+
+def rapid_tolerance(p, s: Settings) -> np.ndarray:
+    """Per joint, the deviation a piece's RAPID replay may have from its plan: the interpolation bound
+    (:func:`.rapid.interpolation_bound`) of the densest moves the settings allow, as many as fit in the
+    piece at ``min_move_s`` or more each; the plan's and the settings', not the program's (a coarser
+    program gets no looser tolerance)."""
+    M = max(2, math.floor(p.duration_s / s.rapid_min_move_s + 1e-9))
+    return rapid.interpolation_bound(p.trajectory, [p.duration_s / M] * M)
+
+
+def _blended(P: np.ndarray, T: float, stretch: float = 1.0) -> BlendedMoves:
+    M = len(P) - 1
+    return BlendedMoves(P[0], [("move", P[k], T * stretch, k == M) for k in range(1, M + 1)])
+
+
+def _stretch(ctx: Context, p, P: np.ndarray, T: float, tol: np.ndarray, s: Settings) -> float:
+    """The smallest factor (bisection to :data:`STRETCH_TOL`) by which the moves' \\T of one piece must grow
+    for the replay to hold the velocity, torque and torque-rate limits (compared with the plan slowed as
+    much: the same path, so the deviation and the clearance do not change): the velocity and the torque
+    within the limits themselves or the plan's own dense ratio, without the verdict's tolerance (that is
+    for the plan's and the replay's sampling, not for a program that is slowed anyway); inf if not even
+    ``max_stretch`` does."""
+    robot = ctx.robot
+    strict = replace(ctx, limit_tol=0.0)
+
+    def holds(f):
+        chk = check_piece(strict, p.stretched(f, robot.model, robot.friction), _blended(P, T, f), tol, clearance=False)
+        return not LIMITS & set(chk["failed"])
+
+    lo, hi = 1.0, s.rapid_max_stretch
+    if not holds(hi):
+        return math.inf
+    while hi - lo > STRETCH_TOL:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if holds(mid) else (mid, hi)
+    return math.ceil(hi / STRETCH_TOL) * STRETCH_TOL
+
+
+def _rapid_moves(ctx: Context, p, s: Settings, stretch_ok: bool = True) -> tuple[np.ndarray, float, float]:
+    """(targets, move time, stretch) of a moving piece: the fewest evenly timed moves (no longer than
+    max_move_s, no shorter than min_move_s) whose replay stays within :func:`rapid_tolerance` and the
+    clearance. Each count tries the free fit of the targets
+    and the fit within the plan's range (:func:`.rapid.place_targets`); where neither holds the limits at
+    the planned times, the one that needs the smaller stretch has its moves slowed by it
+    (:func:`_stretch`; not for a cell's robot, ``stretch_ok`` False). If no count does, the densest
+    (its replay refuses it). The limits are the limits themselves here (or the plan's own dense ratio),
+    without the verdict's tolerance."""
     D = p.duration_s
     M = max(2, math.ceil(D / s.rapid_max_move_s))
+    robot = ctx.robot
+    strict = replace(ctx, limit_tol=0.0)  # as _stretch: the program aims at the limits themselves
+    tol = rapid_tolerance(p, s)
     while True:
+        best = None
         for within in (False, True):
             P, T = rapid.place_targets(p.trajectory, M, within)
-            motion = BlendedMoves(P[0], [("move", P[k], T, k == M) for k in range(1, M + 1)])
-            quick = check_piece(ctx, p, motion, s.rapid_tolerance_rad, clearance=False)
-            if quick["status"] == "ok" and check_piece(ctx, p, motion, s.rapid_tolerance_rad)["status"] == "ok":
-                return P, T
-            if "velocity" not in quick["reason"] and "torque" not in quick["reason"]:
-                break  # the fit within the plan's range only helps with the limits
+            quick = check_piece(strict, p, _blended(P, T), tol, clearance=False)
+            if set(quick["failed"]) - LIMITS:
+                continue  # the deviation or the range: a denser count, not a stretch
+            f = 1.0 if not quick["failed"] else _stretch(ctx, p, P, T, tol, s) if stretch_ok else math.inf
+            if best is None or f < best[2]:
+                best = (P, T, f)
+            if f == 1.0:
+                break
+        if best is not None and math.isfinite(best[2]):
+            P, T, f = best
+            full = check_piece(ctx, p.stretched(f, robot.model, robot.friction), _blended(P, T, f), tol)
+            if full["status"] == "ok":
+                return P, T, f
         nxt = max(M + 1, math.ceil(M * 1.25))
-        if D / nxt < s.rapid_min_move_s:
-            return P, T
+        if D / nxt < s.rapid_min_move_s:  # none holds: the densest, unstretched (its replay refuses it)
+            return (best[0], best[1], 1.0) if best is not None else (P, T, 1.0)
         M = nxt
 
 
@@ -243,8 +304,9 @@ def write_rapid(ctx: Context, tl, s: Settings, folder: Path, info: Info) -> None
     bodies = []
     for p in tl.pieces:
         if p.moving:
-            P, T = _rapid_moves(ctx, p, s)
-            bodies.append((p.index, p.name, ("moves", rapid.to_degrees(P, names, info.locked_deg), T)))
+            P, T, f = _rapid_moves(ctx, p, s, stretch_ok=not tl.scheduled)
+            bodies.append((p.index, p.name + (f" (moves slowed x{f:.4f})" if f > 1.0 else ""),
+                           ("moves", rapid.to_degrees(P, names, info.locked_deg), round(T * f, rapid.TIME_DIGITS))))
         else:
             bodies.append((p.index, p.name, ("wait", p.duration_s)))
     head = _header(info, "as MoveAbsJ \\T moves (rax_1..rax_6 [deg] = joint_1..joint_6 [rad] * 180/pi)")
@@ -254,7 +316,11 @@ def write_rapid(ctx: Context, tl, s: Settings, folder: Path, info: Info) -> None
 
 
 def replay_rapid(ctx: Context, tl, s: Settings, folder: Path, info: Info) -> tuple[list[dict], dict]:
-    """Read cycle.mod back, rebuild every piece's blended moves from the robot's position and check it."""
+    """Read cycle.mod back, rebuild every piece's blended moves from the robot's position and check it: a
+    piece whose moves last longer than planned (a stretch) against its plan slowed as much, within
+    :func:`rapid_tolerance`. A stretch beyond max_stretch,
+    a cell robot's stretch (its schedule's times keep it clear of the other robots) and a piece faster
+    than planned are refused."""
     names = list(info.joint_names)
     start, rp = rapid.read((folder / "cycle.mod").read_text())
     problems = []
@@ -266,20 +332,35 @@ def replay_rapid(ctx: Context, tl, s: Settings, folder: Path, info: Info) -> tup
         steps = [("move", rapid.from_degrees(st[1], names)[0], st[2], st[3]) if st[0] == "move" else st
                  for st in by_index.get(p.index, [])]
         motion = BlendedMoves(q, steps)
-        chk = check_piece(ctx, p, motion, s.rapid_tolerance_rad)
+        moves = [st[2] for st in steps if st[0] == "move"]
+        f = motion.duration / p.duration_s if p.moving and p.duration_s > 0 else 1.0
+        f = 1.0 if abs(f - 1.0) <= 1e-6 * (len(moves) + 1) / max(p.duration_s, 1e-9) else f  # the \\T's digits
+        tol = rapid_tolerance(p, s) if p.moving else \
+            np.full(len(names), math.radians(10.0 ** -rapid.DEG_DIGITS))  # standing: the written digits
+        chk = check_piece(ctx, p.stretched(max(f, 1.0), robot.model, robot.friction), motion, tol)
+        extra = []
+        if f < 1.0:
+            extra.append(f"{f:.4f} of the planned time (faster than planned)")
+        elif f > s.rapid_max_stretch + STRETCH_TOL:
+            extra.append(f"moves slowed x{f:.4f}, beyond max_stretch {s.rapid_max_stretch:g}")
+        elif f > 1.0 and tl.scheduled:
+            extra.append(f"moves slowed x{f:.4f}: a cell's robot keeps its schedule's times")
+        if extra:
+            chk["status"] = "refused"
+            chk["reason"] = "; ".join([x for x in (chk["reason"],) if x] + extra)
         targets = np.array([st[1] for st in steps if st[0] == "move"]).reshape(-1, len(names))
         beyond = np.maximum(robot.q_lower - targets, targets - robot.q_upper).max(initial=-np.inf)
         if beyond > 1e-9:
             chk["status"] = "refused"
             chk["reason"] = "; ".join(x for x in (chk["reason"], f"a target beyond the joint range by {beyond:.2e} rad")
                                       if x)
-        moves = [st[2] for st in steps if st[0] == "move"]
         rows.append(_row(p, "rapid", info.c_e, motion.duration, len(moves), float(np.median(moves)) if moves else math.nan,
-                         s.rapid_tolerance_rad, chk))
+                         chk, f))
         total += motion.duration
         q = motion.end
     n_moves = sum(r["targets"] for r in rows)
-    return rows, _cycle_row("rapid", tl, info.c_e, total, s.rapid_tolerance_rad, rows,
+    tol = max((r["tolerance_rad"] for r in rows if r["targets"]), default=math.nan)
+    return rows, _cycle_row("rapid", tl, info.c_e, total, tol, rows,
                             1e-6 * (n_moves + len(rows)), problems)
 
 

@@ -194,6 +194,33 @@ def _within(c, m, knots, T, moves, H, rhs, e, dq) -> None:
         c[:, i] = res.x
 
 
+def interpolation_bound(traj, move_times) -> np.ndarray:
+    """Per joint, the deviation [rad] the blended moves of ``move_times`` [s] (one rest-to-rest run) may have
+    from the planned motion ``traj``: the interpolation error of the controller model, the tolerance of
+    its replay. The model's acceleration is one constant over each blend window (from the middle of one
+    move to the middle of the next, the first and last from the run's ends), the plan's varies there
+    over [a_lo, a_hi]: a constant-acceleration arc that has the plan's position and velocity at the
+    window's centre leaves it by at most (a_hi - a_lo) w^2 / 8 over a window of width w. The bound is
+    the largest of that over the run's windows (the fit couples neighbouring windows), plus one unit of
+    the written digits (:data:`DEG_DIGITS`). A plan whose acceleration switches only where the model's
+    windows meet is followed exactly (its bound is the rounding), one that switches inside a window by
+    about half the bound (a switch at a target: (a_hi - a_lo) w^2 / 16); moves of the same time T in a
+    run give windows of T (the ends T / 2)."""
+    from ..dynamics.motion import of_trajectory
+
+    T = np.asarray(move_times, float)
+    ends = np.concatenate([[0.0], np.cumsum(T)])
+    scale = traj.duration / ends[-1]  # a run stretched in time: the same path, its plan on the same scale
+    knots = np.concatenate([[0.0], 0.5 * (ends[:-1] + ends[1:]), [ends[-1]]]) * scale
+    m = of_trajectory(traj)
+    out = np.zeros(traj.q.shape[1])
+    for a, b in zip(knots[:-1], knots[1:]):
+        k0, k1 = int(m._k(a + 1e-12)), int(m._k(max(b - 1e-12, 0.0)))
+        acc = m.a[k0:k1 + 1]
+        out = np.maximum(out, (acc.max(axis=0) - acc.min(axis=0)) * (b - a) ** 2 / 8.0)
+    return out + math.radians(10.0 ** -DEG_DIGITS)
+
+
 # -- the program text -------------------------------------------------------------------------
 def _jointtarget(deg: np.ndarray) -> str:
     ax = ",".join(f"{x:.{DEG_DIGITS}f}" for x in deg)

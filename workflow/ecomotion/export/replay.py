@@ -200,11 +200,13 @@ def rate_ratio(robot, traj, sample, width: float, per_interval: int = 8) -> floa
     return float(np.max(r, initial=0.0))
 
 
-def check_piece(ctx: Context, piece, replayed, tolerance_rad: float, at_knots: bool = False,
+def check_piece(ctx: Context, piece, replayed, tolerance_rad, at_knots: bool = False,
                 clearance: bool = True) -> dict:
     """The replay of one piece against its plan: the columns of :data:`~ecomotion.results.columns.REPLAY`
-    from ``deviation_rad`` to ``reason`` (module docstring). ``replayed``: the controller's motion of
-    the piece in its own time (``duration``, ``knots``, ``sample``); ``clearance`` False: without the
+    from ``deviation_rad`` to ``reason`` (module docstring), and ``failed``, the kinds of what it broke
+    (deviation, clearance, velocity, torque, torque_rate, range; the callers drop it from the rows).
+    ``replayed``: the controller's motion of the piece in its own time (``duration``, ``knots``,
+    ``sample``); ``tolerance_rad``: one value or one per joint; ``clearance`` False: without the
     clearance (a quicker look while the program is made)."""
     robot = ctx.robot
     plan = piece.motion()
@@ -215,7 +217,10 @@ def check_piece(ctx: Context, piece, replayed, tolerance_rad: float, at_knots: b
     at = np.isin(times, np.clip(replayed.knots, 0.0, D)) if at_knots else np.ones(len(times), bool)
     dev = np.abs(q - qp)
     dev[~at] = 0.0
-    i, j = np.unravel_index(int(np.argmax(dev)), dev.shape)
+    tol = np.broadcast_to(np.asarray(tolerance_rad, float), (dev.shape[1],))
+    over = dev.max(axis=0) / tol  # the joint that uses most of its tolerance is the one reported
+    j = int(np.argmax(over)) if np.any(over > 1.0) else int(np.argmax(dev.max(axis=0)))
+    i = int(np.argmax(dev[:, j]))
     data = robot.model.createData()
     tcp = 0.0
     for k in np.nonzero(at)[0]:
@@ -241,23 +246,30 @@ def check_piece(ctx: Context, piece, replayed, tolerance_rad: float, at_knots: b
     out_of_range = float(np.max(np.maximum(robot.q_lower - q, q - robot.q_upper), initial=-np.inf))
     phi, pair, phi_at, samples = _clearance(ctx, piece, replayed.sample, times) if clearance else \
         (np.inf, ("", ""), 0.0, 0)
-    problems = []
-    if dev[i, j] > tolerance_rad:
-        problems.append(f"deviation {dev[i, j]:.2e} rad > {tolerance_rad:.0e} rad ({robot.joint_names[j]} at "
+    problems, failed = [], []
+    if dev[i, j] > tol[j]:
+        problems.append(f"deviation {dev[i, j]:.2e} rad > {tol[j]:.2e} rad ({robot.joint_names[j]} at "
                         f"{times[i]:.3f} s)")
+        failed.append("deviation")
     if phi < ctx.d_c - CLEARANCE_TOL_M:
         problems.append(f"clearance {phi * 1000:.2f} mm < d_c {ctx.d_c * 1000:.1f} mm at {phi_at:.3f} s "
                         f"({pair[0]} and {pair[1]})")
+        failed.append("clearance")
     if vr.max() > max(1.0, plan_vr) + ctx.limit_tol:
         problems.append(f"velocity {vr.max():.4f} of the limit (the plan's {plan_vr:.4f})")
+        failed.append("velocity")
     if tr.max() > max(1.0, plan_tr) + ctx.limit_tol:
         problems.append(f"torque {tr.max():.4f} of the limit (the plan's {plan_tr:.4f})")
+        failed.append("torque")
     if rate > 1 + RATE_TOL:
         problems.append(f"torque rate {rate:.4f} of the limit")
+        failed.append("torque_rate")
     if out_of_range > POSITION_TOL_RAD:
         problems.append(f"joint range left by {out_of_range:.2e} rad")
-    return {"deviation_rad": float(dev[i, j]), "deviation_joint": robot.joint_names[j] if dev[i, j] > 0 else "",
+        failed.append("range")
+    return {"deviation_rad": float(dev[i, j]), "tolerance_rad": float(tol[j]),
+            "deviation_joint": robot.joint_names[j] if dev[i, j] > 0 else "",
             "deviation_at_s": float(times[i]), "tcp_deviation_m": tcp, "min_clearance_m": float(phi),
             "clearance_pair": f"{pair[0]} and {pair[1]}" if pair[0] else "", "clearance_samples": int(samples),
             "velocity_ratio": float(vr.max()), "torque_ratio": float(tr.max()), "torque_rate_ratio": rate,
-            "status": "refused" if problems else "ok", "reason": "; ".join(problems)}
+            "status": "refused" if problems else "ok", "reason": "; ".join(problems), "failed": tuple(failed)}

@@ -144,6 +144,18 @@ class Piece:
         """The piece in words, for lines and tables: ``seg03 approach stud_04``."""
         return f"{self.segment} {self.kind} {self.label}"
 
+    def stretched(self, factor: float, model, friction=None) -> "Piece":
+        """The same path in ``factor`` times the time (a moving piece: its trajectory slowed uniformly,
+        :func:`~ecomotion.acceptance.retime.time_scale`, with the robot's ``model`` and ``friction``)."""
+        from dataclasses import replace
+
+        from ..acceptance.retime import time_scale
+
+        if not self.moving or factor == 1.0:
+            return self
+        return replace(self, end_s=self.start_s + factor * self.duration_s,
+                       trajectory=time_scale(model, self.trajectory, factor, friction))
+
 
 @dataclass(frozen=True)
 class Timeline:
@@ -152,6 +164,7 @@ class Timeline:
     robot: str
     pieces: tuple[Piece, ...]
     motion: Motion
+    scheduled: bool = False  # at the starts of a cell's schedule: its times keep it clear of the other robots
 
     @property
     def duration_s(self) -> float:
@@ -183,7 +196,7 @@ def timeline(cycle: Cycle, starts: list[float] | None = None) -> Timeline:
                                 np.asarray(q0, float)))
         parts.append(b.motion)
         t = s + b.duration
-    return Timeline(cycle.robot, tuple(pieces), mo.joined(parts))
+    return Timeline(cycle.robot, tuple(pieces), mo.joined(parts), starts is not None)
 
 
 def schedule_starts(rows, robot: str) -> list[float]:
