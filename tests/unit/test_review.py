@@ -184,3 +184,33 @@ def test_lines_and_cells_on_the_first_screen(station):
     assert all(r["method"] == "optimized" for r in rows) and len(rows) == 4  # two stations, two weights
     assert {r["pos"] for r in rows} == {1, 2}
     assert ">80.0<" in html  # the cell's closest robots in mm
+
+
+def _replay(ce, fmt, piece, status="ok", stretch=1.0, planned=1.0, reason=""):
+    return columns.REPLAY.row(c_e=ce, format=fmt, piece=piece, block=max(piece, -1),
+                              segment="" if piece < 0 else f"seg{piece:02d}", kind="cycle" if piece < 0 else "move",
+                              label="r" if piece < 0 else "a -> b", planned_s=planned, replayed_s=planned * stretch,
+                              stretch=stretch, targets=10, move_s=0.03, deviation_rad=1e-3, tolerance_rad=2e-3,
+                              deviation_joint="joint_4", tcp_deviation_m=1e-3, min_clearance_m=0.0115,
+                              velocity_ratio=0.99, torque_ratio=1.0, torque_rate_ratio=0.9, status=status, reason=reason)
+
+
+def test_the_robot_programs_section_has_each_cycle_and_every_refused_or_slowed_piece(station):
+    station.programs = pd.DataFrame([
+        _replay(0.0, "rapid", 0, stretch=1.02), _replay(0.0, "rapid", 1), _replay(0.0, "rapid", -1, stretch=1.02,
+                                                                                  planned=2.0),
+        _replay(0.0, "ros2", 0), _replay(0.0, "ros2", 1, "refused", reason="deviation 1e-3 rad > 1e-4 rad"),
+        _replay(0.0, "ros2", -1, "refused", planned=2.0, reason="seg01 move a -> b: deviation"),
+        _replay(1e-8, "rapid", 0), _replay(1e-8, "rapid", -1, planned=2.0)])
+    rows = review.program_rows(station)
+    assert [(r["c_e"], r["format"], r["piece"]) for r in rows] == [
+        (0.0, "rapid", -1), (0.0, "rapid", 0), (0.0, "ros2", -1), (0.0, "ros2", 1), (1e-8, "rapid", -1)]
+    html = review.station_section(station, "results/review.html", "")
+    assert "Robot programs: 2 of 3 whole-cycle programs accepted" in html
+    for header in ("Format", "Stretch", "Added [s]", "Deviation [rad]", "Tolerance [rad]", "Smallest clearance [mm]",
+                   "Torque / limit", "Reason"):
+        assert f">{header}</th>" in html, header
+    assert "ABB RAPID" in html and "whole cycle" in html and "+0.040" in html  # 2 s slowed by 2 %
+    assert len(re.findall(r'<tr class="bad">', html.split("Robot programs")[1])) == 2  # the refused rows
+    station.programs = None
+    assert "Robot programs" not in review.station_section(station, "results/review.html", "")

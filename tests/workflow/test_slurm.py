@@ -73,9 +73,9 @@ def test_slurm_run_gives_the_local_tables(slurm, tiny_run, tmp_path):
     ids = re.findall(r"submitted with SLURM jobid (\d+)", out)
     # the profile's one group, the station's report and Pareto plot (1); every other job alone:
     # prepare_station, approach_moves, 3 plans, 6 tunings, 6 optimisations, 3 collections, per weight
-    # plot_segments, plot_tcp, export_trajectory and track_trajectory (8), report_tracking, summarize_stations,
-    # review_run. 32 SLURM jobs for 33.
-    assert len(ids) == 32, out[-3000:]
+    # plot_segments, plot_tcp, export_trajectory, export_program and track_trajectory (10), report_tracking,
+    # summarize_stations, review_run. 34 SLURM jobs for 35.
+    assert len(ids) == 34, out[-3000:]
     r = subprocess.run(["squeue", "-h", "-t", "all", "-o", "%i %T", "-j", ",".join(ids)],
                        capture_output=True, text=True, timeout=30)
     states = dict(line.split() for line in r.stdout.splitlines())

@@ -257,6 +257,8 @@ rule review_run:
         moves=station_files("approach_moves", "table"),
         pareto=station_files("report_station", "pareto"),
         pareto_png=station_files("plot_pareto", "png"),
+        programs=[PATHS["export_program"]["replay"].format(station=s, scenario=sc, ce=layout.ce_label(w))
+                  for s, sc in STATIONS for w in PREPARED[(s, sc)].weights],
         lines=[PATHS["report_line"]["table"].format(line=name) for name in LINES],
         takt_png=[PATHS["report_line"]["png"].format(line=name) for name in LINES],
         cells=[PATHS["report_cell"]["cell"].format(cell=c, scenario=sc) for c, sc in CELLS],

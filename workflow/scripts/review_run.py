@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import pandas as pd
+
 from ecomotion.jobs.log import start_log
 from ecomotion.report.review import CellReview, LineReview, StationReview, review_page
 from ecomotion.results.io import read_table, write_text
@@ -11,10 +13,18 @@ def _png(f):
     return Path(f).read_bytes() if f and Path(f).is_file() else None
 
 
+def _programs(files):
+    frames = [read_table(f) for f in files]
+    frames = [f for f in frames if len(f)]
+    return pd.concat(frames, ignore_index=True) if frames else None
+
+
 def main(input, output, params, log):
     start_log(log)
+    programs = iter(input.programs)  # every station's weights in order
     stations = [StationReview(**p, totals=read_table(t), segments=read_table(s), moves=read_table(m),
-                              pareto=read_table(pt), pareto_png=_png(png))
+                              pareto=read_table(pt), pareto_png=_png(png),
+                              programs=_programs([next(programs) for _ in p["weights"]]))
                 for p, t, s, m, pt, png in zip(params.stations, input.stations, input.segments, input.moves,
                                                input.pareto, input.pareto_png)]
     lines = [LineReview(name, read_table(t), _png(png)) for name, t, png in zip(params.lines, input.lines,

@@ -6,7 +6,8 @@ velocity tuning per cycle [s] and per year [kWh, currency, t CO2]; then the line
 Below, per station: its Pareto figure, its cycle per weight, its segments ranked by travel time
 (clearance beside d_c, torque ratios, status, links to each segment's joint plot, and to the 3D
 playback of the weight's motion where the station's files name one)
-and its approach and depart moves. Tables in, one string out (:func:`review_page`): the job reads
+its approach and depart moves, and its robot programs (each format's replay of the whole cycle per
+weight, every refused and every slowed piece). Tables in, one string out (:func:`review_page`): the job reads
 the files, nothing here touches one.
 """
 
@@ -17,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..results.columns import CELL, LINE, MOVES, SEGMENTS, STATION
+from ..results.columns import CELL, LINE, MOVES, REPLAY, SEGMENTS, STATION
 from .cycle_time import PARTS
 from .html import Col, cycle_bar, esc, figure, finite, legend, link, num, page, relative, table
 from .tables import objective_energy, tradeoff, tradeoff_text
@@ -40,6 +41,7 @@ class StationReview:
     objective: str = "paper"
     links: dict = field(default_factory=dict)  # station_html, comparison, cspace, rate_limit: paths ('' none)
     weights: list = field(default_factory=list)  # per weight: c_e, segments (folder), tcp, export, playback (if any)
+    programs: pd.DataFrame | None = None  # program/ce<c_e>/replay.parquet of every weight, one after the other
 
     @property
     def anchor(self) -> str:
@@ -281,6 +283,45 @@ MOVE_COLS = [
 ]
 
 
+FORMATS = {"rapid": "ABB RAPID", "urscript": "URScript", "ros2": "ROS 2"}
+PROGRAM_COLS = [
+    _c(REPLAY, "Energy weight c_e", "c_e", "g"),
+    Col("Format", lambda r: FORMATS.get(r["format"], r["format"]), tip=_meaning(REPLAY, "format")),
+    Col("Piece", lambda r: "whole cycle" if r["piece"] < 0 else f"{r['segment']} {r['kind']} {r['label']}",
+        tip="the piece of the cycle (its segment, kind and move), or the whole cycle"),
+    _c(REPLAY, "Status", "status", cls=lambda r: "" if r["status"] == "ok" else "bad"),
+    _c(REPLAY, "Planned [s]", "planned_s", ".3f"),
+    _c(REPLAY, "Replayed [s]", "replayed_s", ".3f"),
+    Col("Added [s]", lambda r: r["replayed_s"] - r["planned_s"], _signed(".3f"),
+        "the cycle time the program adds to the plan (RAPID: its slowed pieces)"),
+    _c(REPLAY, "Stretch", "stretch", ".4f"),
+    _c(REPLAY, "Targets", "targets"),
+    Col("Move [ms]", lambda r: 1e3 * r["move_s"] if finite(r.get("move_s")) else np.nan, ".1f",
+        _meaning(REPLAY, "move_s")),
+    _c(REPLAY, "Deviation [rad]", "deviation_rad", ".2e"),
+    _c(REPLAY, "Tolerance [rad]", "tolerance_rad", ".2e"),
+    _c(REPLAY, "Joint", "deviation_joint"),
+    Col("TCP deviation [mm]", _mm("tcp_deviation_m"), ".2f", _meaning(REPLAY, "tcp_deviation_m")),
+    Col("Smallest clearance [mm]", _mm("min_clearance_m"), ".2f", _meaning(REPLAY, "min_clearance_m")),
+    _c(REPLAY, "Velocity / limit", "velocity_ratio", ".3f"),
+    _c(REPLAY, "Torque / limit", "torque_ratio", ".3f"),
+    _c(REPLAY, "Torque rate / limit", "torque_rate_ratio", ".3f"),
+    _c(REPLAY, "Reason", "reason", cls=lambda r: "w"),
+]
+
+
+def program_rows(st: StationReview) -> list[dict]:
+    """The robot programs' rows the page shows: each format's whole cycle per weight, then every refused
+    piece and every piece RAPID slowed (program/ce<c_e>/replay.parquet has every piece)."""
+    if st.programs is None or not len(st.programs):
+        return []
+    df = st.programs
+    stretch = df["stretch"] if "stretch" in df else pd.Series(1.0, index=df.index)
+    keep = (df["piece"] < 0) | (df["status"] != "ok") | (stretch.fillna(1.0) > 1.0)
+    df = df[keep].assign(cycle=df["piece"] >= 0)
+    return df.sort_values(["c_e", "format", "cycle", "piece"], kind="stable").drop(columns="cycle").to_dict("records")
+
+
 def report_tip(report: str) -> str:
     return f"written after the run by snakemake --report {report} (the make targets do)"
 
@@ -323,6 +364,15 @@ def station_section(st: StationReview, page_path: str, report: str) -> str:
         parts.append(f"<details><summary>Approach and depart moves at the welds ({len(st.moves)}, "
                      f"{num(st.moves.loc[st.moves['status'].eq('ok'), 'travel_time_s'].sum())} s per cycle)</summary>"
                      + table(st.moves.to_dict("records"), MOVE_COLS, sortable=True,
+                             bad=lambda r: r["status"] != "ok") + "</details>")
+    rows = program_rows(st)
+    if rows:
+        n = [r for r in rows if r["piece"] < 0]
+        ok = sum(r["status"] == "ok" for r in n)
+        parts.append(f"<details><summary>Robot programs: {ok} of {len(n)} whole-cycle programs accepted "
+                     f"(each written, read back, replayed by its controller model and checked; refused and slowed "
+                     f"pieces below their cycle)</summary>"
+                     + table(rows, PROGRAM_COLS, ident=f"{st.anchor}-programs", sortable=True,
                              bad=lambda r: r["status"] != "ok") + "</details>")
     return "\n".join(p for p in parts if p)
 
