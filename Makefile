@@ -10,7 +10,7 @@ CORES ?= 2
 # .snakemake/log/. Off a terminal (CI, a pipe) the plain log is printed as without it. LOGGER= turns it off.
 LOGGER ?= --logger ecomotion
 
-.PHONY: venv run paper electrical line sequence cell compare test docs lint report lock clean
+.PHONY: venv run paper electrical line sequence cell compare ur10 test docs lint report lock clean
 
 venv: $(VENV)/.installed
 
@@ -54,6 +54,11 @@ compare: venv
 	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/compare/config.yaml
 	$(BIN)/snakemake --report results/compare_report.html --configfile config/compare/config.yaml
 	@echo "review page: results/compare_review.html (the Snakemake report: results/compare_report.html)"
+
+ur10: venv
+	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/ur10/config.yaml
+	$(BIN)/snakemake --report results/ur10_report.html --configfile config/ur10/config.yaml
+	@echo "review page: results/ur10_review.html (the Snakemake report: results/ur10_report.html)"
 
 test: venv
 	$(BIN)/python -m pytest -q --durations=20 tests

@@ -47,6 +47,7 @@ nav:
   - Lines and sequencing: lines.md
   - Two robots in one cell: cells.md
   - Tracking under model error: tracking.md
+  - Robot programs: programs.md
   - Running on a cluster: clusters.md
   - When something is wrong: troubleshooting.md
   - Overhead: performance.md

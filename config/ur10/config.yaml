@@ -6,3 +6,6 @@ scenarios:
   base: {}
 run_scenarios:
   - base
+# this run's review page and its Snakemake report (make ur10; it links to the report)
+review_page: results/ur10_review.html
+snakemake_report: results/ur10_report.html

@@ -20,7 +20,7 @@ import pinocchio as pin
 import pytest
 
 from conftest import PAPER, STATIONS
-from ecomotion.coordination.motion import Motion, joined, standing
+from ecomotion.dynamics.motion import Motion, joined, standing
 from ecomotion.export.playback import PlaybackRobot, Variant, keyframe_times, playback_page
 from ecomotion.export.scene import primitives, schemas, write_scene_mcap
 from ecomotion.export.shapes import Shape, cell_shapes, frame_poses, joint_poses, link_frames, robot_shapes

@@ -47,7 +47,7 @@ class PlaybackRobot:
 @dataclass(frozen=True)
 class Variant:
     """One motion of the whole cycle: per robot an object with ``duration`` and ``sample(times) -> (q, qd)``
-    (:class:`ecomotion.coordination.motion.Motion`) and its phases (kind, label, start [s], end [s])."""
+    (:class:`ecomotion.dynamics.motion.Motion`) and its phases (kind, label, start [s], end [s])."""
 
     motions: dict
     phases: dict

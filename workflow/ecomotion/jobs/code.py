@@ -21,6 +21,7 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1]  # the ecomotion package
 NAME = PACKAGE.name
+_FORMAT = b"code-2\0"  # the cached records' format (their imports: every candidate name, not resolved)
 
 
 def _module_file(name: str, package: Path = PACKAGE) -> Path | None:
@@ -44,7 +45,9 @@ def _module_name(f: Path, package: Path) -> str:
 
 
 def _imports(tree: ast.AST, name: str, is_package: bool, package: Path) -> set[str]:
-    """The package's modules that ``tree`` (module ``name``) imports, with every package on the way."""
+    """The dotted names in the package that ``tree`` (module ``name``) imports, with every package on the
+    way and every imported name (it may be a submodule): which of them are modules is decided when the
+    closure is taken (:func:`closure`), against the files as they are then."""
     out = set()
     here = name if is_package else name.rpartition(".")[0]
     for node in ast.walk(tree):
@@ -61,10 +64,8 @@ def _imports(tree: ast.AST, name: str, is_package: bool, package: Path) -> set[s
             continue
         for t in targets:
             parts = t.split(".")
-            for k in range(1, len(parts) + 1):
-                sub = ".".join(parts[:k])
-                if _module_file(sub, package) is not None:
-                    out.add(sub)
+            if parts[0] == package.name:
+                out |= {".".join(parts[:k]) for k in range(1, len(parts) + 1)}
     return out
 
 
@@ -98,7 +99,7 @@ def _parsed(f: Path, package: Path, cache: Path | None = None) -> tuple[str, fro
     inside = f.is_relative_to(package)
     name = _module_name(f, package) if inside else "__script__"
     raw = f.read_bytes()
-    key = hashlib.sha256(name.encode() + b"\0" + raw).hexdigest()[:24]
+    key = hashlib.sha256(_FORMAT + name.encode() + b"\0" + raw).hexdigest()[:24]
     record = cache / f"{key}.json" if cache is not None else None
     if record is not None and record.is_file():
         try:
@@ -125,12 +126,17 @@ def closure(script: str | Path, package: Path = PACKAGE, cache: Path | None = No
     _, todo = _parsed(Path(script).resolve(), package, cache)
     seen: set[str] = set()
     todo = set(todo)
+    skipped: set[str] = set()
     while todo:
         m = todo.pop()
         if m in seen:
             continue
+        f = _module_file(m, package) if m not in skipped else None
+        if f is None:  # an imported name that is no module (a function, a class)
+            skipped.add(m)
+            continue
         seen.add(m)
-        todo |= set(_parsed(_module_file(m, package), package, cache)[1]) - seen
+        todo |= set(_parsed(f, package, cache)[1]) - seen - skipped
     return sorted(seen)
 
 

@@ -61,6 +61,8 @@ PATHS = {
     # the whole cycle in 3D at one weight: the playback page (meshcat) and the MCAP of the scene (Foxglove)
     "playback_station": {"html": RES + "/playback/ce{ce}.html", "mcap": RES + "/playback/ce{ce}.mcap",
                          "log": RES + "/logs/playback_station_ce{ce}.log"},
+    "export_program": {"replay": RES + "/program/ce{ce}/replay.parquet", "text": RES + "/program/ce{ce}/replay.txt",
+                       "files": RES + "/program/ce{ce}/files", "log": RES + "/logs/export_program_ce{ce}.log"},
     "track_trajectory": {"table": RES + "/tracking/ce{ce}/tracking.parquet", "gains": RES + "/tracking/ce{ce}/gains.parquet",
                          "log": RES + "/logs/track_trajectory_ce{ce}.log"},
     "report_tracking": {"table": RES + "/report/tracking.parquet", "html": RES + "/report/tracking.html",

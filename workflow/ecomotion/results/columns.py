@@ -12,6 +12,7 @@ Nothing here imports pandas or pyarrow: the segment jobs write their rows with p
 from __future__ import annotations
 
 from .table import table as _table
+from .program_columns import REPLAY
 from .tracking_columns import GAINS, TRACKING, TRACKING_STATION
 
 # -- per segment (the jobs plan_path, tune_velocity, solve_ocp) ------------------------------------
@@ -433,4 +434,4 @@ COMPARISON_INPUTS = _table(
 
 TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, LINE, SAMPLES,
           MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL,
-          COMPARISON, COMPARISON_INPUTS, TRACKING, GAINS, TRACKING_STATION)
+          COMPARISON, COMPARISON_INPUTS, TRACKING, GAINS, TRACKING_STATION, REPLAY)

@@ -15,9 +15,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..coordination import certify, motion, schedule
+from ..coordination import certify, schedule
+from ..dynamics import motion
 from ..export.cycle import cycle_parts
 from ..export.playback import Variant
+from ..export.timeline import Cycle
 from .coordinate import RobotInput, coordinate, robot_cycle
 
 
@@ -26,7 +28,7 @@ def tuned_parts(tuned: list) -> list:
     return cycle_parts([(None, {})] * len(tuned), tuned)
 
 
-def _cycle_motion(cyc: motion.Cycle) -> tuple[motion.Motion, list]:
+def _cycle_motion(cyc: Cycle) -> tuple[motion.Motion, list]:
     parts, phases, t = [], [], 0.0
     for b in cyc.blocks:
         parts.append(b.motion)
