@@ -66,7 +66,7 @@ def _written_result(res_dir: Path, k: int, ce: float, start, obj):
     from types import SimpleNamespace
 
     base = res_dir / "solve_ocp" / f"seg{k:02d}" / f"ce{ce_label(ce)}"
-    traj, _ = read_trajectory(base.with_suffix(".parquet"))
+    traj, _ = read_trajectory(base.parent / f"{base.name}.parquet")  # not with_suffix: ce0.001 has a dot
     if traj is None:
         return None
     s = pd.read_parquet(base.parent / f"{base.name}_summary.parquet").iloc[0]
