@@ -62,26 +62,7 @@ def hysteresis_reversals(x: np.ndarray, band: float = REVERSAL_EXCURSION_RAD) ->
     reversal counts when x has come back more than ``band`` from the extreme of the current direction, so
     that the excursions on both sides of the turning point exceed the band."""
     x = np.asarray(x, float)
-    if len(x) < 2:
-        return 0
-    d, count = 0, 0
-    hi = lo = ext = x[0]
-    for v in x[1:]:
-        if d == 0:
-            hi, lo = max(hi, v), min(lo, v)
-            if hi - lo > band:
-                d, ext = (1 if v == hi else -1), v
-        elif d > 0:
-            if v > ext:
-                ext = v
-            elif ext - v > band:
-                count, d, ext = count + 1, -1, v
-        else:
-            if v < ext:
-                ext = v
-            elif v - ext > band:
-                count, d, ext = count + 1, 1, v
-    return count
+    return len(_turns(x, band)[1]) if len(x) >= 2 else 0
 
 
 def _turns(x: np.ndarray, band: float) -> tuple[int, list[int]]:
@@ -90,15 +71,12 @@ def _turns(x: np.ndarray, band: float) -> tuple[int, list[int]]:
     (each the extreme of the excursion it ends)."""
     d = first = 0
     hi = lo = x[0]
-    ext = i_hi = i_lo = 0
+    ext = 0
     turns: list[int] = []
     for k in range(1, len(x)):
         v = x[k]
         if d == 0:
-            if v > hi:
-                hi, i_hi = v, k
-            if v < lo:
-                lo, i_lo = v, k
+            hi, lo = max(hi, v), min(lo, v)
             if hi - lo > band:
                 d = first = 1 if v == hi else -1
                 ext = k
