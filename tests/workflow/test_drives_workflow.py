@@ -35,7 +35,10 @@ def zero(tmp_path_factory):
     raw = yaml.safe_load(tiny.read_text())
     raw["robot"]["motors"] = ZERO
     tiny.write_text(yaml.safe_dump(raw, sort_keys=False))
-    overlay = write_overlay(d, "zero", {"scenarios": {"zero": {"drives": DRIVES, "torque_rate": NO_RATE},
+    # the same step (iii) in both (the paper scenario of config.yaml leaves the wrist free, as the paper does):
+    # only the drive model differs, with zero parameters
+    overlay = write_overlay(d, "zero", {"scenarios": {"zero": {"drives": DRIVES, "torque_rate": NO_RATE,
+                                                               "optimization": {"wrist_turns": False}},
                                                       "paper": PAPER}, "run_scenarios": ["zero", "paper"]})
     plan(d, (TEST_CONFIG, overlay), execute=True)
     return d

@@ -109,12 +109,20 @@ def render(title: str, robots: list[RobotInput], environment, variants: dict, no
     from ..export.shapes import cell_shapes, robot_shapes
     from ..results.io import write_text
 
-    if not variants:
-        raise ValueError(f"{title}: no cycle to play ({'; '.join(notes)})")
     cell = cell_shapes(environment)
     placed = [PlaybackRobot(ri.name, ri.robot, robot_shapes(ri.robot), frozenset(
         g.name for g, link in zip(ri.robot.geometry.geometryObjects, ri.robot.link_of) if link == "tool"))
         for ri in robots]
+    if not variants:  # a segment without a motion: say so, and show the cell with the robots at home
+        write_text(_no_cycle_page(title, notes), html_path)
+        single = len(robots) == 1
+        write_scene_mcap(mcap_path, [{"name": pr.name, "prefix": "" if single else f"{pr.name}/", "robot": pr.robot,
+                                      "shapes": pr.shapes, "tools": pr.tool_names,
+                                      "q": np.asarray(ri.station.home, float)[None, :],
+                                      "qd": np.zeros((1, pr.robot.nq))} for pr, ri in zip(placed, robots)],
+                         cell, np.zeros(1), meta | {"variant": None, "rate_hz": rate_hz, "duration_s": 0.0,
+                                                    "notes": notes})
+        return {"variants": {}, "notes": notes, "mcap_variant": None}
     page, facts = playback_page(title, placed, cell, variants, fps, note="; ".join(notes))
     write_text(page, html_path)
     first = next(iter(variants))
@@ -125,3 +133,13 @@ def render(title: str, robots: list[RobotInput], environment, variants: dict, no
                                   "qd": state[pr.name][1]} for pr in placed], cell, times,
                      meta | {"variant": first, "rate_hz": rate_hz, "duration_s": float(times[-1]), "notes": notes})
     return facts | {"notes": notes, "mcap_variant": first}
+
+
+def _no_cycle_page(title: str, notes: list[str]) -> str:
+    """The page of a station or cell whose cycle cannot be played (a segment without a motion): the reasons."""
+    from html import escape
+
+    items = "".join(f"<li>{escape(n)}</li>" for n in notes)
+    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{escape(title)}: no playback</title></head>"
+            f"<body><h1>{escape(title)}</h1><p>No cycle to play: a motion of the cycle is missing.</p>"
+            f"<ul>{items}</ul></body></html>\n")
