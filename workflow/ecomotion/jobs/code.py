@@ -20,7 +20,6 @@ from functools import lru_cache
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1]  # the ecomotion package
-NAME = PACKAGE.name
 _FORMAT = b"code-2\0"  # the cached records' format (their imports: every candidate name, not resolved)
 
 
