@@ -9,6 +9,12 @@ CORES ?= 2
 # The progress line on a terminal (jobs done, elapsed, time left); Snakemake's full log stays in
 # .snakemake/log/. Off a terminal (CI, a pipe) the plain log is printed as without it. LOGGER= turns it off.
 LOGGER ?= --logger ecomotion
+# These targets run Snakemake locally and need no SLURM. Where a SLURM client is installed but no controller
+# answers, every `snakemake` command would wait ~9 s for the SLURM executor plugin's `scontrol show config`
+# (the help text of its status_command setting, computed when Snakemake loads its plugins); with
+# SLURM_CONF=/dev/null scontrol fails at once (docs/performance.md, "A SLURM client without its controller").
+# Runs with `--executor slurm` must not set it (profiles/slurm; docs/clusters.md).
+SNAKEMAKE := SLURM_CONF=/dev/null $(BIN)/snakemake
 
 .PHONY: venv run paper electrical line sequence cell compare ur10 test docs lint report lock clean
 
@@ -21,38 +27,38 @@ $(VENV)/.installed: pyproject.toml requirements.lock
 	touch $@
 
 run: venv
-	$(BIN)/snakemake --cores $(CORES) $(LOGGER)
-	$(BIN)/snakemake --report results/report.html
+	$(SNAKEMAKE) --cores $(CORES) $(LOGGER)
+	$(SNAKEMAKE) --report results/report.html
 	@echo "review page: results/review.html (the Snakemake report: results/report.html)"
 
 paper: venv
-	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/paper/config.yaml
-	$(BIN)/snakemake --report results/paper_report.html --configfile config/paper/config.yaml
+	$(SNAKEMAKE) --cores $(CORES) $(LOGGER) --configfile config/paper/config.yaml
+	$(SNAKEMAKE) --report results/paper_report.html --configfile config/paper/config.yaml
 	@echo "review page: results/paper_review.html (the Snakemake report: results/paper_report.html)"
 
 electrical: venv
-	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/electrical/config.yaml
-	$(BIN)/snakemake --report results/electrical_report.html --configfile config/electrical/config.yaml
+	$(SNAKEMAKE) --cores $(CORES) $(LOGGER) --configfile config/electrical/config.yaml
+	$(SNAKEMAKE) --report results/electrical_report.html --configfile config/electrical/config.yaml
 	@echo "review page: results/electrical_review.html (the Snakemake report: results/electrical_report.html)"
 
 line: venv
-	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/line/config.yaml
-	$(BIN)/snakemake --report results/lines/report.html --configfile config/line/config.yaml
+	$(SNAKEMAKE) --cores $(CORES) $(LOGGER) --configfile config/line/config.yaml
+	$(SNAKEMAKE) --report results/lines/report.html --configfile config/line/config.yaml
 	@echo "review page: results/lines/review.html (the Snakemake report: results/lines/report.html)"
 
 sequence: venv
-	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/sequence/config.yaml
-	$(BIN)/snakemake --report results/sequence_report.html --configfile config/sequence/config.yaml
+	$(SNAKEMAKE) --cores $(CORES) $(LOGGER) --configfile config/sequence/config.yaml
+	$(SNAKEMAKE) --report results/sequence_report.html --configfile config/sequence/config.yaml
 	@echo "review page: results/sequence_review.html (the Snakemake report: results/sequence_report.html)"
 
 cell: venv
-	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/cell/config.yaml
-	$(BIN)/snakemake --report results/cell_report.html --configfile config/cell/config.yaml
+	$(SNAKEMAKE) --cores $(CORES) $(LOGGER) --configfile config/cell/config.yaml
+	$(SNAKEMAKE) --report results/cell_report.html --configfile config/cell/config.yaml
 	@echo "review page: results/cell_review.html (the Snakemake report: results/cell_report.html)"
 
 compare: venv
-	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/compare/config.yaml
-	$(BIN)/snakemake --report results/compare_report.html --configfile config/compare/config.yaml
+	$(SNAKEMAKE) --cores $(CORES) $(LOGGER) --configfile config/compare/config.yaml
+	$(SNAKEMAKE) --report results/compare_report.html --configfile config/compare/config.yaml
 	@echo "review page: results/compare_review.html (the Snakemake report: results/compare_report.html)"
 
 ur10: venv
@@ -69,11 +75,11 @@ docs: venv
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 lint: venv
-	$(BIN)/snakemake --lint
+	$(SNAKEMAKE) --lint
 	$(BIN)/lint-imports --no-cache
 
 report: venv
-	$(BIN)/snakemake --report results/report.html
+	$(SNAKEMAKE) --report results/report.html
 
 # Refresh requirements.lock: the newest versions within pyproject.toml's ranges, resolved in a
 # fresh environment of this Python (then run `make test` on every supported Python).

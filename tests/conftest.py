@@ -51,6 +51,13 @@ def two_dof_default():
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+# The tests' Snakemake runs are local: SLURM_CONF=/dev/null makes the SLURM plugin's `scontrol show config`
+# (run whenever Snakemake loads its plugins) fail at once instead of waiting ~9 s for a controller that does not
+# answer (docs/performance.md). tests/workflow/test_slurm.py gives its commands the environment without it.
+if "SLURM_CONF" not in os.environ:
+    os.environ["SLURM_CONF"] = os.devnull
+    os.environ["ECOMOTION_TEST_SLURM_CONF_UNSET"] = "1"
+
 # One cache of derived data (convex covers, self-collision matrices) for the whole session, the
 # workflow runs in their temporary copies included: each robot and tool is derived once.
 if "ECOMOTION_CACHE_DIR" not in os.environ:

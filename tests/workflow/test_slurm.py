@@ -27,6 +27,9 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]  # the venv's interpreter; the p
 # since the tiny station's jobs take seconds.
 PROFILE = ["--executor", "slurm", "--profile", "profiles/slurm", "--slurm-init-seconds-before-status-checks", "2"]
 SLURM = PROFILE + ["--configfile", TEST_CONFIG]
+#: the environment of the session without the SLURM_CONF=/dev/null that tests/conftest.py sets for local runs
+ENV = {k: v for k, v in os.environ.items()
+       if not (k == "SLURM_CONF" and os.environ.get("ECOMOTION_TEST_SLURM_CONF_UNSET"))}
 
 
 def slurm_unavailable() -> str | None:
@@ -34,7 +37,8 @@ def slurm_unavailable() -> str | None:
     if shutil.which("sinfo") is None or shutil.which("sbatch") is None:
         return "SLURM is not installed (no sinfo/sbatch); run .ci/slurm_up.sh"
     try:
-        r = subprocess.run(["sinfo", "-h", "-N", "-o", "%t"], capture_output=True, text=True, timeout=30)
+        r = subprocess.run(["sinfo", "-h", "-N", "-o", "%t"], capture_output=True, text=True, timeout=30,
+                           env=ENV)
     except subprocess.TimeoutExpired:
         return "sinfo did not answer within 30 s (is slurmctld running? .ci/slurm_up.sh)"
     if r.returncode != 0:
@@ -57,7 +61,7 @@ def slurm():
 def run(cwd, args, timeout):
     t = time.monotonic()
     try:
-        r = subprocess.run(SNAKEMAKE + args, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+        r = subprocess.run(SNAKEMAKE + args, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=ENV)
     except subprocess.TimeoutExpired as e:
         raise AssertionError(f"timed out after {timeout} s: snakemake {' '.join(args)}\n{e.stdout}\n{e.stderr}") from None
     out = r.stdout + r.stderr
@@ -77,7 +81,7 @@ def test_slurm_run_gives_the_local_tables(slurm, tiny_run, tmp_path):
     # report_tracking, summarize_stations, review_run. 36 SLURM jobs for 37.
     assert len(ids) == 36, out[-3000:]
     r = subprocess.run(["squeue", "-h", "-t", "all", "-o", "%i %T", "-j", ",".join(ids)],
-                       capture_output=True, text=True, timeout=30)
+                       capture_output=True, text=True, timeout=30, env=ENV)
     states = dict(line.split() for line in r.stdout.splitlines())
     assert set(states) == set(ids) and set(states.values()) == {"COMPLETED"}, r.stdout + r.stderr
 
