@@ -66,8 +66,11 @@ ur10: venv
 	$(BIN)/snakemake --report results/ur10_report.html --configfile config/ur10/config.yaml
 	@echo "review page: results/ur10_review.html (the Snakemake report: results/ur10_report.html)"
 
+# Two pytest-xdist workers (tests/conftest.py: what is grouped on one worker, and in which order they start);
+# PYTEST_WORKERS=0 runs the suite in this one process.
+PYTEST_WORKERS ?= 2
 test: venv
-	$(BIN)/python -m pytest -q --durations=20 tests
+	$(BIN)/python -m pytest -q --durations=20 -n $(PYTEST_WORKERS) --dist loadgroup --no-loadscope-reorder tests
 
 # The documentation site from docs/ (mkdocs.yml), into site/; --strict: any warning (a broken link or
 # anchor, a page left out of the nav) fails the build.

@@ -67,3 +67,26 @@ if "ECOMOTION_CACHE_DIR" not in os.environ:
 
     os.environ["ECOMOTION_CACHE_DIR"] = tempfile.mkdtemp(prefix="ecomotion-test-cache-")
     atexit.register(shutil.rmtree, os.environ["ECOMOTION_CACHE_DIR"], True)
+
+
+# `make test` runs the suite on two pytest-xdist workers (`-n 2 --dist loadgroup`). What must stay on one
+# worker is grouped (an xdist_group mark): the SLURM tests (one 2-CPU test node), and every module with a
+# module-scoped fixture, so that a module's fixture (a run, a browser) is built once, not once per worker.
+# The workers take the workflow tests first (the long ones, SLURM's first), the unit tests fill in at the end.
+# The session's shared runs (tests/workflow/conftest.py) are built once for all workers, under a file lock.
+def _first(item) -> int:
+    path = item.path.as_posix()
+    return 0 if path.endswith("workflow/test_slurm.py") else 1 if "/tests/workflow/" in path else 2
+
+
+def pytest_collection_modifyitems(config, items):
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        return
+    for item in items:
+        if item.get_closest_marker("xdist_group"):
+            continue
+        info = getattr(item, "_fixtureinfo", None)
+        defs = info.name2fixturedefs.values() if info else ()
+        if any(d and d[-1].scope == "module" for d in defs):
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+    items.sort(key=_first)  # stable: the same order on every worker
