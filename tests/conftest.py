@@ -72,11 +72,17 @@ if "ECOMOTION_CACHE_DIR" not in os.environ:
 # `make test` runs the suite on two pytest-xdist workers (`-n 2 --dist loadgroup`). What must stay on one
 # worker is grouped (an xdist_group mark): the SLURM tests (one 2-CPU test node), and every module with a
 # module-scoped fixture, so that a module's fixture (a run, a browser) is built once, not once per worker.
-# The workers take the workflow tests first (the long ones, SLURM's first), the unit tests fill in at the end.
-# The session's shared runs (tests/workflow/conftest.py) are built once for all workers, under a file lock.
-def _first(item) -> int:
-    path = item.path.as_posix()
-    return 0 if path.endswith("workflow/test_slurm.py") else 1 if "/tests/workflow/" in path else 2
+# The workers take the workflow tests first, the longest units first (SLURM's, which mostly waits for its jobs,
+# then the input edits' runs), the unit tests fill in at the end. The session's shared runs
+# (tests/workflow/conftest.py) are built once for all workers, under a file lock.
+LONG_FIRST = ("test_slurm.py", "test_tracking.py", "test_drives_workflow.py", "test_browser.py")
+
+
+def _first(item) -> tuple[int, int]:
+    if "/tests/workflow/" not in item.path.as_posix():
+        return 2, 0
+    name = item.path.name
+    return (0, LONG_FIRST.index(name)) if name in LONG_FIRST else (1, 0)
 
 
 def pytest_collection_modifyitems(config, items):

@@ -20,7 +20,8 @@ import pytest
 
 from runs import SEQUENCE_CONFIG, TEST_CONFIG, assert_same_tables, copy_project
 
-pytestmark = pytest.mark.slow
+# one worker of `make test` runs both (pytest-xdist): the test node has 2 CPUs, and the two runs share it badly
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("slurm")]
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]  # the venv's interpreter; the plugin reuses it in the jobs
 # --slurm-init-seconds-before-status-checks: poll every few seconds instead of the default 40 s,
