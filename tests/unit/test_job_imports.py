@@ -2,7 +2,8 @@
 
 The libraries a job does not need cost it start-up time (casadi, OMPL, pandas, matplotlib each
 0.1 to 0.8 s on this machine): a planning job loads no casadi, a tuning job no OMPL or casadi, a
-planning or optimisation job no scipy, a segment job no pandas, a report job no solver. The
+planning or optimisation job no scipy, a segment job no pandas (nor, by its imports, yaml or difflib), a
+report job no solver. The
 Snakemake master, reading prepared stations from the cache, loads no robot library at all.
 """
 
@@ -19,12 +20,15 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPTS = ROOT / "workflow" / "scripts"
 SOLVERS = {"casadi", "ompl", "clarabel"}
+# loaded where they are used, not by a segment job's imports: yaml (a built-in robot's motor data, read when its
+# cell is built), difflib (the hint of a bad name)
+LAZY = {"yaml", "difflib"}
 # rule -> libraries its job must not load
 FORBIDDEN = {
     "prepare_station": SOLVERS | {"pandas", "matplotlib"},
-    "plan_path": {"casadi", "clarabel", "pandas", "matplotlib", "jsonschema", "scipy"},
-    "tune_velocity": {"casadi", "ompl", "pandas", "matplotlib", "jsonschema", "scipy"},
-    "solve_ocp": {"ompl", "clarabel", "pandas", "matplotlib", "jsonschema", "scipy"},
+    "plan_path": {"casadi", "clarabel", "pandas", "matplotlib", "jsonschema", "scipy"} | LAZY,
+    "tune_velocity": {"casadi", "ompl", "pandas", "matplotlib", "jsonschema", "scipy"} | LAZY,
+    "solve_ocp": {"ompl", "clarabel", "pandas", "matplotlib", "jsonschema", "scipy"} | LAZY,
     "collect_tables": SOLVERS | {"pandas", "pinocchio", "coal", "matplotlib"},
     "report_station": SOLVERS | {"matplotlib", "coal"},
     "summarize_stations": SOLVERS | {"matplotlib", "pinocchio", "coal"},
@@ -163,3 +167,23 @@ assert row["status"] == "ok", row
 write_trajectory(trajectory, {str(tmp_path / "t.parquet")!r}, "ok", tp["N"])
 """)
     assert {"ompl", "clarabel"} <= mods and not mods & {"scipy", "pandas", "casadi"}
+
+
+def test_a_urdf_robots_segment_job_loads_no_yaml_at_run_time(tmp_path):
+    """A robot from a URDF of the station's own (tiny_edit) has no built-in motor data file to read: building
+    its cell and planning a segment, as the job does, leaves yaml unloaded (a built-in robot's job reads its
+    motor data with it)."""
+    from ecomotion.jobs.params import plan_params
+    from ecomotion.station.prepared import prepared_station
+
+    p = prepared_station(ROOT / "stations" / "tiny_edit", {}, tmp_path)
+    pp = plan_params(p, p.segments()[0])
+    mods = loaded_by(f"""import json
+from ecomotion.station.build import load_cell
+from ecomotion.steps.plan import plan_step
+pp = json.loads({json.dumps(pp)!r})
+cell = load_cell(pp["planning"], pp["clearance_m"], {str(tmp_path)!r})
+path, row = plan_step(cell, pp["index"], pp["q_start"], pp["q_end"], pp["planner"])
+assert row["status"] == "ok", row
+""")
+    assert "ompl" in mods and not mods & {"yaml", "pandas", "casadi"}  # (trimesh, reading its mesh, loads difflib)

@@ -6,7 +6,6 @@ blocks)."""
 
 from __future__ import annotations
 
-import difflib
 import os
 import sys
 import tempfile
@@ -23,6 +22,8 @@ def field_name(path) -> str:
 
 def did_you_mean(name: str, known, what: str, limit: int | None = None) -> str:
     """The hint of an unknown name: the nearest known one, or the known ones (at most ``limit``) after ``what``."""
+    import difflib  # only for a bad name: a job that reads good input does not load it
+
     known = list(known)
     close = difflib.get_close_matches(name, known, n=1)
     if close:

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-import yaml
 
 from ..dynamics.energy import DRIVE_KEYS, Motors
 from ..dynamics.friction import Friction
@@ -18,6 +17,8 @@ def robot_motors(file, r: dict, default_file, n: int) -> Motors | None:
     """robot.motors over the built-in robot's defaults; None if a key has no value (a URDF without motors)."""
     spec = {}
     if default_file is not None:
+        import yaml  # a built-in robot's motor data; a URDF robot's job does not load yaml
+
         with open(default_file) as f:
             spec = yaml.safe_load(f)
     spec |= r.get("motors", {})

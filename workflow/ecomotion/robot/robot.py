@@ -12,7 +12,6 @@ metres, and :class:`Robot` converts and prints them.
 
 from __future__ import annotations
 
-import difflib
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -191,6 +190,8 @@ def _robot_source(file, r: dict) -> _Source:
         raise StationError(file, "robot", "give exactly one of 'model' (built-in name) and 'urdf' (a path)")
     if "model" in r:
         if r["model"] not in BUILTIN_ROBOTS:
+            import difflib  # only for a bad name (a job that reads good input does not load it)
+
             close = difflib.get_close_matches(r["model"], BUILTIN_ROBOTS, n=1)
             hint = f"did you mean '{close[0]}'?" if close else f"built-in robots: {', '.join(BUILTIN_ROBOTS)}"
             raise StationError(file, "robot.model", f"unknown built-in robot '{r['model']}'", hint)
@@ -377,6 +378,8 @@ def _flange(file, src: _Source, model: pin.Model, r: dict) -> int:
     name = r.get("flange", src.flange)
     frames = [f.name for f in model.frames if f.name != "universe"]
     if name not in frames:
+        import difflib
+
         close = difflib.get_close_matches(name, frames, n=1)
         hint = f"did you mean '{close[0]}'?" if close else "name the frame the tool is mounted on in robot.flange"
         raise StationError(file, "robot.flange" if "flange" in r else src.field,
