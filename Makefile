@@ -62,8 +62,8 @@ compare: venv
 	@echo "review page: results/compare_review.html (the Snakemake report: results/compare_report.html)"
 
 ur10: venv
-	$(BIN)/snakemake --cores $(CORES) $(LOGGER) --configfile config/ur10/config.yaml
-	$(BIN)/snakemake --report results/ur10_report.html --configfile config/ur10/config.yaml
+	$(SNAKEMAKE) --cores $(CORES) $(LOGGER) --configfile config/ur10/config.yaml
+	$(SNAKEMAKE) --report results/ur10_report.html --configfile config/ur10/config.yaml
 	@echo "review page: results/ur10_review.html (the Snakemake report: results/ur10_report.html)"
 
 # Two pytest-xdist workers (tests/conftest.py: what is grouped on one worker, and in which order they start);
