@@ -20,26 +20,18 @@ import pinocchio as pin
 import pytest
 
 from conftest import PAPER, STATIONS
+from playback_scenes import decode_page, placed, read_mcap, rest_to_rest, station_pose
 from ecomotion.dynamics.motion import Motion, joined, standing
-from ecomotion.export.playback import PlaybackRobot, Variant, keyframe_times, playback_page
+from ecomotion.export.playback import Variant, keyframe_times, playback_page
 from ecomotion.export.scene import primitives, schemas, write_scene_mcap
-from ecomotion.export.shapes import Shape, cell_shapes, frame_poses, joint_poses, link_frames, robot_shapes
+from ecomotion.export.shapes import Shape, cell_shapes, frame_poses, joint_poses, link_frames
 
 umsgpack = pytest.importorskip("umsgpack")
 
 
-def _move(q0, q1, duration) -> Motion:
-    """Rest to rest from q0 to q1: constant acceleration, then constant deceleration."""
-    q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
-    h = duration / 2
-    a = (q1 - q0) / h ** 2
-    return Motion(np.array([0.0, h]), np.array([h, h]), np.array([q0, q0 + 0.5 * a * h * h]),
-                  np.array([np.zeros_like(q0), a * h]), np.array([a, -a]))
-
-
 def _cycle(station, scale=1.0) -> Motion:
     home, weld = station.home, station.welds[0]
-    return joined([_move(home, weld, 0.9 * scale), standing(weld, 0.3), _move(weld, home, 0.7 * scale)])
+    return joined([rest_to_rest(home, weld, 0.9 * scale), standing(weld, 0.3), rest_to_rest(weld, home, 0.7 * scale)])
 
 
 @pytest.fixture(scope="module")
@@ -47,21 +39,6 @@ def cell_stations():
     from ecomotion.station.check import load_station
 
     return {r: load_station(STATIONS / "tiny_cell", PAPER, robot=r) for r in ("left", "right")}
-
-
-def _placed(name, robot):
-    tools = frozenset(g.name for g, link in zip(robot.geometry.geometryObjects, robot.link_of) if link == "tool")
-    return PlaybackRobot(name, robot, robot_shapes(robot), tools)
-
-
-def _decode(page: str) -> dict:
-    import base64
-
-    data = json.loads(re.search(r'<script id="playback-data" type="application/json">(.*?)</script>', page,
-                                re.S).group(1))
-    data["scene"] = [umsgpack.unpackb(base64.b64decode(p)) for p in data["scene"]]
-    data["animations"] = {k: umsgpack.unpackb(base64.b64decode(v)) for k, v in data["animations"].items()}
-    return data
 
 
 def test_keyframes_cover_the_whole_cycle():
@@ -73,19 +50,21 @@ def test_keyframes_cover_the_whole_cycle():
 
 def test_the_page_draws_the_robot_and_the_cell_and_animates_the_planned_motion(tiny_station):
     robot = tiny_station.robot
-    pr = _placed("robot", robot)
+    pr = placed("robot", robot)
     opt, tuned = _cycle(tiny_station), _cycle(tiny_station, 1.4)
     variants = {"optimized": Variant({"robot": opt}, {"robot": [("move", "seg00", 0.0, 0.9)]}),
                 "velocity_tuned": Variant({"robot": tuned}, {"robot": []})}
     page, facts = playback_page("tiny", [pr], cell_shapes(tiny_station.environment), variants, fps=25.0)
     assert not re.search(r"(src|href)\s*=\s*[\"']?https?:", page), "the page loads nothing from the network"
     assert "fetch(" not in page.split('<script id="playback-data"')[1]
-    data = _decode(page)
+    data = decode_page(page)
     drawn = {c["path"] for c in data["scene"] if c["type"] == "set_object"}
     for b in tiny_station.environment:
         assert any(p.startswith(f"/cell/{b.name}/") for p in drawn), b.name
-    for g in robot.geometry.geometryObjects:  # every link body and every tool body
-        assert any(f"/{g.name.replace('/', '_')}/" in p for p in drawn), g.name
+    for _, s in pr.shapes:  # every link's visual and every tool body
+        assert any(f"/{s.name.replace('/', '_')}/" in p for p in drawn), s.name
+    assert {s.name for _, s in pr.shapes} >= {g.name for g, link in zip(robot.geometry.geometryObjects,
+                                                                         robot.link_of) if link == "tool"}
     for name, motion in (("optimized", opt), ("velocity_tuned", tuned)):
         anim = data["animations"][name]
         assert anim["type"] == "set_animation" and anim["options"]["play"] is False
@@ -109,28 +88,16 @@ def test_the_page_draws_the_robot_and_the_cell_and_animates_the_planned_motion(t
 
 def test_a_cell_page_has_both_robots(cell_stations):
     left, right = cell_stations["left"], cell_stations["right"]
-    robots = [_placed("left", left.robot), _placed("right", right.robot)]
+    robots = [placed("left", left.robot), placed("right", right.robot)]
     v = Variant({"left": _cycle(left), "right": _cycle(right, 1.5)}, {})
     page, facts = playback_page("tiny_cell", robots, cell_shapes(left.environment), {"optimized": v})
-    data = _decode(page)
+    data = decode_page(page)
     paths = {a["path"] for a in data["animations"]["optimized"]["animations"]}
     assert any(p.startswith("/robots/left/") for p in paths) and any(p.startswith("/robots/right/") for p in paths)
     assert facts["variants"]["optimized"]["duration_s"] == pytest.approx(_cycle(right, 1.5).duration)
     # the right robot stands in place of its base: its joint 1 is where its base puts it, not the left one's
     j1 = [c for c in data["scene"] if c["type"] == "set_transform" and c["path"] == "/robots/right/joint_1"][0]
     assert np.allclose(np.array(j1["matrix"]).reshape(4, 4).T, joint_poses(right.robot, right.home)[1])
-
-
-def _read(path) -> dict:
-    from mcap.reader import make_reader
-
-    out = {"schemas": {}, "topics": {}}
-    with open(path, "rb") as f:
-        reader = make_reader(f)
-        for schema, channel, message in reader.iter_messages(log_time_order=True):
-            out["schemas"][channel.topic] = (schema.name, json.loads(schema.data))
-            out["topics"].setdefault(channel.topic, []).append((message.log_time, json.loads(message.data)))
-    return out
 
 
 def _every_field(msg, schema, where):
@@ -151,14 +118,14 @@ def test_the_mcap_has_the_scene_the_urdfs_and_every_link_transform(cell_stations
     times = keyframe_times(mr.duration, 20.0)
     robots = []
     for name, st, m in (("left", left, ml), ("right", right, mr)):
-        pr = _placed(name, st.robot)
+        pr = placed(name, st.robot)
         q, qd = m.sample(np.minimum(times, m.duration))
         robots.append({"name": name, "prefix": f"{name}/", "robot": st.robot, "shapes": pr.shapes,
                        "tools": pr.tool_names, "q": q, "qd": qd})
     path = tmp_path / "cell.mcap"
     cell = cell_shapes(left.environment)
     write_scene_mcap(path, robots, cell, times, {"cell": "tiny_cell"})
-    got = _read(path)
+    got = read_mcap(path)
     assert set(got["topics"]) == {"/left/robot_description", "/right/robot_description", "/left/joint_states",
                                   "/right/joint_states", "/cell", "/robot_bodies", "/tf"}
     assert got["schemas"]["/cell"][0] == "foxglove.SceneUpdate" and got["schemas"]["/tf"][0] == "foxglove.FrameTransforms"
@@ -182,14 +149,7 @@ def test_the_mcap_has_the_scene_the_urdfs_and_every_link_transform(cell_stations
             lf = link_frames(r["robot"])
             fk = frame_poses(r["robot"], r["q"][k], [f for f, _, _ in lf])
             for (f, link, _), T in zip(lf, fk):
-                M, name = np.eye(4), r["prefix"] + link
-                while name != "station":
-                    x = frames[name]
-                    A = np.eye(4)
-                    A[:3, 3] = [x["translation"][c] for c in "xyz"]
-                    q = x["rotation"]
-                    A[:3, :3] = pin.Quaternion(q["w"], q["x"], q["y"], q["z"]).toRotationMatrix()
-                    M, name = A @ M, x["parent_frame_id"]
+                M = station_pose(tf[k][1]["transforms"], r["prefix"] + link)
                 assert np.allclose(M, T, atol=1e-9), (r["name"], link, k)
     # the URDFs: their links are the prefixed frames the transforms name, the bodies hang on them
     for r in robots:

@@ -2,8 +2,10 @@
 
 The page is meshcat's own viewer (its bundled three.js build, ``meshcat/viewer/dist/main.min.js``, inlined
 as meshcat's static HTML export does) fed with meshcat's own scene commands (``meshcat.commands``,
-msgpack-encoded, embedded in base64): the cell's bodies, every robot's links and tool drawn from its
-collision bodies (:mod:`ecomotion.export.shapes`), and one animation per variant of the motion (the
+msgpack-encoded, embedded in base64): the cell's bodies, every robot as its URDF shows it (its links'
+visuals in their materials' colours, meshes embedded as triangle lists; a link without visuals drawn from
+its collision bodies) with its tool's collision bodies (:func:`ecomotion.export.shapes.drawn_bodies`), and
+one animation per variant of the motion (the
 optimised cycle, the velocity-tuned one) with a keyframe every 1/fps seconds from 0 and one at the end,
 each keyframe every joint's pose from pinocchio's forward kinematics of the planned q(t). Meshcat's
 controls play, pause, reset and scrub (its ``time`` slider); a small panel of the page switches the
@@ -40,7 +42,7 @@ class PlaybackRobot:
 
     name: str
     robot: object  # ecomotion.robot.robot.Robot
-    shapes: list  # (joint index, Shape) (ecomotion.export.shapes.robot_shapes)
+    shapes: list  # (joint index, Shape) (ecomotion.export.shapes.drawn_bodies)
     tool_names: frozenset = frozenset()  # the shapes drawn in the tool's colour
 
 
@@ -176,6 +178,17 @@ def _quaternions(R: np.ndarray) -> np.ndarray:
     return out
 
 
+def shape_color(pr: PlaybackRobot, shape: Shape, i: int) -> tuple[int, float]:
+    """(0xRRGGBB, opacity) of a robot's shape: the tool's colour for the tool, a URDF material's colour where
+    the shape has one, else the colour of robot i of the page."""
+    if shape.name in pr.tool_names:
+        return TOOL_COLOR, 1.0
+    if shape.rgba is not None:
+        r, g, b, a = (min(max(float(x), 0.0), 1.0) for x in shape.rgba)
+        return (round(r * 255) << 16) | (round(g * 255) << 8) | round(b * 255), a
+    return ROBOT_COLORS[i % len(ROBOT_COLORS)], 1.0
+
+
 def scene_packets(robots: list[PlaybackRobot], cell: list[Shape], q0: dict) -> list[bytes]:
     """The static scene: the cell, every robot's bodies on its joints posed at ``q0[robot]``, the camera."""
     c = _Commands()
@@ -187,11 +200,11 @@ def scene_packets(robots: list[PlaybackRobot], cell: list[Shape], q0: dict) -> l
         for j in _joint_nodes(pr):
             c.transform(joint_path(pr, j), poses[j])
         for j, s in pr.shapes:
-            color = TOOL_COLOR if s.name in pr.tool_names else ROBOT_COLORS[i % len(ROBOT_COLORS)]
+            color, opacity = shape_color(pr, s, i)
             if j == 0:
-                c.shape(_path("robots", pr.name, "base", s.name), s, color)
+                c.shape(_path("robots", pr.name, "base", s.name), s, color, opacity)
             else:
-                c.shape(joint_path(pr, j) + _path(s.name), s, color)
+                c.shape(joint_path(pr, j) + _path(s.name), s, color, opacity)
         centre.append(poses[1][:3, 3] if len(poses) > 1 else np.zeros(3))
     points = [s.placement[:3, 3] for s in cell] + centre
     mid = np.mean(points, axis=0) if points else np.zeros(3)

@@ -10,7 +10,9 @@ schemas are those files. Channels (``<p>`` is a robot's frame prefix: empty for 
 * ``/cell``: ``foxglove.SceneUpdate``, one entity per cell body in frame ``station`` (boxes as cubes,
   cylinders, spheres, capsules as a cylinder and two spheres, meshes as triangle lists);
 * ``/robot_bodies``: ``foxglove.SceneUpdate``, one entity per link of every robot in its link frame
-  (``frame_locked``): the bodies the planner checks, the tool's included (the URDF has no tool);
+  (``frame_locked``): the robot as the playback page draws it (:func:`ecomotion.export.shapes.drawn_bodies`:
+  the URDF's visuals in their materials' colours, meshes as indexed triangle lists, a link without visuals
+  from its collision bodies) and the tool's collision bodies (the URDF has no tool);
 * ``/tf``: ``foxglove.FrameTransforms``, at every sample the transform of every link of every robot from
   its parent link (``station`` for the base), from pinocchio's forward kinematics of the planned q(t);
 * ``/joint_states`` (``/<robot>/joint_states``): ``foxglove.JointStates`` as in :mod:`ecomotion.export.cycle`.
@@ -142,7 +144,7 @@ def robot_update(robots: list[tuple[str, object, list, frozenset]]) -> dict:
         for j, s in shapes:
             f, name = link_of_joint[j]
             at = np.asarray(model.frames[f].placement.inverse().homogeneous)  # joint frame in the link frame
-            rgba = TOOL_RGBA if s.name in tools else ROBOT_RGBA[i % len(ROBOT_RGBA)]
+            rgba = TOOL_RGBA if s.name in tools else s.rgba if s.rgba is not None else ROBOT_RGBA[i % len(ROBOT_RGBA)]
             by_link.setdefault(name, []).append(primitives(s, rgba, at))
         ents += [entity(prefix + name, f"{prefix}{name}/bodies", parts, True) for name, parts in by_link.items()]
     return {"deletions": [], "entities": ents}

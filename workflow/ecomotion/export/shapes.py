@@ -1,11 +1,15 @@
-"""The robot's and the cell's collision bodies as drawable shapes, for the playback page and the MCAP scene.
+"""The robot's and the cell's bodies as drawable shapes, for the playback page and the MCAP scene.
 
-What the planner checks is what is drawn: every collision body of the robot (its links' and its tool's,
-pinocchio's GeometryModel over coal shapes) and of the cell (the station's environment), each as a
-:class:`Shape` (a box, cylinder, sphere, capsule or triangle mesh, with its placement in its parent's
-frame). A robot's shapes hang on its joints: :func:`joint_poses` gives the joints' poses in the station
-frame at a configuration by pinocchio's forward kinematics, and :func:`link_frames` names the URDF links
-(the model's body frames) with the parent each hangs on, for the link transforms of the MCAP.
+Each body is a :class:`Shape` (a box, cylinder, sphere, capsule or triangle mesh, with its placement in its
+parent's frame and, where its source gives one, its colour). A robot is drawn as its URDF shows it
+(:func:`drawn_bodies`): every link from its URDF visuals (:mod:`ecomotion.robot.visuals`, with their
+materials' colours and meshes), a link without visuals (or whose visual cannot be read) from its collision
+bodies, and the tool, which the URDF does not have, from the tool's collision bodies. The cell (the
+station's environment) is drawn from its collision bodies (:func:`cell_shapes`), :func:`robot_shapes`
+gives a robot's collision bodies, what the planner checks. A robot's shapes hang on its joints:
+:func:`joint_poses` gives the joints' poses in the station frame at a configuration by pinocchio's forward
+kinematics, and :func:`link_frames` names the URDF links (the model's body frames) with the parent each
+hangs on, for the link transforms of the MCAP.
 """
 
 from __future__ import annotations
@@ -25,13 +29,27 @@ from ..robot.hulls import mesh_arrays
 class Shape:
     """A drawable body: ``kind`` box (``dims`` = full size x, y, z), cylinder or capsule (radius, length of
     the straight part; the axis is z), sphere (radius,) or mesh (``mesh`` = vertices, triangles), at
-    ``placement`` (4 x 4) in its parent's frame."""
+    ``placement`` (4 x 4) in its parent's frame; ``rgba`` its own colour (a URDF material) or None."""
 
     name: str
     kind: str
     dims: tuple
     placement: np.ndarray
     mesh: tuple | None = None
+    rgba: tuple | None = None
+
+
+@dataclass(frozen=True)
+class RobotBodies:
+    """What is drawn of a robot: (joint index, shape in the joint's frame) of every body, the names of the
+    tool's shapes, the links drawn from their URDF visuals and those drawn from their collision bodies, and
+    why a link's visuals could not be read."""
+
+    shapes: list
+    tools: frozenset
+    visual_links: tuple
+    collision_links: tuple
+    notes: tuple = ()
 
 
 def _matrix(M: pin.SE3) -> np.ndarray:
@@ -70,6 +88,28 @@ def robot_shapes(robot) -> list[tuple[int, Shape]]:
     """(joint index, shape in the joint's frame) of every collision body of the robot and its tool."""
     return [(int(g.parentJoint), shape_of(g.name, g.geometry, g.placement))
             for g in robot.geometry.geometryObjects]
+
+
+def drawn_bodies(robot) -> RobotBodies:
+    """The robot as its URDF shows it: every link's visuals, the collision bodies of a link without any that
+    can be read, and the tool's collision bodies."""
+    from ..robot.robot import TOOL_LINK
+    from ..robot.visuals import robot_visuals
+
+    visuals, failed = robot_visuals(robot.model, robot.urdf, dict(robot.packages))
+    shown = {v.link for v in visuals}
+    shapes = [(v.joint, Shape(v.name, v.kind, v.dims, v.placement, v.mesh, v.rgba)) for v in visuals]
+    tools, fallback = set(), []
+    for g, link in zip(robot.geometry.geometryObjects, robot.link_of):
+        if link == TOOL_LINK or link not in shown:
+            shapes.append((int(g.parentJoint), shape_of(g.name, g.geometry, g.placement)))
+            if link == TOOL_LINK:
+                tools.add(g.name)
+            elif link not in fallback:
+                fallback.append(link)
+    notes = tuple(f"{link} drawn from its collision bodies: its visual cannot be read ({why})"
+                  for link, why in failed.items())
+    return RobotBodies(shapes, frozenset(tools), tuple(sorted(shown)), tuple(fallback), notes)
 
 
 def cell_shapes(environment) -> list[Shape]:

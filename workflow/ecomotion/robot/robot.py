@@ -73,6 +73,7 @@ class Robot:
     torque_rate: TorqueRateLimit | None = None  # the drives' torque-rate limit (settings.torque_rate), None: off
     drives: dict = field(default_factory=dict)  # settings.drives as applied (every switch a bool)
     mesh_files: tuple[str, ...] = ()  # the URDF's collision mesh files, resolved
+    packages: tuple[tuple[str, str], ...] = ()  # robot.packages as resolved: package name -> folder
 
     @property
     def dynamics(self) -> str:
@@ -168,7 +169,8 @@ def build_robot(raw: dict, meshes: dict | None = None) -> Robot:
     return Robot(src.name, model, geom, link_of, tuple(model.names[1:]), model.lowerPositionLimit.copy(),
                  model.upperPositionLimit.copy(), model.velocityLimit.copy(), model.effortLimit.copy(), tcp_frame,
                  pairs, str(src.urdf), tool_bodies, motors, prismatic, reach, friction, model.frames[flange_id].name,
-                 tuple(covers.items()), rate, drives, tuple(str(m) for m in mesh_files))
+                 tuple(covers.items()), rate, drives, tuple(str(m) for m in mesh_files),
+                 tuple((n, str(p)) for n, p in src.packages))
 
 
 def torque_rate_limit(file, spec: dict | None, u_max) -> TorqueRateLimit | None:

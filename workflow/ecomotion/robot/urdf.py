@@ -14,7 +14,8 @@ Mesh ``filename`` attributes of ``<collision>`` elements may be
 :func:`read_urdf` returns the URDF text with every collision mesh made an absolute path, for
 pinocchio's ``buildModelFromXML`` and ``buildGeomFromUrdfString``; a mesh that cannot be found is
 one :class:`~ecomotion.errors.StationError` naming the URI and where it was looked for. Visual
-meshes are left alone (nothing here draws them). A xacro file (``.xacro``, ``xacro:`` elements,
+meshes are left alone here: :mod:`ecomotion.robot.visuals` resolves them (with :func:`resolve_uri`) when
+the robot is drawn. A xacro file (``.xacro``, ``xacro:`` elements,
 ``${...}`` or ``$(...)`` substitutions) is refused with the command that expands it.
 """
 

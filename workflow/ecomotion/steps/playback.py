@@ -103,16 +103,20 @@ def sample_variant(variant: Variant, rate_hz: float) -> tuple[np.ndarray, dict]:
 def render(title: str, robots: list[RobotInput], environment, variants: dict, notes: list[str], html_path,
            mcap_path, fps: float, rate_hz: float, meta: dict) -> dict:
     """Write the playback page (every variant) and the MCAP of the scene (the first variant: the optimised
-    cycle where there is one); returns the page's facts. A cell's robots get frame prefixes ``<robot>/``."""
+    cycle where there is one); returns the page's facts and per robot the links drawn from their URDF visuals
+    and from their collision bodies (``drawn``). A cell's robots get frame prefixes ``<robot>/``."""
     from ..export.playback import PlaybackRobot, playback_page
     from ..export.scene import write_scene_mcap
-    from ..export.shapes import cell_shapes, robot_shapes
+    from ..export.shapes import cell_shapes, drawn_bodies
     from ..results.io import write_text
 
     cell = cell_shapes(environment)
-    placed = [PlaybackRobot(ri.name, ri.robot, robot_shapes(ri.robot), frozenset(
-        g.name for g, link in zip(ri.robot.geometry.geometryObjects, ri.robot.link_of) if link == "tool"))
-        for ri in robots]
+    placed, drawn = [], {}
+    for ri in robots:
+        bodies = drawn_bodies(ri.robot)
+        placed.append(PlaybackRobot(ri.name, ri.robot, bodies.shapes, bodies.tools))
+        notes = notes + [(f"{ri.name}: " if len(robots) > 1 else "") + n for n in bodies.notes]
+        drawn[ri.name] = {"visual_links": list(bodies.visual_links), "collision_links": list(bodies.collision_links)}
     if not variants:  # a segment without a motion: say so, and show the cell with the robots at home
         write_text(_no_cycle_page(title, notes), html_path)
         single = len(robots) == 1
@@ -122,7 +126,7 @@ def render(title: str, robots: list[RobotInput], environment, variants: dict, no
                                       "qd": np.zeros((1, pr.robot.nq))} for pr, ri in zip(placed, robots)],
                          cell, np.zeros(1), meta | {"variant": None, "rate_hz": rate_hz, "duration_s": 0.0,
                                                     "notes": notes})
-        return {"variants": {}, "notes": notes, "mcap_variant": None}
+        return {"variants": {}, "notes": notes, "mcap_variant": None, "drawn": drawn}
     page, facts = playback_page(title, placed, cell, variants, fps, note="; ".join(notes))
     write_text(page, html_path)
     first = next(iter(variants))
@@ -132,7 +136,7 @@ def render(title: str, robots: list[RobotInput], environment, variants: dict, no
                                   "shapes": pr.shapes, "tools": pr.tool_names, "q": state[pr.name][0],
                                   "qd": state[pr.name][1]} for pr in placed], cell, times,
                      meta | {"variant": first, "rate_hz": rate_hz, "duration_s": float(times[-1]), "notes": notes})
-    return facts | {"notes": notes, "mcap_variant": first}
+    return facts | {"notes": notes, "mcap_variant": first, "drawn": drawn}
 
 
 def _no_cycle_page(title: str, notes: list[str]) -> str:
