@@ -219,3 +219,15 @@ def test_a_urdf_without_visuals_is_drawn_from_its_collision_bodies(tmp_path):
     assert {v for p, v in colors.items() if "/tool_" not in p} == {0xE8A33D}
     assert {v for p, v in colors.items() if "/tool_" in p} == {TOOL_COLOR}
 
+
+def test_the_playback_params_track_the_visual_meshes():
+    """A playback job's params name every visual mesh by URI and content: a changed mesh reruns it."""
+    from ecomotion.jobs.params import visual_meshes
+    from ecomotion.station.schema import read_station_file
+
+    prepared = type("Prepared", (), {"definition": read_station_file(STATIONS / "ur10_tiny")})()
+    files = visual_meshes(prepared)
+    assert [u.rsplit("/", 1)[-1] for u, _ in files] == ["base.dae", "shoulder.dae", "upperarm.dae", "forearm.dae",
+                                                         "wrist1.dae", "wrist2.dae", "wrist3.dae"]
+    assert all(u.startswith("package://example-robot-data/") and re.fullmatch(r"[0-9a-f]{64}", d) for u, d in files)
+    assert visual_meshes(type("Prepared", (), {"definition": read_station_file(STATIONS / "tiny")})()) == []

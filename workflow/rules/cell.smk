@@ -50,6 +50,7 @@ rule playback_cell:
         c_e=lambda wc: float(wc.ce),
         fps=PLAYBACK_FPS,
         rate_hz=PLAYBACK_MCAP_HZ,
+        visual_meshes=lambda wc: [job_params.visual_meshes(p) for p in cell_prepared(wc)],
         **{k: (lambda wc, k=k: coordinate_params(wc)[k])
            for k in ("robots", "clearance_m", "fixed_time_s", "takt_s", "coordination")},
     log:

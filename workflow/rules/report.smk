@@ -209,6 +209,7 @@ rule playback_station:
         **layout.outputs("playback_station"),
     params:
         station=playback_part,
+        visual_meshes=lambda wc: job_params.visual_meshes(prepared_of(wc)),
         robot=lambda wc: layout.station_robot(wc.station) or "robot",
         title=lambda wc: f"{wc.station}/{wc.scenario}, c_e = {wc.ce}",
         c_e=lambda wc: float(wc.ce),

@@ -71,6 +71,17 @@ def station_part(p: PreparedStation) -> dict:
                          **dynamics_params(p)}}
 
 
+def visual_meshes(p: PreparedStation) -> list[list[str]]:
+    """(URI, sha256) of every mesh file the robot's URDF visuals read (:mod:`ecomotion.robot.visuals`): what the
+    playback draws besides the robot's record, so that a changed visual mesh reruns it."""
+    from ..robot.robot import robot_urdf
+    from ..robot.visuals import visual_mesh_files
+
+    d = p.definition
+    urdf, packages = robot_urdf(d.get("_file", "(station)"), d["robot"])
+    return [list(x) for x in visual_mesh_files(str(urdf), packages)]
+
+
 def approach_params(p: PreparedStation) -> dict:
     """The approach/depart moves' whole definition: the station's part (every weld's two ends, the settings)."""
     return station_part(p)

@@ -188,6 +188,12 @@ def torque_rate_limit(file, spec: dict | None, u_max) -> TorqueRateLimit | None:
     return TorqueRateLimit.from_ramp(u_max, float(spec.get("ramp_time_s", 0.1)))
 
 
+def robot_urdf(file, r: dict) -> tuple[Path, tuple[tuple[str, str], ...]]:
+    """The URDF file of a station's ``robot`` section and its ``robot.packages`` (name, folder), resolved."""
+    src = _robot_source(file, r)
+    return src.urdf, tuple((n, str(p)) for n, p in src.packages)
+
+
 def _robot_source(file, r: dict) -> _Source:
     if ("model" in r) == ("urdf" in r):
         raise StationError(file, "robot", "give exactly one of 'model' (built-in name) and 'urdf' (a path)")
