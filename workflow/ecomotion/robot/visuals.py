@@ -165,7 +165,10 @@ def robot_visuals(model: pin.Model, urdf: str | Path, packages: dict | None = No
                 M = np.asarray((frame.placement * _origin(el)).homogeneous, float)
                 mine.append(Visual(f"{name}_{k}", name, int(frame.parentJoint), kind, dims, M, _rgba(el, materials),
                                    mesh))
-        except (StationError, ValueError, TypeError, RuntimeError) as e:
+        except StationError as e:  # a mesh URI that does not resolve: the reason alone, it names the URI
+            failed[name] = e.reason
+            continue
+        except (ValueError, TypeError, RuntimeError) as e:  # a malformed element, a file assimp cannot read
             failed[name] = str(e)
             continue
         out += mine
