@@ -6,8 +6,12 @@ station table; a screenshot of each is saved in the test's folder (its path prin
 pages come from the tiny station's run (tiny_run), the two-robot station's (cell_run), and a run of the
 tiny station in the scenarios base and paper compared (config compare). The 3D playback pages of the tiny
 station and of the two-robot station play there too: drawn (a canvas that is not blank), the play control
-runs the time, two times of the motion look different, the velocity-tuned motion switches in. Skipped
-where Chromium or Playwright is missing, unless CI is set (.ci/run installs Chromium).
+runs the time, two times of the motion look different, the velocity-tuned motion switches in. So do the
+pages of issue 26's stations, stud_welding and fig4_cell (both robots), built from the real station files
+(robot, tool, cell; no workflow run: theirs take too long) with a short motion per robot
+(tests/playback_scenes.py): the IRB 6640 drawn from its URDF visuals, and the pixels that change between
+two times lie where the robots' joints are on the screen. Skipped where Chromium or Playwright is missing,
+unless CI is set (.ci/run installs Chromium).
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from playback_scenes import short_playback
 from runs import TEST_CONFIG, clone_run, write_overlay
 
 from ecomotion.jobs.layout import PATHS
@@ -245,3 +250,65 @@ def test_the_playback_plays_in_the_browser(browser, run, request, tmp_path):
     assert page.evaluate("() => viewer.animator.duration") == pytest.approx(
         _playback_facts(path)["variants"]["velocity_tuned"]["duration_s"], rel=1e-6)
     page.screenshot(path=str(tmp_path / f"playback_{run}_tuned.png"))
+
+
+def _rendered(page, path: Path) -> np.ndarray:
+    """What the viewer renders (its WebGL canvas alone, without the page's panel and meshcat's controls over
+    it), saved as a PNG and returned as RGB."""
+    import base64
+    import io
+
+    from PIL import Image
+
+    url = page.evaluate("() => viewer.capture_image()")
+    path.write_bytes(base64.b64decode(url.split(",", 1)[1]))
+    return np.asarray(Image.open(io.BytesIO(path.read_bytes())).convert("RGB"), dtype=np.int16)
+
+
+def _screen_points(page, paths: list[str]) -> np.ndarray:
+    """(len(paths), 2): the pixels of the canvas where the origins of the scene's nodes ``paths`` are drawn."""
+    return np.array(page.evaluate("""(paths) => {
+        const el = viewer.renderer.domElement;
+        return paths.map(p => {
+            const v = viewer.scene_tree.find(p.split("/").filter(x => x)).object
+                .getWorldPosition(new MeshCat.THREE.Vector3()).project(viewer.camera);
+            return [(v.x + 1) / 2 * el.clientWidth, (1 - v.y) / 2 * el.clientHeight];
+        });
+    }""", paths))
+
+
+@pytest.mark.parametrize("station,robots", [("stud_welding", [None]), ("fig4_cell", ["left", "right"])])
+def test_a_real_station_plays_in_the_browser(browser, station, robots, tmp_path):
+    """A station of issue 26, built from its file with a short motion per robot: the page loads with no
+    request beyond file: and data: and no error, draws, and two times of the motion differ where the robots
+    are (every changed pixel near a robot's joints on the screen, each robot's surroundings changed)."""
+    html = tmp_path / f"{station}.html"
+    facts = short_playback(ROOT / "stations" / station, robots, html, tmp_path / f"{station}.mcap")
+    names = [r or "robot" for r in robots]
+    assert facts["robots"] == names
+    for name in names:  # the IRB 6640 as its URDF shows it: every link from its visuals
+        assert facts["drawn"][name] == {"visual_links": ["base_link"] + [f"link_{k}" for k in range(1, 7)],
+                                        "collision_links": []}
+    page = open_page(browser, html, tmp_path / f"{station}_first_screen.png")
+    page.wait_for_function("() => window.viewer && viewer.animator.duration > 0")
+    duration = page.evaluate("() => viewer.animator.duration")
+    assert duration == pytest.approx(facts["variants"]["optimized"]["duration_s"], rel=1e-6)
+    joints = {n: [f"/robots/{n}/joint_{k}" for k in range(1, 7)] for n in names}
+    first = _rendered(page, tmp_path / f"{station}_t0.png")
+    assert len(np.unique(first.reshape(-1, 3), axis=0)) > 200, "the canvas is blank"
+    at = {n: _screen_points(page, joints[n]) for n in names}
+    t = 0.45 * duration  # every robot on its way out (the second one starts later)
+    page.evaluate(f"() => {{ viewer.animator.seek({t}); viewer.animator.display_progress({t}); }}")
+    page.wait_for_timeout(300)
+    later = _rendered(page, tmp_path / f"{station}_t1.png")
+    print(f"\nscreenshots of {station}: {tmp_path}")
+    changed = np.argwhere(np.abs(first - later).sum(axis=2) > 30)[:, ::-1]  # (x, y) of every changed pixel
+    assert len(changed) > 0.002 * first.shape[0] * first.shape[1], "the robots did not move between two times"
+    # where each robot is on the screen: its joints at both times, and its size there (their spread)
+    points = {n: np.vstack([at[n], _screen_points(page, joints[n])]) for n in names}
+    size = {n: float(np.ptp(p, axis=0).max()) for n, p in points.items()}
+    dist = {n: np.linalg.norm(changed[:, None, :] - p[None, :, :], axis=2).min(axis=1) for n, p in points.items()}
+    print({n: f"{size[n]:.0f} px" for n in names}, f"{len(changed)} pixels changed")
+    assert np.mean(np.any([dist[n] < size[n] for n in names], axis=0)) > 0.98, "pixels changed away from the robots"
+    for n in names:  # each robot's own surroundings changed
+        assert 50 < size[n] and np.sum(dist[n] < 0.5 * size[n]) > 500, n
