@@ -72,6 +72,7 @@ class Robot:
     torque_rate: TorqueRateLimit | None = None  # the drives' torque-rate limit (settings.torque_rate), None: off
     drives: dict = field(default_factory=dict)  # settings.drives as applied (every switch a bool)
     mesh_files: tuple[str, ...] = ()  # the URDF's collision mesh files, resolved
+    packages: tuple[tuple[str, str], ...] = ()  # robot.packages as resolved: package name -> folder
 
     @property
     def dynamics(self) -> str:
@@ -167,7 +168,8 @@ def build_robot(raw: dict, meshes: dict | None = None) -> Robot:
     return Robot(src.name, model, geom, link_of, tuple(model.names[1:]), model.lowerPositionLimit.copy(),
                  model.upperPositionLimit.copy(), model.velocityLimit.copy(), model.effortLimit.copy(), tcp_frame,
                  pairs, str(src.urdf), tool_bodies, motors, prismatic, reach, friction, model.frames[flange_id].name,
-                 tuple(covers.items()), rate, drives, tuple(str(m) for m in mesh_files))
+                 tuple(covers.items()), rate, drives, tuple(str(m) for m in mesh_files),
+                 tuple((n, str(p)) for n, p in src.packages))
 
 
 def torque_rate_limit(file, spec: dict | None, u_max) -> TorqueRateLimit | None:
@@ -183,6 +185,12 @@ def torque_rate_limit(file, spec: dict | None, u_max) -> TorqueRateLimit | None:
                                f"has {lim.size} values, the robot has {u_max.size} moving joints")
         return TorqueRateLimit(lim)
     return TorqueRateLimit.from_ramp(u_max, float(spec.get("ramp_time_s", 0.1)))
+
+
+def robot_urdf(file, r: dict) -> tuple[Path, tuple[tuple[str, str], ...]]:
+    """The URDF file of a station's ``robot`` section and its ``robot.packages`` (name, folder), resolved."""
+    src = _robot_source(file, r)
+    return src.urdf, tuple((n, str(p)) for n, p in src.packages)
 
 
 def _robot_source(file, r: dict) -> _Source:
