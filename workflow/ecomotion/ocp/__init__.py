@@ -4,7 +4,8 @@ Definition (:mod:`.problem`), transcription into a casadi NLP with structured
 derivatives (:mod:`.transcription`) whose kernels are compiled once
 (:mod:`.kernels`), the solver object (:mod:`.solver`) and its results
 (:mod:`.solution`), solvers on disk (:mod:`.cache`), and the trust-region
-iteration (:mod:`.trust_region`).
+iteration (:mod:`.trust_region`); the same problem stage by stage (:mod:`.stages`) for fatrop
+(:mod:`.fatrop`).
 """
 
 from .cache import cached_solver

@@ -16,19 +16,22 @@ import pathlib
 
 import casadi as ca
 
+from .fatrop import FatropSolver
 from .kernels import kernel_folder
 from .problem import OcpProblem
 from .solver import OcpSolver
 
 #: the modules whose source shapes a solver
 _SOURCES = ("problem.py", "layout.py", "transcription.py", "solver.py", "kernels.py", "cache.py")
+#: and those that shape a fatrop solver besides
+_FATROP_SOURCES = ("stages.py", "fatrop.py")
 
 
-def source_digest() -> str:
-    """sha256 of the source of every module that shapes a solver (and of the dynamics)."""
+def source_digest(method: str = "ipopt") -> str:
+    """sha256 of the source of every module that shapes a solver of ``method`` (and of the dynamics)."""
     here = pathlib.Path(__file__).resolve().parent
     h = hashlib.sha256()
-    for name in _SOURCES:
+    for name in _SOURCES + (_FATROP_SOURCES if method == "fatrop" else ()):
         h.update((here / name).read_bytes())
     h.update((here.parent / "dynamics" / "symbolic.py").read_bytes())
     h.update((here.parent / "dynamics" / "friction.py").read_bytes())
@@ -36,25 +39,39 @@ def source_digest() -> str:
 
 
 def solver_key(model_digest: str, problem: OcpProblem, method: str, options: dict | None) -> str:
-    blob = {"source": source_digest(), "casadi": ca.__version__, "model": model_digest,
+    blob = {"source": source_digest(method), "casadi": ca.__version__, "model": model_digest,
             "problem": problem.key(), "method": method, "options": options or {}}
     return hashlib.sha256(json.dumps(blob, sort_keys=True, default=str).encode()).hexdigest()
 
 
 def cached_solver(model, problem: OcpProblem, *, cache_dir: str | pathlib.Path, method: str = "ipopt",
                   options: dict | None = None) -> OcpSolver:
-    """The solver of ``problem`` for the dynamics of the pinocchio ``model`` (see the module doc)."""
+    """The solver of ``problem`` for the dynamics of the pinocchio ``model`` (see the module doc).
+
+    method "fatrop": a :class:`~.fatrop.FatropSolver`, ``options`` its keyword arguments
+    (``options``: fatrop's, ``warm_options``, ``ipopt_options``: its fallback's, ``fallback``).
+    """
     from ..dynamics.symbolic import cached_inverse_dynamics, model_digest
 
     cache_dir = pathlib.Path(cache_dir)
     key = solver_key(model_digest(model), problem, method, options)
     path = cache_dir / f"ocp_{key[:32]}.casadi"
+    cls = FatropSolver if method == "fatrop" else OcpSolver
     if path.exists():
         try:
-            return OcpSolver.load(path, problem)
+            return cls.load(path, problem)
         except Exception:  # corrupt, truncated or foreign: rebuild below
             pass
     f_id = cached_inverse_dynamics(model, cache_dir)
-    s = OcpSolver(problem, f_id, method, options, kernel_cache=kernel_folder(cache_dir))
+    kernels = kernel_folder(cache_dir)
+    if method == "fatrop":
+        opts = dict(options or {})
+        unknown = set(opts) - {"options", "warm_options", "ipopt_options", "fallback"}
+        if unknown:
+            raise ValueError(f"cached_solver: fatrop's options are options, warm_options, ipopt_options and "
+                             f"fallback, got {sorted(unknown)}")
+        s = FatropSolver(problem, f_id, kernel_cache=kernels, **opts)
+    else:
+        s = OcpSolver(problem, f_id, method, options, kernel_cache=kernels)
     s.save(path)
     return s

@@ -50,6 +50,8 @@ class OcpSolution:
     max_violation: largest |residual| of the equality constraints and largest
         violation of the inequality rows at the returned point (NLP units).
     multipliers: lam_g of the solve (None when not attempted).
+    ipopt_fallback: fatrop did not succeed and IPOPT solved the subproblem
+        (:class:`~ecomotion.ocp.fatrop.FatropSolver`).
     """
 
     trajectory: MidpointTrajectory
@@ -61,3 +63,4 @@ class OcpSolution:
     warm: WarmStart | None
     max_violation: float
     multipliers: np.ndarray | None = None
+    ipopt_fallback: bool = False

@@ -80,8 +80,6 @@ SQP_OPTIONS = {
 _BOUND_SLACK = 1e-9
 _FORMAT = "ecomotion-ocp-2"
 
-
-
 #: inner nodes keep this distance from the joint limits [rad] (0.057 deg), so that the quadratic motion
 #: between two nodes does not pass a limit that both keep (measured overshoots: up to 2e-4 rad)
 POSITION_MARGIN_RAD = 1e-3
@@ -403,12 +401,16 @@ class OcpSolver:
 
     # ------------------------------------------------------------------ persistence
 
+    FORMAT, N_FUNCTIONS = _FORMAT, 2  # the file format and the nlpsol Functions a file holds (_functions)
+
     def _meta(self) -> dict:
-        return {"format": _FORMAT, "problem": self.problem.key(), "method": self.method,
-                "options": self.options}
+        return {"format": self.FORMAT, "problem": self.problem.key(), "method": self.method, "options": self.options}
+
+    def _functions(self) -> list:
+        return [self._cold, self._warm]
 
     def save(self, path: str | pathlib.Path):
-        """Write the solver (metadata, cold and warm nlpsol) to path atomically."""
+        """Write the solver (metadata, its nlpsol Functions) to path atomically."""
         path = pathlib.Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
@@ -416,8 +418,8 @@ class OcpSolver:
         try:
             s = ca.FileSerializer(tmp)
             s.pack(json.dumps(self._meta(), sort_keys=True, default=str))
-            s.pack(self._cold)
-            s.pack(self._warm)
+            for F in self._functions():
+                s.pack(F)
             del s  # flushes and closes the file
             os.replace(tmp, path)
         finally:
@@ -429,17 +431,20 @@ class OcpSolver:
         """Read a solver written by :meth:`save` for ``problem`` (raises on a bad or foreign file)."""
         d = ca.FileDeserializer(str(path))
         meta = json.loads(d.unpack())
-        if not isinstance(meta, dict) or meta.get("format") != _FORMAT:
-            raise ValueError(f"{path}: not an {_FORMAT} file")
+        if not isinstance(meta, dict) or meta.get("format") != cls.FORMAT:
+            raise ValueError(f"{path}: not an {cls.FORMAT} file")
         if meta.get("problem") != json.loads(json.dumps(problem.key())):
             raise ValueError(f"{path}: built for another problem")
-        cold, warm = d.unpack(), d.unpack()
-        if not (isinstance(cold, ca.Function) and isinstance(warm, ca.Function)):
+        fns = [d.unpack() for _ in range(cls.N_FUNCTIONS)]
+        if not all(isinstance(F, ca.Function) for F in fns):
             raise ValueError(f"{path}: truncated solver file")
         self = cls.__new__(cls)
-        self._setup(problem, meta["method"], None)
-        self.options = dict(meta["options"])
-        self._cold, self._warm = cold, warm
+        self._restore(problem, meta, fns)
         self.build_time_s = 0.0
         self.loaded = True
         return self
+
+    def _restore(self, problem: OcpProblem, meta: dict, fns: list):
+        self._setup(problem, meta["method"], None)
+        self.options = dict(meta["options"])
+        self._cold, self._warm = fns

@@ -93,7 +93,7 @@ _NO_INCREASE = 1e-9
 class OcpSettings:
     """Settings of the trust-region iteration (see the module docstring)."""
 
-    method: str = "ipopt"  # subproblem solver: "ipopt" or "sqp"
+    method: str = "ipopt"  # subproblem solver: "ipopt", "fatrop" (IPOPT where it fails, ocp/fatrop.py) or "sqp"
     trust_region: str = "geometric"  # "geometric" (linearised pairs + step box) or "paper"
     max_iterations: int = 60  # accepted steps
     max_rejections: int = 12  # rejected steps in a row before "stalled"
@@ -151,6 +151,7 @@ class OptimizationResult:
     log: tuple[IterationLog, ...] = field(default_factory=tuple)
     solve_time_s: float = 0.0
     min_clearance_m: float = float("nan")
+    ipopt_fallbacks: int = 0  # subproblems IPOPT solved after fatrop failed (method "fatrop")
 
 
 def problem_for(robot, n_phases: int, N: int, settings: OcpSettings, objective: Objective | None = None) -> OcpProblem:
@@ -173,7 +174,9 @@ def problem_for(robot, n_phases: int, N: int, settings: OcpSettings, objective: 
 
 
 def solver_options(settings: OcpSettings) -> dict:
-    """The subproblem solver's options that ``settings`` sets."""
+    """The subproblem solver's options that ``settings`` sets (fatrop's: its IPOPT fallback's)."""
+    if settings.method == "fatrop":
+        return {"ipopt_options": {"tol": settings.ipopt_tol}}
     return {"tol": settings.ipopt_tol} if settings.method == "ipopt" else {}
 
 
@@ -323,7 +326,7 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
     forced = [set() for _ in range(m)]  # pairs that failed a certificate near each node: always linearised
     warm = None
     logs: list[IterationLog] = []
-    accepted = rejected_in_row = rejected = solver_its = 0
+    accepted = rejected_in_row = rejected = solver_its = fallbacks = 0
     status, reason = "max_iterations", f"stopped after {settings.max_iterations} accepted steps"
     min_clear = certify_trajectory(cm, start).min_clearance_m
     if pb.ramp_time is not None:  # the torque profile starts and ends at the holding torques (fixed ends)
@@ -346,6 +349,7 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
             lb, ub = np.maximum(lb, turns[2]), np.minimum(ub, turns[3])
         sol = solver.solve(current, lb, ub, obj_solve, warm, **kw, **reg_kw)
         solver_its += sol.iterations
+        fallbacks += sol.ipopt_fallback
         tr = sol.trajectory
         step = float(np.max(np.abs(tr.q - current.q))) if sol.converged else float("nan")
         # the time steps are variables too: a step that leaves q alone may still move h
@@ -429,7 +433,8 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
         status = "fallback"
     reg = solved(current) - J
     return OptimizationResult(current, J, J0, status, reason, accepted, rejected, solver_its,
-                              reg / max(abs(J), 1e-12), tuple(logs), time.perf_counter() - t0, min_clear)
+                              reg / max(abs(J), 1e-12), tuple(logs), time.perf_counter() - t0, min_clear,
+                              fallbacks)
 
 
 def _paper_step(cm: CollisionModel, traj: MidpointTrajectory, beta: np.ndarray, settings: OcpSettings):
