@@ -15,6 +15,12 @@ station totals. The station's settings (drive model, objective) are the scenario
 * ``--from-results``: the run's own step (iii) results (``solve_ocp/``) instead of solving here; with
   ``--polish``, the regularisation's bias on the motions the run wrote.
 * ``--method sqp``: casadi's sqpmethod (QP solver ``--qpsol``) instead of IPOPT.
+* ``--method fatrop``: fatrop on the stage layout (ecomotion/ocp/fatrop.py), IPOPT where it fails (the
+  column ``fb`` counts those subproblems; ``--no-fallback``: the failure is a rejected step instead).
+* ``--csv FILE``: the per-segment rows also as CSV (to compare two methods' runs, ``benchmarks/compare_ocp.py``).
+
+The columns ``wall s`` and ``cpu s`` are the iteration's wall and process CPU time (the CPU time is the
+one to compare when the machine is shared).
 
     python benchmarks/bench_ocp.py --station stud_welding --ce 1e-8 0 --reference --free --polish
     python benchmarks/bench_ocp.py --station stud_welding --ce 1e-8 0 --method sqp --qpsol osqp --set max_rejections=2
@@ -83,7 +89,11 @@ def main():
     ap.add_argument("--results", default=None, help="results folder (default results/<station>/<scenario>)")
     ap.add_argument("--ce", type=float, nargs="+", default=[1e-8])
     ap.add_argument("--segments", type=int, nargs="*", default=None)
-    ap.add_argument("--method", default="ipopt", choices=("ipopt", "sqp"))
+    ap.add_argument("--method", nargs="+", default=["ipopt"], choices=("ipopt", "sqp", "fatrop"),
+                    help="one or more: each segment is solved by each method in turn (the same load), then compared")
+    ap.add_argument("--no-fallback", action="store_true", help="fatrop: no IPOPT where fatrop fails")
+    ap.add_argument("--fatrop", nargs="*", default=[], metavar="KEY=VALUE", help="fatrop options, e.g. mu_init=1e-2")
+    ap.add_argument("--csv", default=None, help="write the per-segment rows to this CSV file too")
     ap.add_argument("--qpsol", default="osqp")
     ap.add_argument("--trust-region", default="geometric", choices=("geometric", "paper"))
     ap.add_argument("--reference", action="store_true")
@@ -105,15 +115,26 @@ def main():
         key, value = kv.split("=", 1)
         kind = type(OcpSettings.__dataclass_fields__[key].default)
         over[key] = value == "True" if kind is bool else kind(value)
-    settings = OcpSettings(method=a.method, trust_region=a.trust_region, **over)
-    options = solver_options(settings)
-    if a.method == "sqp":
-        options = {"qpsol": a.qpsol, "max_iter": 100}
+    methods = {}
+    for m in a.method:
+        settings = OcpSettings(method=m, trust_region=a.trust_region, **over)
+        options = solver_options(settings)
+        if m == "sqp":
+            options = {"qpsol": a.qpsol, "max_iter": 100}
+        if m == "fatrop":
+            fo = {}
+            for kv in a.fatrop:
+                key, value = kv.split("=", 1)
+                fo[key] = int(value) if value.isdigit() else float(value) if value[0].isdigit() else value
+            options |= {"options": fo, "fallback": not a.no_fallback}
+        methods[m] = (settings, options)
+    settings, options = methods[a.method[0]]  # the comparisons' (--reference, --free, --polish)
     segs = a.segments if a.segments is not None else [sg.index for sg in segments(st)]
-    print(f"{a.station}/{a.scenario}: step (iii), method {a.method}{' / ' + a.qpsol if a.method == 'sqp' else ''}, "
+    print(f"{a.station}/{a.scenario}: step (iii), method {' '.join(a.method)}{' / ' + a.qpsol if 'sqp' in a.method else ''}, "
           f"trust region {a.trust_region}, N = {st.settings.N}")
-    head = (f"{'seg':>4} {'c_e':>7} {'J tuned':>9} {'J opt':>9} {'change':>8} {'status':>15} {'acc':>4} {'rej':>4} "
-            f"{'its':>5} {'wall s':>7} {'stretch':>8}")
+    head = (f"{'seg':>4} {'method':>6} {'c_e':>7} {'J tuned':>9} {'J opt':>9} {'change':>8} {'status':>15} {'acc':>4} {'rej':>4} "
+            f"{'its':>5} {'wall s':>7} {'cpu s':>7} {'fb':>3} {'stretch':>8}")
+    csv_rows, compare = [], {}
     extra = {"reference": [], "free": [], "polish": []}
     totals = {}
     for ce in a.ce:
@@ -125,25 +146,42 @@ def main():
             if start is None:
                 print(f"{k:4d} {ce:7.0e}  (no verified velocity-tuned trajectory)")
                 continue
-            solver = cached_solver(r.model, problem_for(r, start.n_phases, start.N, settings, obj), cache_dir=a.cache,
-                                   method=a.method, options=options)
-            t0 = time.perf_counter()
-            if a.from_results:
-                res = _written_result(res_dir, k, ce, start, obj)
-                if res is None:
-                    print(f"{k:4d} {ce:7.0e}  (no optimised trajectory written)")
-                    continue
-            else:
-                res = optimize(solver, cm, start, obj, settings)
-            wall = time.perf_counter() - t0
-            # as the job checks it: the torques of the exact friction (the NLP's is smooth)
-            lam = required_stretch(r.model, exact_torques(r.model, res.trajectory, r.friction), r.qd_max, r.u_max,
-                                   friction=r.friction, rate=r.torque_rate)
-            J0, J = res.start_objective, res.objective
+            first = None
+            for m, (ms, mo) in methods.items():
+                solver = cached_solver(r.model, problem_for(r, start.n_phases, start.N, ms, obj), cache_dir=a.cache,
+                                       method=m, options=mo)
+                t0, c0 = time.perf_counter(), time.process_time()
+                if a.from_results:
+                    res = _written_result(res_dir, k, ce, start, obj)
+                    if res is None:
+                        print(f"{k:4d} {ce:7.0e}  (no optimised trajectory written)")
+                        break
+                else:
+                    res = optimize(solver, cm, start, obj, ms)
+                wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+                # as the job checks it: the torques of the exact friction (the NLP's is smooth)
+                lam = required_stretch(r.model, exact_torques(r.model, res.trajectory, r.friction), r.qd_max, r.u_max,
+                                       friction=r.friction, rate=r.torque_rate)
+                J0, J = res.start_objective, res.objective
+                fb = getattr(res, "ipopt_fallbacks", 0)
+                print(f"{k:4d} {m:>6} {ce:7.0e} {J0:9.5f} {J:9.5f} {100 * (J / J0 - 1):7.2f}% {res.status:>15} "
+                      f"{res.iterations:4d} {res.rejected:4d} {res.solver_iterations:5d} {wall:7.2f} {cpu:7.2f} "
+                      f"{fb:3d} {lam:8.5f}", flush=True)
+                compare.setdefault((k, ce), {})[m] = (J, res.status, res.iterations, res.rejected,
+                                                      res.solver_iterations, wall, cpu, fb)
+                csv_rows.append({"segment": k, "c_e": ce, "method": m, "J_tuned": J0, "J": J, "status": res.status,
+                                 "accepted": res.iterations, "rejected": res.rejected, "solver_iterations":
+                                 res.solver_iterations, "wall_s": wall, "cpu_s": cpu, "fallbacks": fb, "stretch": lam})
+                if a.csv:
+                    import pandas as pd
+
+                    pd.DataFrame(csv_rows).to_csv(a.csv, index=False)
+                if first is None:
+                    first = (solver, res, J)
+            if first is None:
+                continue
+            solver, res, J = first
             rows.append((k, start, res))
-            print(f"{k:4d} {ce:7.0e} {J0:9.5f} {J:9.5f} {100 * (J / J0 - 1):7.2f}% {res.status:>15} "
-                  f"{res.iterations:4d} {res.rejected:4d} {res.solver_iterations:5d} {wall:7.2f} {lam:8.5f}",
-                  flush=True)
             if a.reference:
                 long = optimize(solver, cm, start, obj, replace(settings, max_iterations=10 * settings.max_iterations,
                                                                 rel_tol=1e-7, step_tol=1e-7))
@@ -161,7 +199,7 @@ def main():
                 plain = replace(settings, regularization=0.0, velocity_regularization=0.0,
                                 acceleration_regularization=0.0, travel_regularization=0.0)
                 ps = cached_solver(r.model, problem_for(r, start.n_phases, start.N, plain, obj), cache_dir=a.cache,
-                                   method=a.method, options=options)
+                                   method=a.method[0], options=options)
                 pol = optimize(ps, cm, res.trajectory, obj, plain, turns_of=start)  # the wrist keeps the tuned turns
                 extra["polish"].append((k, ce, J, pol.objective, pol.status, start, pol.trajectory))
         tt = sum(x[1].duration for x in rows), sum(x[2].trajectory.duration for x in rows)
@@ -194,6 +232,33 @@ def main():
             J, Jp = sum(x[2] for x in tot), sum(x[3] for x in tot)
             print(f"c_e = {ce:g}: sum J {J:.5f}, without regularisation {Jp:.5f} ({100 * (J / Jp - 1):+.3f} %)")
             print_wrist([(x[5], x[6]) for x in tot], r.qd_max, "without regularisation, ")
+
+    if len(methods) > 1:
+        print_comparison(compare, list(methods))
+
+
+def print_comparison(compare: dict, names: list) -> None:
+    """Each method against the first, per segment and weight: the objective, steps, CPU and wall ratios."""
+    base = names[0]
+    for m in names[1:]:
+        print(f"{m} against {base} (J: relative difference; cpu, wall: {m} / {base}):")
+        print(f"{'seg':>4} {'c_e':>7} {'J ' + base:>10} {'J ' + m:>10} {'dJ %':>8} {'status':>23} {'acc':>7} "
+              f"{'rej':>7} {'its':>11} {'cpu':>15} {'ratio':>6} {'wall':>15} {'ratio':>6} {'fb':>3}")
+        tot = np.zeros(4)
+        worst = 0.0
+        for (k, ce), d in compare.items():
+            if base not in d or m not in d:
+                continue
+            b, x = d[base], d[m]
+            dj = 100 * (x[0] / b[0] - 1)
+            worst = max(worst, abs(dj))
+            tot += [b[6], x[6], b[5], x[5]]
+            print(f"{k:4d} {ce:7.0e} {b[0]:10.6f} {x[0]:10.6f} {dj:8.4f} {b[1][:11]:>11}/{x[1][:11]:<11} "
+                  f"{b[2]:3d}/{x[2]:<3d} {b[3]:3d}/{x[3]:<3d} {b[4]:5d}/{x[4]:<5d} {b[6]:7.2f}/{x[6]:<7.2f} "
+                  f"{x[6] / b[6]:6.3f} {b[5]:7.2f}/{x[5]:<7.2f} {x[5] / b[5]:6.3f} {x[7]:3d}")
+        print(f"all: cpu {tot[0]:.1f} s / {tot[1]:.1f} s = {tot[1] / tot[0]:.3f}, wall {tot[2]:.1f} s / {tot[3]:.1f} s "
+              f"= {tot[3] / tot[2]:.3f}; largest |dJ| {worst:.4f} %")
+
 
 if __name__ == "__main__":
     main()
