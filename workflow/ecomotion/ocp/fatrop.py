@@ -58,6 +58,12 @@ class FatropSolver(OcpSolver):
     the compiled kernels of both are kept; fallback: solve with IPOPT where fatrop fails.
     """
 
+    #: how far (relative) two solves of one subproblem may differ in J: at fatrop's tolerance of 1e-6 the
+    #: barrier leaves J up to ~1e-5 above the optimum (7.6e-6 on stud_welding seg00's first subproblem),
+    #: and by a few 1e-9 differently from solve to solve; the trust region's "did not increase" allows it
+    #: (at IPOPT's 1e-9, a repeated subproblem was rejected five times on seg11)
+    objective_accuracy = 1e-5
+
     def __init__(self, problem: OcpProblem, f_id: ca.Function, options: dict | None = None,
                  kernel_cache: str | pathlib.Path | None = None, ipopt_options: dict | None = None,
                  warm_options: dict | None = None, fallback: bool = True):

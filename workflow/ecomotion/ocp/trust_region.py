@@ -85,7 +85,8 @@ from .solver import OcpSolver
 #: multiplier above which a trust-region row counts as active
 _ACTIVE_MULTIPLIER = 1e-7
 
-#: relative tolerance of "the objective did not increase" for acceptance
+#: relative tolerance of "the objective did not increase" for acceptance (a solver may say its own:
+#: ``objective_accuracy``, fatrop's is larger, ocp/fatrop.py)
 _NO_INCREASE = 1e-9
 
 
@@ -368,7 +369,7 @@ def optimize(solver: OcpSolver, cm: CollisionModel, start: MidpointTrajectory, o
             if not paper and pb.collision_slots:
                 act = np.einsum("ikn,in->ik", lin.A, tr.q) - lin.b
                 pairs_active = int(np.sum(np.isfinite(lin.b) & (act < 1e-6)))
-            if Jn_reg <= Jreg + _NO_INCREASE * max(1.0, abs(Jreg)):
+            if Jn_reg <= Jreg + getattr(solver, "objective_accuracy", _NO_INCREASE) * max(1.0, abs(Jreg)):
                 cert = certify_trajectory(cm, tr)
         ok = cert is not None and cert.ok
         logs.append(IterationLog(accepted, ok, Jn, (Jn - J) / max(abs(J), 1e-12),
