@@ -64,6 +64,7 @@ properties:
             wrist_turns: {type: boolean}
             max_iterations: {type: integer, minimum: 1}
             rel_tol: {type: number, exclusiveMinimum: 0}
+            method: {enum: [ipopt, fatrop]}
         process:
           type: object
           description: Process, fixed and takt times, merged key by key into the station's.

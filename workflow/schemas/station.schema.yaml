@@ -486,6 +486,13 @@ properties:
               but for the regularisation.
           max_iterations: {type: integer, minimum: 1, description: "Accepted trust-region steps at most."}
           rel_tol: {type: number, exclusiveMinimum: 0, description: "Converged: relative change of the solved objective below this."}
+          method:
+            enum: [ipopt, fatrop]
+            description: >
+              The solver of the trust-region subproblems. ipopt (the built-in default): IPOPT with MUMPS on the
+              sparse NLP. fatrop: casadi's structure-exploiting interior-point solver on the same problem written
+              stage by stage (ecomotion/ocp/stages.py), IPOPT where fatrop fails (docs/steps.md, "The subproblem
+              solver": measured on stud_welding).
       process:
         type: object
         description: >
