@@ -112,12 +112,18 @@ def line(jobs: dict[str, Job], n: int) -> dict[str, Job]:
             for i in range(n) for k, j in jobs.items()}
 
 
-def _order(jobs: dict[str, Job]) -> list[str]:
-    indeg = {k: len(j.deps) for k, j in jobs.items()}
+def _users(jobs: dict[str, Job]) -> dict[str, list]:
+    """Job -> the jobs that need its outputs."""
     users: dict[str, list] = {k: [] for k in jobs}
     for k, j in jobs.items():
         for d in j.deps:
             users[d].append(k)
+    return users
+
+
+def _order(jobs: dict[str, Job], users: dict[str, list]) -> list[str]:
+    """The jobs in an order in which every job comes after those it needs."""
+    indeg = {k: len(j.deps) for k, j in jobs.items()}
     ready, order = [k for k, v in indeg.items() if v == 0], []
     while ready:
         k = ready.pop()
@@ -134,11 +140,8 @@ def _order(jobs: dict[str, Job]) -> list[str]:
 def schedule(jobs: dict[str, Job], cores: int, overhead_s: float) -> tuple[float, float]:
     """(wall, critical path) [s] of a list schedule on ``cores``: each job CPU + overhead, one core each."""
     cost = {k: j.cpu_s + overhead_s for k, j in jobs.items()}
-    order = _order(jobs)
-    users: dict[str, list] = {k: [] for k in jobs}
-    for k, j in jobs.items():
-        for d in j.deps:
-            users[d].append(k)
+    users = _users(jobs)
+    order = _order(jobs, users)
     tail = {}
     for k in reversed(order):  # the longest path from a job's start to the end of the run
         tail[k] = cost[k] + max((tail[u] for u in users[k]), default=0.0)
