@@ -3,9 +3,17 @@
 Each test edits one kind of input of the smallest station (tiny_edit: two joints from a URDF of its own,
 its motor data, a mesh post, one weld), runs Snakemake once on a copy of a finished run, and asserts that
 
-* the run brought everything up to date (a dry run afterwards has nothing to do),
+* the run brought the station's tables up to date (a dry run afterwards has nothing to do),
 * every table equals that of a clean run of the edited project in another folder (timings apart),
 * the segment jobs the edit does not affect did not rerun (and those it does, did).
+
+The edited run and its clean reference make the station's tables (TABLES: report_station reads every plan,
+timing, optimisation, approach move and robot program of the station), not the figures, exports, playback
+and tracking that the default target adds: no comparison reads those (they are not tables, or the clean run
+never made them), and they were most of the jobs. The finished run the edits start from (baseline) is the
+default target's, so that test_nothing_is_listed_as_changed_after_a_run covers every rule; the mesh edit,
+which reruns every rule (the playback reads the mesh too), runs the default target, so that one test still
+checks that a run of every rule leaves nothing to do.
 """
 
 import subprocess
@@ -22,9 +30,17 @@ pytestmark = pytest.mark.slow
 CONFIG = "config/tracking_test/config.yaml"
 STATION = "stations/tiny_edit/station.yaml"
 WC = {"station": "tiny_edit", "scenario": "base"}
-#: what the clean runs make: every table of the station (its figures and exports need the same jobs)
+#: what the edited and the clean runs make: every table of the station (its figures and exports need the same
+#: jobs and more)
 TABLES = [PATHS["report_station"]["station"].format(**WC), PATHS["report_station"]["segments"].format(**WC),
           PATHS["approach_moves"]["table"].format(**WC)]
+
+
+def n_tables(weights: int) -> int:
+    """The Parquet tables TABLES make: 2 plans and their statistics, 3 collections, the approach moves and
+    their trajectories, the station's segments, station and Pareto tables; per energy weight 2 tuned motions
+    and their summaries, 2 optimised ones with iterations and summaries, the robot program."""
+    return 2 * 2 + 3 + 2 + 3 + weights * (2 * 2 + 2 * 3 + 1)
 
 
 @pytest.fixture(scope="module")
@@ -43,19 +59,22 @@ def station_edit(change):
     return edit
 
 
-def rerun(baseline, tmp_path, edit, overlay: dict | None = None) -> set:
-    """The edit applied to a copy of the finished run and run once (the jobs that ran), and checked against
-    a clean run of the edited project."""
+def rerun(baseline, tmp_path, edit, overlay: dict | None = None, everything: bool = False, weights: int = 1) -> set:
+    """The edit applied to a copy of the finished run, whose TABLES (with everything: the default target)
+    are made once (the jobs that ran), and checked against a clean run of the edited project that makes
+    TABLES (at that many energy weights)."""
     runs = {}
     for name, start in (("incremental", lambda p: clone_run(baseline, p)),
                         ("clean", lambda p: copy_project(p, stations=("tiny_edit",)))):
         p = start(tmp_path / name)
         edit(p)
         configs = (CONFIG,) + ((write_overlay(p, "edit", overlay),) if overlay else ())
-        runs[name] = (p, configs, plan(p, configs, execute=True, targets=TABLES if name == "clean" else ()))
-    inc, configs, jobs = runs["incremental"]
-    assert plan(inc, configs) == set(), "a second run would still have something to do"
-    assert_same_tables(inc / "results", runs["clean"][0] / "results", subset=True)
+        targets = () if everything and name == "incremental" else TABLES
+        runs[name] = (p, configs, targets, plan(p, configs, execute=True, targets=targets))
+    inc, configs, targets, jobs = runs["incremental"]
+    assert plan(inc, configs, targets=targets) == set(), "a second run would still have something to do"
+    # subset: the incremental folder also holds the baseline's figures, exports and tracking tables
+    assert assert_same_tables(inc / "results", runs["clean"][0] / "results", subset=True) == n_tables(weights)
     return jobs
 
 
@@ -116,7 +135,8 @@ def test_the_clearance_in_a_scenario(baseline, tmp_path):
 
 def test_an_energy_weight_added(baseline, tmp_path):
     """Only the new weight's jobs run; the existing weight's and the plans are kept."""
-    jobs = rerun(baseline, tmp_path, lambda p: None, {"scenarios": {"base": {"energy_weights": [0.0, 1.0e-8]}}})
+    jobs = rerun(baseline, tmp_path, lambda p: None, {"scenarios": {"base": {"energy_weights": [0.0, 1.0e-8]}}},
+                 weights=2)
     assert_reran(jobs, set(), {("seg00", "1e-08"), ("seg01", "1e-08")}, moves=False)
 
 
@@ -143,5 +163,6 @@ def test_a_mesh_files_content(baseline, tmp_path):
     def edit(p):
         f = p / "stations" / "tiny_edit" / "post.stl"
         f.write_text(f.read_text().replace("0.400000", "0.450000"))
-    jobs = rerun(baseline, tmp_path, edit)
+    jobs = rerun(baseline, tmp_path, edit, everything=True)
     assert_reran(jobs, ALL_PLANS, ALL_TIMED, moves=True)
+    assert {"playback_station", "plot_cspace", "track_trajectory"} <= {j.rule for j in jobs}
