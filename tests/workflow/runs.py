@@ -40,6 +40,14 @@ def copy_project(dst: Path, stations=("tiny",)) -> Path:
     return dst
 
 
+def station_tables(station: str, scenario: str = "base") -> list[str]:
+    """report_station's outputs for one station: asking for them makes every table of the station (report_station
+    reads every plan, timing, optimisation, approach move and robot program of it) and none of the figures,
+    exports, playback and tracking that the default target adds (most of a tiny run's job CPU)."""
+    wc = {"station": station, "scenario": scenario}
+    return [t.format(**wc) for k, t in PATHS["report_station"].items() if k != "log"]
+
+
 def clone_run(src: Path, dst: Path) -> Path:
     """A copy of a project that has run, with its results and Snakemake's records (mtimes kept)."""
     shutil.copytree(src, dst, symlinks=True)

@@ -5,6 +5,9 @@ zero friction in robot.motors; scenario ``zero`` (the drive model on, with those
 tables, timings and the dynamics' name apart, as scenario ``paper`` (the paper's model: the drive model
 off), both without the torque-rate limit. ``el``: the tiny station as it is (the built-in estimates of
 the IRB 6640's drives), the default dynamics (the drive model, the rate limit) and objective electrical.
+Each run makes the tables its tests read, not the figures and the playback (PNG and HTML, which no test
+here reads; most of a run's job CPU): ``zero`` every Parquet table of both scenarios (the station's, the
+exported samples, the tracking), ``el`` the station's tables and the summary over the stations.
 """
 
 import numpy as np
@@ -15,9 +18,10 @@ import yaml
 from ecomotion.acceptance.verdict import judge
 from ecomotion.dynamics.energy import electrical_energy
 from ecomotion.dynamics.friction import rnea_rows
+from ecomotion.jobs.layout import PATHS
 from ecomotion.results.io import read_trajectory
 from ecomotion.station.check import load_station
-from runs import TEST_CONFIG, assert_same_tables, copy_project, plan, write_overlay
+from runs import TEST_CONFIG, assert_same_tables, copy_project, plan, station_tables, write_overlay
 
 pytestmark = pytest.mark.slow
 ZERO = {"rotor_inertia_kgm2": [0.0] * 6, "viscous_friction_nms_rad": [0.0] * 6, "coulomb_friction_nm": [0.0] * 6}
@@ -26,6 +30,16 @@ NO_RATE = {"enabled": False}
 PAPER = {"drives": {"rotor_inertia": False, "friction": False}, "torque_rate": NO_RATE}
 C_EL = [0.0, 1.0e-3]
 EL = {"objective": "electrical", "electrical_weights": C_EL}
+CE = ("0", "1e-08")  # the tiny station's energy weights, as in file names
+
+
+def every_table(scenario: str) -> list[str]:
+    """Targets that make every Parquet table of the tiny station in a scenario: its station tables, the
+    exported samples of every weight, the tracking tables (the same jobs as the default target's, but for
+    the figures and the playback)."""
+    wc = {"station": "tiny", "scenario": scenario}
+    return (station_tables("tiny", scenario) + [PATHS["report_tracking"]["table"].format(**wc)]
+            + [PATHS["export_trajectory"]["samples"].format(ce=ce, **wc) for ce in CE])
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +54,7 @@ def zero(tmp_path_factory):
     overlay = write_overlay(d, "zero", {"scenarios": {"zero": {"drives": DRIVES, "torque_rate": NO_RATE,
                                                                "optimization": {"wrist_turns": False}},
                                                       "paper": PAPER}, "run_scenarios": ["zero", "paper"]})
-    plan(d, (TEST_CONFIG, overlay), execute=True)
+    plan(d, (TEST_CONFIG, overlay), execute=True, targets=every_table("zero") + every_table("paper"))
     return d
 
 
@@ -48,20 +62,23 @@ def zero(tmp_path_factory):
 def el(tmp_path_factory):
     d = copy_project(tmp_path_factory.mktemp("el"))
     overlay = write_overlay(d, "el", {"scenarios": {"el": EL}, "run_scenarios": ["el"]})
-    plan(d, (TEST_CONFIG, overlay), execute=True)
+    plan(d, (TEST_CONFIG, overlay), execute=True,
+         targets=station_tables("tiny", "el") + [PATHS["summarize_stations"]["table"]])
     return d
 
 
 def test_zero_drive_parameters_give_todays_tables(zero):
-    """Every table of the run (plans, trajectories, summaries, reports) equal to those of the paper's model
-    (the drive model off), timing columns and the dynamics' name apart."""
+    """Every table of the run (plans, trajectories, summaries, exported samples, tracking, reports) equal to
+    those of the paper's model (the drive model off), timing columns and the dynamics' name apart."""
     a, b = zero / "results" / "tiny" / "paper", zero / "results" / "tiny" / "zero"
     for f in (a / "report").glob("*.parquet"):  # the one column that names the model
         for root in (a, b):
             df = pd.read_parquet(root / "report" / f.name)
             if "dynamics" in df:
                 df.drop(columns="dynamics").to_parquet(root / "report" / f.name)
-    assert assert_same_tables(a, b) > 20
+    n = assert_same_tables(a, b)
+    # plans, tuned, optimised, summaries, moves, programs, reports; samples, tracking, its report
+    assert n == 3 * 2 + 2 * 6 + 3 * 6 + 3 + 2 + 2 + 3 + 2 + 2 * 2 + 1, n
 
 
 def test_electrical_objective_end_to_end(el, zero):
