@@ -45,6 +45,7 @@ nav:
   - Reports and tables: reports.md
   - Comparing scenarios and runs: compare.md
   - Lines and sequencing: lines.md
+  - Energy at takt: takt.md
   - Two robots in one cell: cells.md
   - Tracking under model error: tracking.md
   - Robot programs: programs.md

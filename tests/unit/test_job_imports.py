@@ -33,6 +33,7 @@ FORBIDDEN = {
     "report_station": SOLVERS | {"matplotlib", "coal"},
     "summarize_stations": SOLVERS | {"matplotlib", "pinocchio", "coal"},
     "report_line": SOLVERS,
+    "report_takt": {"casadi", "ompl", "clarabel", "matplotlib", "pinocchio", "coal"},
     "plot_pareto": SOLVERS,
     "plot_segments": SOLVERS,
     "plot_tcp": SOLVERS,

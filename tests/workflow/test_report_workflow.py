@@ -120,8 +120,11 @@ def test_a_line_reuses_the_station_run_and_puts_it_against_the_takt(project):
     assert set(ran) == {"report_line", "total"}, stats[-2000:]
     line = pd.read_parquet(project / "results" / "lines" / "tiny_line" / "line.parquet")
     station = pd.read_parquet(project / "results" / "tiny" / "base" / "report" / "station.parquet")
-    assert list(line.columns) == LINE.names and len(line) == len(station)
-    for _, a in line.iterrows():
+    assert list(line.columns) == LINE.names and len(line) == len(station) + 1
+    at = line[line["method"] == "at_takt"].iloc[0]  # issue 30: 1 s cannot be met, the row says so
+    assert not at["meets_takt"] and at["slack_s"] < 0 and at["bottleneck"] and np.isnan(at["electrical_energy_kj"])
+    assert (project / "results" / "lines" / "tiny_line" / "energy_at_takt.png").stat().st_size > 10_000
+    for _, a in line[line["method"] != "at_takt"].iterrows():
         b = station[(station["c_e"] == a["c_e"]) & (station["method"] == a["method"])].iloc[0]
         assert a["cycle_time_s"] == pytest.approx(b["cycle_time_s"])
         assert a["takt_margin_s"] == pytest.approx(1.0 - b["cycle_time_s"]) and a["bottleneck"]
@@ -137,3 +140,50 @@ def test_a_line_reuses_the_station_run_and_puts_it_against_the_takt(project):
         "ecomotion: bad line: lines/bad.yaml: stations[1].station: station 'tiny' is listed twice (also stations[0]) "
         "(a station is one place in the flow; give the second one its own station file)"], out[-2000:]
     assert "Job stats" not in out
+
+
+def test_energy_at_takt_chooses_verified_motions_of_the_run(project):
+    """Issue 30 on the tiny station: without a takt its fronts and no allocation; with a config takt target
+    between its fastest and slowest cycle only report_takt reruns, the allocation meets the takt with no
+    more energy than the best single weight, and every chosen motion is a trajectory of the run that passes
+    the verdict and the independent dense clearance check again."""
+    from dense_clearance import dense_trajectory_clearance
+
+    from ecomotion.acceptance.verdict import judge
+    from ecomotion.results.columns import TAKT, TAKT_FRONTS
+    from ecomotion.results.io import read_trajectory
+    from ecomotion.station.check import load_station
+
+    res = project / "results" / "tiny" / "base"
+    tab = pd.read_parquet(res / "report" / "takt.parquet")
+    assert list(tab.columns) == TAKT.names and set(tab["status"]) == {"no_takt"}
+    station = pd.read_parquet(res / "report" / "station.parquet")
+    takt = float(station["cycle_time_s"].min() + station["cycle_time_s"].max()) / 2
+    (project / "config" / "takt.yaml").write_text(f"takt_targets:\n  tiny: {takt!r}\n")
+    r = subprocess.run(SNAKEMAKE + ["--configfile", "config/test/config.yaml", "config/takt.yaml", "--cores", "1",
+                                    "--", str(res.relative_to(project) / "report" / "takt.parquet")],
+                       cwd=project, capture_output=True, text=True)
+    stats = r.stdout + r.stderr
+    assert r.returncode == 0, stats[-3000:]
+    ran = dict(re.findall(r"^(\w+)\s+(\d+)$", stats.split("Job stats:")[1].split("\n\n")[0], re.M))
+    assert set(ran) == {"report_takt", "total"}, stats[-2000:]
+    tab = pd.read_parquet(res / "report" / "takt.parquet")
+    fronts = pd.read_parquet(res / "report" / "takt_fronts.parquet")
+    assert list(fronts.columns) == TAKT_FRONTS.names
+    cyc = tab[tab["segment"] == -1].set_index("plan")
+    assert cyc.loc["allocation", "status"] == "optimal" and cyc.loc["allocation", "cycle_time_s"] <= takt
+    assert cyc.loc["allocation", "takt_source"] == "config takt_targets"
+    if cyc.loc["single_weight", "meets_takt"]:
+        assert cyc.loc["allocation", "electrical_energy_j"] <= cyc.loc["single_weight", "electrical_energy_j"] + 1e-5
+    chosen = fronts[fronts["chosen"]]
+    assert len(chosen) == 3 and chosen["on_front"].all() and chosen["valid"].all()
+    st = load_station(project / "stations" / "tiny")
+    cm = st.collision_model()
+    folder = {"velocity_tuned": "tune_velocity", "optimized": "solve_ocp"}
+    for _, c in chosen.iterrows():
+        traj, _ = read_trajectory(res / folder[c["method"]] / f"seg{c['segment']:02d}" / f"ce{c['c_e']:g}.parquet")
+        assert traj.duration == pytest.approx(c["travel_time_s"], rel=1e-12)
+        v = judge(st.robot, traj, cm)
+        assert v.ok, v.reason
+        assert dense_trajectory_clearance(cm, traj, step_m=2e-3).min_clearance_m >= cm.d_c
+    assert "least electrical energy at the takt" in (res / "report" / "takt.txt").read_text()

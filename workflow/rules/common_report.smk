@@ -34,6 +34,15 @@ def cycle_files(method):
                              segment=segment_ids(wc.station, wc.scenario), ce=wc.ce)
 
 
+def station_takt(wc):
+    """The takt a station's allocation is held to (report_takt): config takt_targets, else settings.process.takt_s."""
+    target = (config.get("takt_targets") or {}).get(wc.station)
+    if target is not None:
+        return {"takt_s": float(target), "source": "config takt_targets"}
+    t = (prepared_of(wc).settings.get("process") or {}).get("takt_s")
+    return {"takt_s": None if t is None else float(t), "source": "settings.process.takt_s" if t is not None else "none"}
+
+
 def station_part(wc):
     """What a figure or export job reads of the station (ecomotion.jobs.params.station_part): it reruns when the
     robot, tool, cell, welds or the settings it uses change (its other inputs are trajectories)."""
@@ -92,6 +101,7 @@ def report_targets():
     for station, scenario in STATIONS:
         wc = {"station": station, "scenario": scenario}
         out += [PATHS["report_station"]["comparison"].format(**wc), PATHS["plot_pareto"]["png"].format(**wc),
+                PATHS["report_takt"]["table"].format(**wc),
                 PATHS["prepare_station"]["station"].format(**wc)]
         for ce in ce_labels(station, scenario):
             out += [PATHS[r][k].format(ce=ce, **wc) for r, k in
@@ -151,6 +161,12 @@ def rate_figure_trajectory(wc, scenario):
 # -- lines (line.smk)
 def line_station_tables(wc):
     return [PATHS["report_station"]["station"].format(station=s.station, scenario=s.scenario)
+            for s in LINES[wc.line].stations]
+
+
+def line_station_fronts(wc):
+    """Each station's takt fronts (report_takt), in the order of line_station_tables."""
+    return [PATHS["report_takt"]["fronts"].format(station=s.station, scenario=s.scenario)
             for s in LINES[wc.line].stations]
 
 

@@ -290,6 +290,7 @@ rule review_run:
                   for s, sc in STATIONS for w in PREPARED[(s, sc)].weights],
         lines=[PATHS["report_line"]["table"].format(line=name) for name in LINES],
         takt_png=[PATHS["report_line"]["png"].format(line=name) for name in LINES],
+        energy_png=[PATHS["report_line"]["energy_png"].format(line=name) for name in LINES],
         cells=[PATHS["report_cell"]["cell"].format(cell=c, scenario=sc) for c, sc in CELLS],
         gantt=[PATHS["coordinate_cell"]["png"].format(cell=c["cell"], scenario=c["scenario"], ce=layout.ce_label(w))
                for c in review_cells() for w in c["weights"]],
@@ -314,3 +315,28 @@ rule review_run:
         "../envs/ecomotion.yaml"
     script:
         "../scripts/review_run.py"
+
+
+rule report_takt:
+    message:
+        "Energy at takt of {wildcards.station}/{wildcards.scenario}: the segments' fronts and their allocation"
+    input:
+        segments=PATHS["report_station"]["segments"],
+        station=PATHS["report_station"]["station"],
+    output:
+        fronts=PATHS["report_takt"]["fronts"],
+        table=PATHS["report_takt"]["table"],
+        text=PATHS["report_takt"]["text"],
+    params:
+        station=lambda wc: f"{wc.station}/{wc.scenario}",
+        takt=station_takt,
+    log:
+        PATHS["report_takt"]["log"],
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/report_takt.py"

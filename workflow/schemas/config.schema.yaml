@@ -203,6 +203,15 @@ properties:
       config, opening on their cycle times; a file below results/); each overlay of a make target names
       its own, so that one run's page does not replace another's.
     default: results/review.html
+  takt_targets:
+    type: object
+    description: >-
+      Takt targets [s] per station name, for the allocation at takt (report_takt, issue 30): a station
+      listed here is held to this takt instead of its settings.process.takt_s (a station with neither gets
+      its fronts and no allocation). A line's stations are held to the line's takt in the line table.
+    propertyNames: {pattern: "^[A-Za-z0-9_.]+$"}
+    additionalProperties: {type: number, exclusiveMinimum: 0}
+    default: {}
   allow_incomplete:
     type: boolean
     description: >-

@@ -27,8 +27,8 @@ def main(input, output, params, log):
                               programs=_programs([next(programs) for _ in p["weights"]]))
                 for p, t, s, m, pt, png in zip(params.stations, input.stations, input.segments, input.moves,
                                                input.pareto, input.pareto_png)]
-    lines = [LineReview(name, read_table(t), _png(png)) for name, t, png in zip(params.lines, input.lines,
-                                                                               input.takt_png)]
+    lines = [LineReview(name, read_table(t), _png(png), _png(e))
+             for name, t, png, e in zip(params.lines, input.lines, input.takt_png, input.energy_png)]
     gantts = iter(input.gantt)
     cells = [CellReview(c["cell"], c["scenario"], read_table(t), {w: _png(next(gantts)) for w in c["weights"]})
              for c, t in zip(params.cells, input.cells)]

@@ -229,6 +229,7 @@ def takt_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
     hatched, optimised plain) split into travel / approach-depart / process / fixed, against the takt line."""
     from .cycle_time import PARTS
 
+    line = line[line["method"].isin(("velocity_tuned", "optimized"))]
     weights = sorted(line["c_e"].unique())
     fig, axes = plt.subplots(1, len(weights), figsize=(3.2 + 2.6 * len(weights), 4.8), sharey=True,
                              constrained_layout=True, squeeze=False)
@@ -260,6 +261,39 @@ def takt_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
     fig.legend(handles, labels, loc="outside lower center", ncol=len(handles), fontsize=9)
     fig.suptitle(f"{title}: cycle time per station against the takt (hatched: velocity tuned, plain: optimised)",
                  fontsize=10)
+    return save(fig, stem)
+
+
+def takt_energy_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list[Path]:
+    """Energy at the line's takt per station (issue 30): velocity tuned and optimised at their best single
+    weight that meets the takt, and the allocation per segment; markers: the allocation at the takt 1 s
+    shorter and longer; the slack and the bottleneck written above."""
+    at = line[line["method"] == "at_takt"].sort_values("position")
+    fig, ax = plt.subplots(figsize=(3.0 + 1.8 * max(len(at), 1), 4.6), constrained_layout=True)
+    x = np.arange(len(at))
+    bars = (("velocity_tuned_energy_kj", "velocity tuned, best single weight", "0.75", "//"),
+            ("single_weight_energy_kj", "optimised, best single weight", "tab:blue", None),
+            ("electrical_energy_kj", "allocation per segment", "tab:green", None))
+    for k, (col, label, color, hatch) in enumerate(bars):
+        v = at[col].to_numpy(float)
+        ax.bar(x + (k - 1) * 0.26, np.nan_to_num(v), 0.24, color=color, hatch=hatch, edgecolor="k", lw=0.5,
+               label=label)
+    xa = x + 0.26
+    ax.plot(xa, at["takt_minus_1s_energy_kj"].to_numpy(float), "k^", ms=6, label="allocation at takt - 1 s")
+    ax.plot(xa, at["takt_plus_1s_energy_kj"].to_numpy(float), "kv", ms=6, label="allocation at takt + 1 s")
+    top = np.nanmax(np.r_[at[[b[0] for b in bars] + ["takt_minus_1s_energy_kj"]].to_numpy(float).ravel(), 1e-9])
+    for xi, (_, r) in zip(x, at.iterrows()):
+        txt = (f"slack {r['slack_s']:+.2f} s" if np.isfinite(r["slack_s"]) else "incomplete")
+        txt += "" if r["meets_takt"] or not np.isfinite(r["slack_s"]) else "\ncannot meet the takt"
+        ax.annotate(txt + ("\nbottleneck" if r["bottleneck"] else ""), (xi, 1.02 * top), ha="center", va="bottom",
+                    fontsize=8)
+    ax.set_xticks(x, at["station"].tolist(), rotation=20, ha="right", fontsize=8)
+    ax.set_ylim(0, 1.25 * top)
+    ax.set_ylabel("electrical energy per cycle [kJ]")
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=7, loc="lower right")
+    takt = float(at["takt_s"].iloc[0]) if len(at) else float("nan")
+    ax.set_title(f"{title}: energy at the takt of {takt:g} s", fontsize=10)
     return save(fig, stem)
 
 

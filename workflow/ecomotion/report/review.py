@@ -60,6 +60,7 @@ class LineReview:
     name: str
     table: pd.DataFrame  # results/lines/<line>/line.parquet
     takt_png: bytes | None = None
+    energy_png: bytes | None = None  # energy at takt (issue 30)
 
 
 @dataclass
@@ -164,6 +165,30 @@ LINE_COLS = [
     _c(LINE, "Electrical energy [kJ]", "electrical_energy_kj", ".2f"),
     _c(LINE, "Energy per year [MWh/year]", "energy_mwh_per_year", ".2f"),
 ]
+
+
+def _delta(key):
+    return lambda r: r[key] - r["electrical_energy_kj"] if finite(r.get(key)) and finite(r.get("electrical_energy_kj")) \
+        else np.nan
+
+
+LINE_TAKT_COLS = [  # the line table's at_takt rows (issue 30)
+    Col("Line", _get("line")), Col("Position", _get("pos"), tip="place in the flow"), Col("Station", _get("station")),
+    _c(LINE, "Cycle at takt [s]", "cycle_time_s", ".2f"), _c(LINE, "Takt [s]", "takt_s", ".2f"),
+    _c(LINE, "Slack [s]", "slack_s", _signed(".2f"), _negative("slack_s")),
+    _c(LINE, "Energy at takt [kJ]", "electrical_energy_kj", ".3f",
+       cls=lambda r: "" if r["meets_takt"] else "bad"),
+    _c(LINE, "Best single weight [kJ]", "single_weight_energy_kj", ".3f"),
+    _c(LINE, "Velocity tuned [kJ]", "velocity_tuned_energy_kj", ".3f"),
+    Col("Takt - 1 s [kJ]", _delta("takt_minus_1s_energy_kj"), _signed(".3f"), "what 1 s less takt costs (empty: not met)"),
+    Col("Takt + 1 s [kJ]", _delta("takt_plus_1s_energy_kj"), _signed(".3f"), "what 1 s more takt saves"),
+    _c(LINE, "Bottleneck", "bottleneck", cls=lambda r: "bad" if r["bottleneck"] else ""),
+]
+
+
+def line_takt_rows(ln: LineReview) -> list[dict]:
+    df = ln.table[ln.table["method"] == "at_takt"]
+    return [{**r, "pos": int(r["position"]) + 1} for r in df.to_dict("records")]
 
 CELL_COLS = [
     Col("Cell", _get("cell")), _c(CELL, "Energy weight c_e", "c_e", "g"),
@@ -405,12 +430,18 @@ def review_page(stations: list[StationReview], lines: list[LineReview] = (), cel
     if lines:
         body += ["<h2>Lines: every station against the line's takt (optimised)</h2>",
                  table([r for ln in lines for r in line_rows(ln)], LINE_COLS, ident="lines")]
+        takt_rows = [r for ln in lines for r in line_takt_rows(ln)]
+        if takt_rows:
+            body += ["<h2>Lines: least electrical energy at the line's takt (one front point per segment)</h2>",
+                     table(takt_rows, LINE_TAKT_COLS, ident="lines_at_takt", bad=lambda r: not r["meets_takt"])]
     if cells:
         body += ["<h2>Cells: robots coordinated in time</h2>",
                  table([{**r, "cell": f"{c.cell} / {c.scenario}"} for c in cells for r in c.table.to_dict("records")],
                        CELL_COLS, ident="cells", bad=lambda r: r["status"] not in ("ok",))]
     for ln in lines:
         body += [f"<h2>Line {esc(ln.name)}</h2>", figure(ln.takt_png, f"takt of line {ln.name}", 640)]
+        if ln.energy_png:
+            body.append(figure(ln.energy_png, f"energy at the takt of line {ln.name}", 640))
     for c in cells:
         body.append(f"<h2>Cell {esc(c.cell)} / {esc(c.scenario)}</h2>")
         body += [f"<details{' open' if i == 0 else ''}><summary>Gantt chart at c_e = {ce:g}</summary>"

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from .table import table as _table
 from .program_columns import REPLAY
+from .takt_columns import TAKT, TAKT_FRONTS
 from .tracking_columns import GAINS, TRACKING, TRACKING_STATION
 
 # -- per segment (the jobs plan_path, tune_velocity, solve_ocp) ------------------------------------
@@ -249,7 +250,7 @@ LINE = _table(
     ("scenario", "str", "config scenario the station ran in"),
     ("c_e", "float", "energy weight of the station's objective (c_e or c_el)"),
     ("objective", "str", "paper or electrical (what c_e weighs)"),
-    ("method", "str", "velocity_tuned or optimized"),
+    ("method", "str", "velocity_tuned, optimized, or at_takt (the allocation at the line's takt, issue 30; c_e empty)"),
     ("complete", "bool", "every segment and approach/depart move of the station has a trajectory"),
     ("cycle_travel_time_s", "float", "travel between the welds [s]"),
     ("approach_depart_time_s", "float", "approach and depart moves at the welds [s]"),
@@ -263,6 +264,11 @@ LINE = _table(
     ("electrical_energy_kj", "float", "electrical energy of the station's cycle [kJ]"),
     ("energy_mwh_per_year", "float", "the same per year at the line's cycles_per_year [MWh/year]"),
     ("dynamics", "str", "the dynamics the station's motions were computed with (drive model, torque-rate limit)"),
+    ("slack_s", "float", "at_takt rows: takt_s minus the station's fastest cycle from its fronts (least: the bottleneck) [s]"),
+    ("takt_minus_1s_energy_kj", "float", "at_takt rows: the allocation's energy at the takt 1 s shorter (empty: not met) [kJ]"),
+    ("takt_plus_1s_energy_kj", "float", "at_takt rows: the allocation's energy at the takt 1 s longer [kJ]"),
+    ("single_weight_energy_kj", "float", "at_takt rows: the optimised cycle at the best single weight that meets the takt [kJ]"),
+    ("velocity_tuned_energy_kj", "float", "at_takt rows: the velocity-tuned cycle at its best single weight [kJ]"),
 )
 SAMPLES = _table(
     "export/ce<c_e>_samples.parquet",
@@ -434,4 +440,4 @@ COMPARISON_INPUTS = _table(
 
 TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, LINE, SAMPLES,
           MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL,
-          COMPARISON, COMPARISON_INPUTS, TRACKING, GAINS, TRACKING_STATION, REPLAY)
+          COMPARISON, COMPARISON_INPUTS, TRACKING, GAINS, TRACKING_STATION, REPLAY, TAKT_FRONTS, TAKT)
