@@ -151,7 +151,7 @@ def test_energy_at_takt_chooses_verified_motions_of_the_run(project):
 
     from ecomotion.acceptance.verdict import judge
     from ecomotion.results.columns import TAKT, TAKT_FRONTS
-    from ecomotion.results.io import read_trajectory
+    from ecomotion.results.io import read_meta, read_trajectory
     from ecomotion.station.check import load_station
 
     res = project / "results" / "tiny" / "base"
@@ -161,12 +161,13 @@ def test_energy_at_takt_chooses_verified_motions_of_the_run(project):
     takt = float(station["cycle_time_s"].min() + station["cycle_time_s"].max()) / 2
     (project / "config" / "takt.yaml").write_text(f"takt_targets:\n  tiny: {takt!r}\n")
     r = subprocess.run(SNAKEMAKE + ["--configfile", "config/test/config.yaml", "config/takt.yaml", "--cores", "1",
-                                    "--", str(res.relative_to(project) / "report" / "takt.parquet")],
+                                    "--", str(res.relative_to(project) / "report" / "takt.parquet"),
+                                    str(res.relative_to(project) / "export" / "takt.mcap")],
                        cwd=project, capture_output=True, text=True)
     stats = r.stdout + r.stderr
     assert r.returncode == 0, stats[-3000:]
     ran = dict(re.findall(r"^(\w+)\s+(\d+)$", stats.split("Job stats:")[1].split("\n\n")[0], re.M))
-    assert set(ran) == {"report_takt", "total"}, stats[-2000:]
+    assert set(ran) == {"report_takt", "export_takt", "total"}, stats[-2000:]
     tab = pd.read_parquet(res / "report" / "takt.parquet")
     fronts = pd.read_parquet(res / "report" / "takt_fronts.parquet")
     assert list(fronts.columns) == TAKT_FRONTS.names
@@ -180,9 +181,15 @@ def test_energy_at_takt_chooses_verified_motions_of_the_run(project):
     st = load_station(project / "stations" / "tiny")
     cm = st.collision_model()
     folder = {"velocity_tuned": "tune_velocity", "optimized": "solve_ocp"}
+    samples, meta = pd.read_parquet(res / "export" / "takt_samples.parquet"), read_meta(res / "export" / "takt_samples.parquet")
+    assert meta["allocation_status"] == "optimal" and meta["duration_s"] == pytest.approx(chosen["travel_time_s"].sum())
     for _, c in chosen.iterrows():
         traj, _ = read_trajectory(res / folder[c["method"]] / f"seg{c['segment']:02d}" / f"ce{c['c_e']:g}.parquet")
         assert traj.duration == pytest.approx(c["travel_time_s"], rel=1e-12)
+        rows = samples[samples["segment"] == c["segment"]]  # the export plays the chosen motion
+        assert set(rows["method"]) == {c["method"]} and meta["c_e"][str(c["segment"])] == c["c_e"]
+        q, _, _ = traj.sample(rows["t_s"].to_numpy() - meta["segment_start_s"][str(c["segment"])])
+        assert np.allclose(rows[[f"q{j + 1}_rad" for j in range(6)]].to_numpy(), q, atol=1e-12)
         v = judge(st.robot, traj, cm)
         assert v.ok, v.reason
         assert dense_trajectory_clearance(cm, traj, step_m=2e-3).min_clearance_m >= cm.d_c

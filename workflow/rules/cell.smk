@@ -90,3 +90,34 @@ rule report_cell:
         "../envs/ecomotion.yaml"
     script:
         "../scripts/report_cell.py"
+
+
+rule coordinate_takt:
+    message:
+        "The robots of {wildcards.cell}/{wildcards.scenario} at takt: allocated, coordinated and certified"
+    input:
+        fronts=cell_files(PATHS["report_takt"]["fronts"]),
+        stations=cell_files(PATHS["report_station"]["station"]),
+        trajectories=cell_trajectory_files,
+        moves=cell_files(PATHS["approach_moves"]["trajectories"]),
+        cells=lambda wc: [PATHS["coordinate_cell"]["cell"].format(cell=wc.cell, scenario=wc.scenario, ce=ce)
+                          for ce in cell_ce_labels(wc.cell, wc.scenario)],
+    output:
+        **{k: v for k, v in layout.outputs("coordinate_takt").items() if k != "png"},
+        png=report(PATHS["coordinate_takt"]["png"], caption="../report/gantt_takt.rst",
+                   category="{cell} ({scenario})", subcategory="coordination", labels={"figure": "Gantt chart at takt"}),
+    params:
+        title=lambda wc: f"{wc.cell}/{wc.scenario}",
+        takt=cell_takt,
+        trajectory_keys=cell_trajectory_keys,
+        **{k: (lambda wc, k=k: coordinate_params(wc)[k]) for k in ("robots", "clearance_m", "fixed_time_s", "coordination")},
+    log:
+        PATHS["coordinate_takt"]["log"],
+    threads: 1
+    resources:
+        mem_mb=1500,
+        runtime=60,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/coordinate_takt.py"

@@ -35,6 +35,25 @@ def coordinate_params(wc):
                              "time_limit_s": float(c.get("time_limit_s", 60.0))}}
 
 
+def cell_trajectory_keys(wc):
+    """Per robot (in the file's robot order) the (method, segment, c_e) of its trajectories (trajectory_keys)."""
+    return [trajectory_keys(wc_of({"station": s, "scenario": wc.scenario})) for s in cell_robots_of(wc)]
+
+
+def cell_trajectory_files(wc):
+    """Every trajectory of every robot, robot after robot, in the order of cell_trajectory_keys."""
+    return [f for s in cell_robots_of(wc) for f in trajectory_files(wc_of({"station": s, "scenario": wc.scenario}))]
+
+
+def cell_takt(wc):
+    """The takt of a cell at takt (coordinate_takt): config takt_targets of the cell, else settings.process.takt_s."""
+    target = (config.get("takt_targets") or {}).get(wc.cell)
+    if target is not None:
+        return float(target)
+    t = cell_prepared(wc)[0].settings["process"].get("takt_s")
+    return None if t is None else float(t)
+
+
 def cell_ce_labels(cell, scenario):
     return ce_labels(CELLS[(cell, scenario)][0], scenario)
 
@@ -47,4 +66,6 @@ def cell_targets():
         for ce in cell_ce_labels(cell, sc):
             out += [PATHS["coordinate_cell"][k].format(cell=cell, scenario=sc, ce=ce) for k in ("png", "mcap")]
             out += [PATHS["playback_cell"][k].format(cell=cell, scenario=sc, ce=ce) for k in ("html", "mcap")]
+        if cell_takt(SimpleNamespace(cell=cell, scenario=sc)) is not None:
+            out.append(PATHS["coordinate_takt"]["takt"].format(cell=cell, scenario=sc))
     return out

@@ -1,5 +1,7 @@
 # Inputs and params of the report rules (report.smk): the trajectories of a station in a fixed
 # order, what the figure jobs take from the prepared station, and the final targets. No algorithms here.
+from types import SimpleNamespace
+
 from ecomotion.export.cycle import SAMPLE_RATE_HZ
 from ecomotion.export.playback import FPS as PLAYBACK_FPS
 from ecomotion.export.formats import formats_for
@@ -32,6 +34,11 @@ def cycle_files(method):
     """The trajectories of one method for every segment at the job's c_e, in cycle order."""
     return lambda wc: expand(PATHS[METHOD_RULES[method]]["trajectory"], station=wc.station, scenario=wc.scenario,
                              segment=segment_ids(wc.station, wc.scenario), ce=wc.ce)
+
+
+def wc_of(d):
+    """A dict of wildcards as the wildcards object the input and params functions get."""
+    return SimpleNamespace(**d)
 
 
 def station_takt(wc):
@@ -102,6 +109,7 @@ def report_targets():
         wc = {"station": station, "scenario": scenario}
         out += [PATHS["report_station"]["comparison"].format(**wc), PATHS["plot_pareto"]["png"].format(**wc),
                 PATHS["report_takt"]["table"].format(**wc),
+                *([PATHS["export_takt"]["mcap"].format(**wc)] if station_takt(wc_of(wc))["takt_s"] else []),
                 PATHS["prepare_station"]["station"].format(**wc)]
         for ce in ce_labels(station, scenario):
             out += [PATHS[r][k].format(ce=ce, **wc) for r, k in
@@ -188,7 +196,10 @@ def review_station(station, scenario):
             "links": {"station_html": PATHS["report_station"]["html"].format(**wc),
                       "comparison": PATHS["report_station"]["comparison"].format(**wc),
                       "cspace": PATHS["plot_cspace"]["png"].format(**wc) if p.nq == 2 else "",
-                      "rate_limit": PATHS["plot_rate_limit"]["png"].format(**wc) if rate else ""},
+                      "rate_limit": PATHS["plot_rate_limit"]["png"].format(**wc) if rate else "",
+                      "takt": PATHS["report_takt"]["text"].format(**wc),
+                      "takt_export": PATHS["export_takt"]["mcap"].format(**wc)
+                      if station_takt(wc_of(wc))["takt_s"] else ""},
             "weights": [{"c_e": c, "segments": PATHS["plot_segments"]["figures"].format(ce=layout.ce_label(c), **wc),
                          "tcp": PATHS["plot_tcp"]["png"].format(ce=layout.ce_label(c), **wc),
                          "export": PATHS["export_trajectory"]["mcap"].format(ce=layout.ce_label(c), **wc),

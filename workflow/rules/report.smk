@@ -340,3 +340,29 @@ rule report_takt:
         "../envs/ecomotion.yaml"
     script:
         "../scripts/report_takt.py"
+
+
+rule export_takt:
+    message:
+        "Exporting the cycle of {wildcards.station}/{wildcards.scenario} at its allocation at takt (MCAP, Parquet)"
+    input:
+        table=PATHS["report_takt"]["table"],
+        trajectories=trajectory_files,
+    output:
+        mcap=PATHS["export_takt"]["mcap"],
+        samples=PATHS["export_takt"]["samples"],
+    params:
+        station=station_part,
+        title=lambda wc: f"{wc.station}/{wc.scenario}",
+        trajectory_keys=trajectory_keys,
+        rate_hz=SAMPLE_RATE_HZ,
+    log:
+        PATHS["export_takt"]["log"],
+    threads: 1
+    resources:
+        mem_mb=800,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/export_takt.py"

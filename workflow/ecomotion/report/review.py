@@ -354,7 +354,8 @@ def report_tip(report: str) -> str:
 def _links(st: StationReview, page_path: str, report: str) -> str:
     items = []
     for key, text in (("station_html", "all columns (station.html)"), ("comparison", "Table II (comparison.txt)"),
-                      ("cspace", "configuration space"), ("rate_limit", "torques with and without the rate limit")):
+                      ("cspace", "configuration space"), ("rate_limit", "torques with and without the rate limit"),
+                      ("takt", "energy at takt (takt.txt)"), ("takt_export", "motion at the allocation (MCAP)")):
         if st.links.get(key):
             items.append(link(relative(st.links[key], page_path), text))
     for w in st.weights:

@@ -292,6 +292,15 @@ def format_takt(station: str, df: pd.DataFrame) -> str:
     return "\n".join(out)
 
 
+def allocation_choice(table: pd.DataFrame) -> tuple[str, list[tuple[int, str, float]]]:
+    """(status, the chosen (segment, method, c_e) per segment in cycle order) of the takt table's allocation;
+    infeasible: the fastest choice; no segments for incomplete and no_takt."""
+    a = table[table["plan"] == "allocation"]
+    cyc, segs = a[a["segment"] == -1], a[a["segment"] >= 0].sort_values("segment")
+    status = str(cyc["status"].iloc[0]) if len(cyc) else "no_takt"
+    return status, [(int(r["segment"]), str(r["method"]), float(r["c_e"])) for _, r in segs.iterrows()]
+
+
 # -- a line's station at the line's takt ---------------------------------------------------------
 def line_columns(fronts: pd.DataFrame, station: pd.DataFrame, takt_s: float) -> dict:
     """What the line table's at_takt row of a station holds (:data:`~ecomotion.results.columns.LINE`): the
