@@ -75,3 +75,27 @@ def test_the_cell_meets_the_takt_certified_with_the_waits_counted(robots):
     alone = min(takt.front_points(r.fronts)[2][0][0][0] for r in robots)
     ct = cell_at_takt(robots, D_C, 0.5 * alone, time_limit_s=30.0)
     assert ct.status == "infeasible" and "alone cannot meet" in ct.reason
+
+
+def test_the_cell_takt_table_and_its_text(robots):
+    from ecomotion.results.columns import CELL_TAKT
+    from ecomotion.steps.takt_cell import format_cell_takt, takt_rows
+
+    fast = _fastest_cell(robots).rows["cell"][-1]
+    tk = fast["cycle_time_s"] + 0.3
+    ct = cell_at_takt(robots, D_C, tk, time_limit_s=30.0)
+    single = {"status": "met", "c_e": 0.0, "cycle_time_s": fast["cycle_time_s"], "wait_s": fast["wait_s"],
+              "finish_s": fast["finish_s"], "electrical_energy_j": energy_j(ct) * 2}
+    rows = takt_rows(ct, single, tk)
+    df = pd.DataFrame(rows, columns=CELL_TAKT.names)
+    cell = df[(df["robot"] == "cell") & (df["plan"] == "allocation")].iloc[0]
+    assert cell["status"] == "met" and cell["meets_takt"] and cell["cycle_time_s"] <= tk
+    assert cell["saving_vs_single_weight_pct"] == pytest.approx(50.0)
+    seg = df[(df["plan"] == "allocation") & (df["segment"] >= 0)]
+    assert len(seg) == 4 and cell["electrical_energy_j"] == pytest.approx(seg["electrical_energy_j"].sum())
+    for r in ("left", "right"):
+        rr = df[(df["robot"] == r) & (df["segment"] == -1)].iloc[0]
+        assert rr["travel_time_s"] == pytest.approx(seg[seg["robot"] == r]["travel_time_s"].sum())
+        assert rr["finish_s"] <= cell["finish_s"] + 1e-9
+    text = format_cell_takt("tiny_cell", rows)
+    assert "allocation, coordinated" in text and "saves 50.0%" in text
