@@ -1,9 +1,10 @@
 """Energy at takt: each segment's time-energy front and the least energy that meets the takt (issue 30).
 
 A segment's candidates are the verified motions the run already has: the optimised motion at every
-weight of the sweep (a fallback is the velocity-tuned motion of its weight, a candidate as such) and the
-velocity-tuned ones, each with its travel time and its electrical energy (the drive model's,
-:mod:`ecomotion.dynamics.energy`). :func:`fronts_table` keeps per segment the Pareto-optimal ones;
+weight of the sweep (a fallback is the velocity-tuned motion of its weight, a candidate as such), the
+velocity-tuned ones and the time-constrained motions where the sweep's front has a gap (method
+``time_bounded``, :mod:`ecomotion.report.takt_points`), each with its travel time and its electrical
+energy (the drive model's, :mod:`ecomotion.dynamics.energy`). :func:`fronts_table` keeps per segment the Pareto-optimal ones;
 :func:`allocate` picks one point of every front so that the cycle time (travel + approach/depart +
 process + fixed, :mod:`~ecomotion.report.cycle_time`) meets the takt with the least electrical energy: a
 multiple-choice knapsack, solved exactly by CP-SAT with every time in whole microseconds rounded up (so
@@ -24,7 +25,8 @@ from ..results.columns import TAKT, TAKT_FRONTS
 from ..results.statuses import FALLBACK
 
 US = 1_000_000  # times in whole microseconds, energies in microjoules
-METHOD_ORDER = {"optimized": 0, "velocity_tuned": 1}
+TIME_BOUNDED = "time_bounded"  # the method of a time-constrained motion (steps.time_bound)
+METHOD_ORDER = {"optimized": 0, "velocity_tuned": 1, TIME_BOUNDED: 2}
 
 
 def ticks_up(t_s: float) -> int:
@@ -38,11 +40,34 @@ def budget_ticks(budget_s: float) -> int:
 
 
 # -- the fronts ----------------------------------------------------------------------------------
-def candidates(segments: pd.DataFrame) -> pd.DataFrame:
-    """The rows of the station's segments table (:data:`~ecomotion.results.columns.SEGMENTS`) with
-    ``candidate``: the motion is verified (valid) and has a travel time and an electrical energy."""
-    df = segments[["segment", "start", "end", "c_e", "method", "status", "valid", "travel_time_s",
-                   "electrical_energy_j"]].copy()
+def motion_key(row) -> tuple[str, int, float]:
+    """(method, segment, c_e) of a motion, the time bound in place of c_e for a time-bounded one: the key of
+    its trajectory file (the rules' takt_trajectory_keys)."""
+    m = str(row["method"])
+    return m, int(row["segment"]), float(row["time_bound_s"] if m == TIME_BOUNDED else row["c_e"])
+
+
+_CANDIDATE = ["segment", "start", "end", "c_e", "time_bound_s", "method", "status", "valid", "travel_time_s",
+              "electrical_energy_j"]
+
+
+def time_bounded_rows(points: pd.DataFrame, segments: pd.DataFrame) -> pd.DataFrame:
+    """The time-constrained solves (:data:`~ecomotion.results.columns.TAKT_POINT` rows) as rows of the
+    segments table: method time_bounded, no weight, the segment's start and end names."""
+    names = segments.drop_duplicates("segment").set_index("segment")[["start", "end"]]
+    df = points.assign(method=TIME_BOUNDED, c_e=np.nan)
+    df["start"] = [names.loc[s, "start"] if s in names.index else "" for s in df["segment"]]
+    df["end"] = [names.loc[s, "end"] if s in names.index else "" for s in df["segment"]]
+    return df[_CANDIDATE]
+
+
+def candidates(segments: pd.DataFrame, points: pd.DataFrame | None = None) -> pd.DataFrame:
+    """The rows of the station's segments table (:data:`~ecomotion.results.columns.SEGMENTS`) and of the
+    time-constrained solves (``points``, :func:`time_bounded_rows`) with ``candidate``: the motion is
+    verified (valid) and has a travel time and an electrical energy."""
+    df = segments.assign(time_bound_s=np.nan)[_CANDIDATE]
+    if points is not None and len(points):
+        df = pd.concat([df, time_bounded_rows(points, segments)], ignore_index=True)
     t, e = df["travel_time_s"].to_numpy(float), df["electrical_energy_j"].to_numpy(float)
     df["candidate"] = df["valid"].astype(bool).to_numpy() & np.isfinite(t) & np.isfinite(e) & (t > 0)
     return df
@@ -58,13 +83,15 @@ def _front_mask(t: np.ndarray, e: np.ndarray) -> np.ndarray:
     return keep
 
 
-def fronts_table(segments: pd.DataFrame) -> pd.DataFrame:
-    """Every motion of every segment (:data:`~ecomotion.results.columns.TAKT_FRONTS`) with ``on_front``:
-    a candidate no other candidate of its segment is at least as fast and as low in electrical energy
-    (ties: the optimised motion, then the smaller weight); ``chosen`` is False until :func:`mark_chosen`."""
-    df = candidates(segments)
+def fronts_table(segments: pd.DataFrame, points: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Every motion of every segment (:data:`~ecomotion.results.columns.TAKT_FRONTS`), the time-constrained
+    ones (``points``) included, with ``on_front``: a candidate no other candidate of its segment is at least
+    as fast and as low in electrical energy (ties: the optimised motion, then the velocity-tuned, then the
+    time-bounded; the smaller weight or bound); ``chosen`` is False until :func:`mark_chosen`."""
+    df = candidates(segments, points)
     df["_o"] = df["method"].map(METHOD_ORDER)
-    df = df.sort_values(["segment", "_o", "c_e"], kind="stable").drop(columns="_o").reset_index(drop=True)
+    df = df.sort_values(["segment", "_o", "c_e", "time_bound_s"], kind="stable").drop(columns="_o")
+    df = df.reset_index(drop=True)
     df["on_front"] = False
     # times as the allocation sees them (whole microseconds, rounded up)
     for _, g in df[df["candidate"]].groupby("segment"):
@@ -202,7 +229,7 @@ def best_single_weight(fronts: pd.DataFrame, fixed: Fixed, takt_s: float, method
     allocation) with the least electrical energy; status met, infeasible (no weight meets it: the fastest
     complete weight), incomplete (no weight has every segment, or approach/depart moves missing)."""
     options = []
-    for ce in sorted(fronts["c_e"].unique()):
+    for ce in sorted(fronts["c_e"].dropna().unique()):
         rows = single_weight(fronts, method, ce)
         if rows is not None:
             ticks = sum(ticks_up(float(r["travel_time_s"])) for r in rows)
@@ -221,7 +248,8 @@ def best_single_weight(fronts: pd.DataFrame, fixed: Fixed, takt_s: float, method
 def _plan_rows(plan: str, status: str, ce: float, rows: list, fixed: Fixed, takt_s: float, source: str,
                solve_s: float) -> list[dict]:
     out = [{"plan": plan, "segment": int(r["segment"]), "start": r["start"], "end": r["end"], "c_e": float(r["c_e"]),
-            "method": r["method"], "status": r["status"], "travel_time_s": float(r["travel_time_s"]),
+            "time_bound_s": float(r["time_bound_s"]), "method": r["method"], "status": r["status"],
+            "travel_time_s": float(r["travel_time_s"]),
             "electrical_energy_j": float(r["electrical_energy_j"])} for r in rows]
     travel = float(sum(r["travel_time_s"] for r in rows)) if rows else float("nan")
     cycle = travel + fixed.total_s
@@ -286,19 +314,21 @@ def format_takt(station: str, df: pd.DataFrame) -> str:
                    f"{r['electrical_energy_j'] / 1e3:.3f} kJ{sv}{note.get(r['status'], '')}")
     alloc = df[(df["plan"] == "allocation") & (df["segment"] >= 0)]
     if len(alloc):  # how many segments at each (method, weight); per segment: takt.parquet
-        counts = alloc.groupby(["method", "c_e"], sort=True).size()
-        out.append("  allocation: " + ", ".join(f"{m} c_e = {ce:g} on {k} segment{'s' if k != 1 else ''}"
-                                               for (m, ce), k in counts.items()))
+        what = [f"{m} within {tb:.3f} s" if m == TIME_BOUNDED else f"{m} c_e = {ce:g}"
+                for m, ce, tb in zip(alloc["method"], alloc["c_e"], alloc["time_bound_s"])]
+        counts = pd.Series(what).value_counts(sort=False).sort_index()
+        out.append("  allocation: " + ", ".join(f"{w} on {k} segment{'s' if k != 1 else ''}" for w, k in counts.items()))
     return "\n".join(out)
 
 
 def allocation_choice(table: pd.DataFrame) -> tuple[str, list[tuple[int, str, float]]]:
-    """(status, the chosen (segment, method, c_e) per segment in cycle order) of the takt table's allocation;
-    infeasible: the fastest choice; no segments for incomplete and no_takt."""
+    """(status, the chosen (segment, method, c_e) per segment in cycle order, the time bound in place of
+    c_e for a time-bounded motion: :func:`motion_key`) of the takt table's allocation; infeasible: the
+    fastest choice; no segments for incomplete and no_takt."""
     a = table[table["plan"] == "allocation"]
     cyc, segs = a[a["segment"] == -1], a[a["segment"] >= 0].sort_values("segment")
     status = str(cyc["status"].iloc[0]) if len(cyc) else "no_takt"
-    return status, [(int(r["segment"]), str(r["method"]), float(r["c_e"])) for _, r in segs.iterrows()]
+    return status, [(k, m, v) for m, k, v in (motion_key(r) for _, r in segs.iterrows())]
 
 
 # -- a line's station at the line's takt ---------------------------------------------------------

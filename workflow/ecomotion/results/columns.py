@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from .table import table as _table
 from .program_columns import REPLAY
-from .takt_columns import CELL_TAKT, TAKT, TAKT_FRONTS
+from .takt_columns import CELL_TAKT, TAKT, TAKT_FRONTS, TAKT_POINT
 from .tracking_columns import GAINS, TRACKING, TRACKING_STATION
 
 # -- per segment (the jobs plan_path, tune_velocity, solve_ocp) ------------------------------------
@@ -441,4 +441,4 @@ COMPARISON_INPUTS = _table(
 TABLES = (PLAN_STATS, TUNING_SUMMARY, OCP_SUMMARY, PATH, TRAJECTORY, SEGMENTS, STATION, PARETO, SUMMARY, LINE, SAMPLES,
           MOVES, PAIRS, ORDERS, CELL_SCHEDULE, CELL_WAITS, CELL_MEETINGS, CELL,
           COMPARISON, COMPARISON_INPUTS, TRACKING, GAINS, TRACKING_STATION, REPLAY, TAKT_FRONTS, TAKT,
-          CELL_TAKT)
+          CELL_TAKT, TAKT_POINT)

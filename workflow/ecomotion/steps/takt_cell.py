@@ -16,14 +16,15 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
-from ..report.takt import Fixed, at_takt
+from ..report.takt import Fixed, at_takt, motion_key
 from .coordinate import CellResult, RobotInput, coordinate
 
 
 @dataclass(frozen=True)
 class RobotFronts:
     """One robot of the cell: its station, robot, takt fronts (:data:`~ecomotion.results.columns.TAKT_FRONTS`),
-    its approach/depart and process time [s], weld moves and every trajectory by (method, segment, c_e)."""
+    its approach/depart and process time [s], weld moves and every trajectory by
+    :func:`~ecomotion.report.takt.motion_key` (method, segment, c_e or a time-bounded motion's bound)."""
 
     name: str
     station: object
@@ -62,8 +63,7 @@ def cell_at_takt(robots: list[RobotFronts], d_c: float, takt_s: float, fixed_tim
                 return CellTakt("infeasible" if k == 1 else "not_met", why, k, chosen, res, reserve)
             chosen[r.name] = rows
         inputs = [RobotInput(r.name, r.station, r.robot,
-                             [(int(c["segment"]), str(c["method"]),
-                               r.trajectories[(str(c["method"]), int(c["segment"]), float(c["c_e"]))])
+                             [(int(c["segment"]), str(c["method"]), r.trajectories[motion_key(c)])
                               for c in chosen[r.name]], r.moves) for r in robots]
         res = coordinate(inputs, d_c, math.nan, resolution_s, time_limit_s, fixed_time_s, takt_s)
         if not res.ok:
@@ -121,7 +121,8 @@ def takt_rows(ct: CellTakt, single: dict, takt_s: float) -> list[dict]:
     for robot, chosen in ct.chosen.items():
         for c in chosen:
             rows.append(CELL_TAKT.row(plan="allocation", robot=robot, segment=int(c["segment"]), start=c["start"],
-                                      end=c["end"], c_e=float(c["c_e"]), method=c["method"], status=c["status"],
+                                      end=c["end"], c_e=float(c["c_e"]), time_bound_s=float(c["time_bound_s"]),
+                                      method=c["method"], status=c["status"],
                                       travel_time_s=float(c["travel_time_s"]),
                                       electrical_energy_j=float(c["electrical_energy_j"])))
         rr = robot_rows.get(robot, {})
