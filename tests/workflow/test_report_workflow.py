@@ -194,3 +194,48 @@ def test_energy_at_takt_chooses_verified_motions_of_the_run(project):
         assert v.ok, v.reason
         assert dense_trajectory_clearance(cm, traj, step_m=2e-3).min_clearance_m >= cm.d_c
     assert "least electrical energy at the takt" in (res / "report" / "takt.txt").read_text()
+
+
+def test_a_time_constrained_solve_fills_a_gap_of_the_fronts(project):
+    """Issue 30 with config takt_refine on the tiny station: one gap of its fronts is solved once more within
+    its midpoint (the checkpoint takt_gaps, a solve_takt_point job), no sweep job runs again, and the point
+    meets its bound, passes the verdict and the dense clearance check again, lies at or below the line between
+    its neighbours and is in the fronts table; off again, the fronts are the sweep's."""
+    from dense_clearance import dense_trajectory_clearance
+
+    from ecomotion.acceptance import OPTIMIZED_LIMIT_TOL, judge
+    from ecomotion.results.columns import TAKT_FRONTS, TAKT_POINT
+    from ecomotion.results.io import read_trajectory
+    from ecomotion.station.check import load_station
+
+    res = project / "results" / "tiny" / "base"
+    station = pd.read_parquet(res / "report" / "station.parquet")
+    takt = float(station["cycle_time_s"].min() + station["cycle_time_s"].max()) / 2
+    (project / "config" / "refine.yaml").write_text(f"takt_targets:\n  tiny: {takt!r}\n"
+                                                    "takt_refine: {max_points: 1, gap_s: 0.02}\n")
+    targets = [str(res.relative_to(project) / "report" / "takt.parquet"),
+               str(res.relative_to(project) / "export" / "takt.mcap")]
+    r = smk(project, "config/refine.yaml", "--cores", "1", "--", *targets)
+    out = r.stdout + r.stderr
+    rules = set(re.findall(r"\(Rule: (\w+)\)", out))
+    assert {"takt_gaps", "solve_takt_point", "collect_takt_points", "report_takt", "export_takt"} <= rules, out[-3000:]
+    assert not rules & {"plan_path", "tune_velocity", "solve_ocp", "report_station"}, out[-3000:]
+    points = pd.read_parquet(res / "report" / "takt_points.parquet")
+    assert list(points.columns) == TAKT_POINT.names and len(points) == 1
+    p = points.iloc[0]
+    assert p["valid"] and p["within_bound"] and p["travel_time_s"] <= p["time_bound_s"], p["reason"]
+    assert p["electrical_energy_j"] <= p["interpolated_energy_j"] + 1e-9 * p["electrical_energy_j"]
+    fronts = pd.read_parquet(res / "report" / "takt_fronts.parquet")
+    assert list(fronts.columns) == TAKT_FRONTS.names
+    tb = fronts[fronts["method"] == "time_bounded"]
+    assert len(tb) == 1 and tb["on_front"].all() and tb["time_bound_s"].iloc[0] == p["time_bound_s"]
+    seg = f"seg{int(p['segment']):02d}"
+    traj, meta = read_trajectory(res / "solve_takt" / seg / f"t{p['time_bound_s']:.3f}.parquet")
+    assert meta["status"] == p["status"] and traj.duration == pytest.approx(p["travel_time_s"], rel=1e-12)
+    st = load_station(project / "stations" / "tiny")
+    cm = st.collision_model()
+    v = judge(st.robot, traj, cm, OPTIMIZED_LIMIT_TOL)
+    assert v.ok, v.reason
+    assert dense_trajectory_clearance(cm, traj, step_m=2e-3).min_clearance_m >= cm.d_c
+    smk(project, "--cores", "1", "--", targets[0])  # takt_refine off: the sweep's fronts again
+    assert not (pd.read_parquet(res / "report" / "takt_fronts.parquet")["method"] == "time_bounded").any()

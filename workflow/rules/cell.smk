@@ -99,6 +99,7 @@ rule coordinate_takt:
         fronts=cell_files(PATHS["report_takt"]["fronts"]),
         stations=cell_files(PATHS["report_station"]["station"]),
         trajectories=cell_trajectory_files,
+        points=cell_takt_points,
         moves=cell_files(PATHS["approach_moves"]["trajectories"]),
         cells=lambda wc: [PATHS["coordinate_cell"]["cell"].format(cell=wc.cell, scenario=wc.scenario, ce=ce)
                           for ce in cell_ce_labels(wc.cell, wc.scenario)],

@@ -61,6 +61,7 @@ wildcard_constraints:
     target=NAME_PATTERN,
     scenario_a=r"[A-Za-z0-9_]+",
     scenario_b=r"[A-Za-z0-9_]+",
+    tb=r"\d+\.\d{3}",
 
 
 PATHS = layout.PATHS

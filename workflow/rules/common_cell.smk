@@ -36,13 +36,20 @@ def coordinate_params(wc):
 
 
 def cell_trajectory_keys(wc):
-    """Per robot (in the file's robot order) the (method, segment, c_e) of its trajectories (trajectory_keys)."""
-    return [trajectory_keys(wc_of({"station": s, "scenario": wc.scenario})) for s in cell_robots_of(wc)]
+    """Per robot (in the file's robot order) the (method, segment, c_e) of its trajectories, its time-constrained
+    ones included (takt_trajectory_keys)."""
+    return [takt_trajectory_keys(wc_of({"station": s, "scenario": wc.scenario})) for s in cell_robots_of(wc)]
 
 
 def cell_trajectory_files(wc):
     """Every trajectory of every robot, robot after robot, in the order of cell_trajectory_keys."""
-    return [f for s in cell_robots_of(wc) for f in trajectory_files(wc_of({"station": s, "scenario": wc.scenario}))]
+    return [f for s in cell_robots_of(wc)
+            for f in takt_trajectory_files(wc_of({"station": s, "scenario": wc.scenario}))]
+
+
+def cell_takt_points(wc):
+    """Every robot's time-constrained points (the checkpoints takt_gaps), when config takt_refine is on."""
+    return [f for s in cell_robots_of(wc) for f in takt_points_files(wc_of({"station": s, "scenario": wc.scenario}))]
 
 
 def cell_takt(wc):

@@ -1,5 +1,6 @@
 # Inputs and params of the report rules (report.smk): the trajectories of a station in a fixed
 # order, what the figure jobs take from the prepared station, and the final targets. No algorithms here.
+import json
 from types import SimpleNamespace
 
 from ecomotion.export.cycle import SAMPLE_RATE_HZ
@@ -48,6 +49,72 @@ def station_takt(wc):
         return {"takt_s": float(target), "source": "config takt_targets"}
     t = (prepared_of(wc).settings.get("process") or {}).get("takt_s")
     return {"takt_s": None if t is None else float(t), "source": "settings.process.takt_s" if t is not None else "none"}
+
+
+def takt_refine():
+    """config takt_refine: the time-constrained solves where the fronts are too coarse (max_points 0: none)."""
+    r = config.get("takt_refine") or {}
+    return {"gap_s": float(r.get("gap_s", 0.1)), "max_points": int(r.get("max_points", 0))}
+
+
+def takt_points_files(wc):
+    """[the station's points to solve (the checkpoint takt_gaps)], or none when takt_refine is off."""
+    return [PATHS["takt_gaps"]["points"].format(station=wc.station, scenario=wc.scenario)] \
+        if takt_refine()["max_points"] > 0 else []
+
+
+def takt_points_table(wc):
+    """[every time-constrained solve's row (collect_takt_points)], or none when takt_refine is off. A plain
+    input of report_takt, not one through the checkpoint: Snakemake does not look at a job whose input
+    waits for a checkpoint that has not run (a second pass does, once it ran), so report_takt reruns when
+    takt_refine is switched on only because its input files change."""
+    return [PATHS["collect_takt_points"]["table"].format(station=wc.station, scenario=wc.scenario)] \
+        if takt_refine()["max_points"] > 0 else []
+
+
+def takt_points(wc):
+    """The station's time-constrained points (ecomotion.report.takt_points.refine_points), once known."""
+    if takt_refine()["max_points"] <= 0:
+        return []
+    f = checkpoints.takt_gaps.get(station=wc.station, scenario=wc.scenario).output.points
+    return json.loads(Path(f).read_text())["points"]
+
+
+def takt_point_of(wc):
+    """The point of a solve_takt_point job (its segment and bound label)."""
+    k = int(wc.segment[3:])
+    for p in takt_points(wc):
+        if p["segment"] == k and p["label"] == wc.tb:
+            return p
+    raise ValueError(f"{wc.station}/{wc.scenario}: no time-constrained point {wc.segment} within {wc.tb} s "
+                     f"in {PATHS['takt_gaps']['points'].format(station=wc.station, scenario=wc.scenario)}")
+
+
+def takt_point_start(wc):
+    """A time-constrained solve's start: the trajectory of its gap's faster neighbour."""
+    p = takt_point_of(wc)
+    return PATHS[METHOD_RULES[p["start_method"]]]["trajectory"].format(
+        station=wc.station, scenario=wc.scenario, segment=wc.segment, ce=layout.ce_label(p["start_c_e"]))
+
+
+def takt_point_params(wc):
+    return job_params.takt_point_params(prepared_of(wc), segment_of(wc), takt_point_of(wc))
+
+
+def takt_point_files(key):
+    """The outputs ``key`` of every time-constrained solve of a station, in the order of takt_points."""
+    return lambda wc: [PATHS["solve_takt_point"][key].format(station=wc.station, scenario=wc.scenario,
+                                                             segment=f"seg{p['segment']:02d}", tb=p["label"])
+                       for p in takt_points(wc)]
+
+
+def takt_trajectory_keys(wc):
+    """trajectory_keys and the time-constrained motions' (time_bounded, segment, bound) (report.takt.motion_key)."""
+    return trajectory_keys(wc) + [("time_bounded", p["segment"], p["time_bound_s"]) for p in takt_points(wc)]
+
+
+def takt_trajectory_files(wc):
+    return trajectory_files(wc) + takt_point_files("trajectory")(wc)
 
 
 def station_part(wc):

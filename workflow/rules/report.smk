@@ -317,12 +317,82 @@ rule review_run:
         "../scripts/review_run.py"
 
 
+checkpoint takt_gaps:
+    message:
+        "Where the fronts of {wildcards.station}/{wildcards.scenario} are too coarse: the time-constrained solves"
+    input:
+        segments=PATHS["report_station"]["segments"],
+        station=PATHS["report_station"]["station"],
+    output:
+        points=PATHS["takt_gaps"]["points"],
+    params:
+        station=lambda wc: f"{wc.station}/{wc.scenario}",
+        takt=station_takt,
+        refine=lambda wc: takt_refine(),
+    log:
+        PATHS["takt_gaps"]["log"],
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/takt_gaps.py"
+
+
+# Where a segment's front from the sweep is too coarse (config takt_refine, issue 30): step (iii) once more
+# within a travel time, the least electrical energy (the points: the checkpoint takt_gaps).
+rule solve_takt_point:
+    message:
+        "Solving {wildcards.station}/{wildcards.scenario} {wildcards.segment} within {wildcards.tb} s (least electrical energy)"
+    input:
+        start=takt_point_start,
+        points=takt_points_files,
+    output:
+        trajectory=PATHS["solve_takt_point"]["trajectory"],
+        iterations=PATHS["solve_takt_point"]["iterations"],
+        summary=PATHS["solve_takt_point"]["summary"],
+    params:
+        point=takt_point_params,
+    log:
+        PATHS["solve_takt_point"]["log"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/solve_takt_point.py"
+
+
+rule collect_takt_points:
+    message:
+        "Collecting the time-constrained solves of {wildcards.station}/{wildcards.scenario}"
+    input:
+        stats=takt_point_files("summary"),
+    output:
+        table=PATHS["collect_takt_points"]["table"],
+    log:
+        PATHS["collect_takt_points"]["log"],
+    threads: 1
+    resources:
+        mem_mb=400,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/collect_takt_points.py"
+
+
 rule report_takt:
     message:
         "Energy at takt of {wildcards.station}/{wildcards.scenario}: the segments' fronts and their allocation"
     input:
         segments=PATHS["report_station"]["segments"],
         station=PATHS["report_station"]["station"],
+        points=takt_points_table,
     output:
         fronts=PATHS["report_takt"]["fronts"],
         table=PATHS["report_takt"]["table"],
@@ -347,14 +417,15 @@ rule export_takt:
         "Exporting the cycle of {wildcards.station}/{wildcards.scenario} at its allocation at takt (MCAP, Parquet)"
     input:
         table=PATHS["report_takt"]["table"],
-        trajectories=trajectory_files,
+        trajectories=takt_trajectory_files,
+        points=takt_points_files,
     output:
         mcap=PATHS["export_takt"]["mcap"],
         samples=PATHS["export_takt"]["samples"],
     params:
         station=station_part,
         title=lambda wc: f"{wc.station}/{wc.scenario}",
-        trajectory_keys=trajectory_keys,
+        trajectory_keys=takt_trajectory_keys,
         rate_hz=SAMPLE_RATE_HZ,
     log:
         PATHS["export_takt"]["log"],

@@ -212,6 +212,26 @@ properties:
     propertyNames: {pattern: "^[A-Za-z0-9_.]+$"}
     additionalProperties: {type: number, exclusiveMinimum: 0}
     default: {}
+  takt_refine:
+    type: object
+    description: >-
+      Time-constrained solves where a station's time-energy fronts are too coarse (issue 30, docs/takt.md):
+      per station at most max_points gaps wider than gap_s between neighbouring front points, those next to
+      the allocation at the station's takt first, each solved once more as the least electrical energy within
+      the gap's midpoint (a job per point, its motion verified like every other). Off by default (max_points 0).
+    additionalProperties: false
+    default: {}
+    properties:
+      gap_s:
+        type: number
+        minimum: 0.01
+        default: 0.1
+        description: "A gap in travel time between neighbouring front points wider than this is filled [s]."
+      max_points:
+        type: integer
+        minimum: 0
+        default: 0
+        description: "At most this many time-constrained solves per station (0: none)."
   allow_incomplete:
     type: boolean
     description: >-

@@ -6,7 +6,7 @@ import pandas as pd
 from ecomotion.jobs.layout import CACHE_DIR
 from ecomotion.jobs.log import start_log
 from ecomotion.report.figures import gantt_figure
-from ecomotion.report.takt import fixed_parts
+from ecomotion.report.takt import fixed_parts, motion_key
 from ecomotion.results.columns import CELL, CELL_SCHEDULE, CELL_TAKT
 from ecomotion.results.io import read_weld_moves, read_table, read_trajectory, write_rows, write_text
 from ecomotion.station.build import load_station_part
@@ -21,7 +21,7 @@ def main(input, output, params, log):
         files = input.trajectories[n:n + len(keys)]
         n += len(keys)
         fronts = read_table(input.fronts[i])
-        wanted = {(r.method, int(r.segment), float(r.c_e)) for r in fronts.itertuples() if r.on_front}
+        wanted = {motion_key(r) for _, r in fronts[fronts["on_front"]].iterrows()}
         trajs = {(m, int(k), float(c)): read_trajectory(f)[0] for (m, k, c), f in zip(keys, files)
                  if (m, int(k), float(c)) in wanted}
         stations[spec["robot"]] = read_table(input.stations[i])

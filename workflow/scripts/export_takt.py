@@ -1,7 +1,7 @@
 """The cycle at the allocation at takt (issue 30), sampled at 250 Hz: MCAP (Foxglove) and Parquet.
 
 Every segment's chosen motion (report/takt.parquet), back to back in cycle order, read from its own
-trajectory file and its status checked again; a takt that cannot be met exports the fastest choice (the
+trajectory file (a time-bounded one: solve_takt_point's) and its status checked again; a takt that cannot be met exports the fastest choice (the
 metadata's status says infeasible); without an allocation (no takt, incomplete) no segment is exported.
 """
 
@@ -13,7 +13,7 @@ from ecomotion.results.io import read_table, read_trajectory, write_table
 from ecomotion.results.statuses import OPTIMIZED_VALID, TUNED_VALID
 from ecomotion.station.build import load_station_part
 
-VALID = {"optimized": OPTIMIZED_VALID, "velocity_tuned": TUNED_VALID}
+VALID = {"optimized": OPTIMIZED_VALID, "velocity_tuned": TUNED_VALID, "time_bounded": OPTIMIZED_VALID}
 
 
 def main(input, output, params, log):
@@ -30,7 +30,8 @@ def main(input, output, params, log):
         parts.append((k, method, traj))
     samples, meta = cycle_samples(robot, parts, params.rate_hz)
     meta |= {"station": params.title, "allocation_status": status,
-             "c_e": {str(k): ce for k, _, ce in choice}}
+             "c_e": {str(k): ce for k, m, ce in choice if m != "time_bounded"},
+             "time_bound_s": {str(k): tb for k, m, tb in choice if m == "time_bounded"}}
     write_table(samples, output.samples, meta=meta)
     write_mcap(samples, robot.joint_names, output.mcap, meta)
     print(f"{output.mcap}: allocation {status}, {len(parts)} segments, {meta['duration_s']:.3f} s")

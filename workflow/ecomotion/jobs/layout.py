@@ -5,7 +5,8 @@ One table for the rules (``workflow/rules/*.smk``), the scripts run by hand
 that wrote a file from these templates. Wildcards: ``station``, ``scenario``, ``segment``
 (seg00, seg01, ...), ``ce`` (an energy weight as :func:`ce_label` writes it), ``origin`` and
 ``target`` (a pair's ends: home or weld names, sequence.order optimise), ``scenario_a`` and
-``scenario_b`` (two scenarios compared, config ``compare``).
+``scenario_b`` (two scenarios compared, config ``compare``), ``tb`` (a time bound in whole milliseconds,
+1.234: a time-constrained solve of a segment, config ``takt_refine``).
 """
 
 from __future__ import annotations
@@ -49,6 +50,13 @@ PATHS = {
                        "comparison": RES + "/report/comparison.txt", "log": RES + "/logs/report_station.log"},
     "report_takt": {"fronts": RES + "/report/takt_fronts.parquet", "table": RES + "/report/takt.parquet",
                     "text": RES + "/report/takt.txt", "log": RES + "/logs/report_takt.log"},
+    # where the fronts are too coarse (config takt_refine): the points to solve (a checkpoint), each one a job
+    "takt_gaps": {"points": RES + "/report/takt_gaps.json", "log": RES + "/logs/takt_gaps.log"},
+    "solve_takt_point": {"trajectory": RES + "/solve_takt/{segment}/t{tb}.parquet",
+                         "iterations": RES + "/solve_takt/{segment}/t{tb}_iterations.parquet",
+                         "summary": RES + "/solve_takt/{segment}/t{tb}_summary.parquet",
+                         "log": RES + "/logs/solve_takt/{segment}_t{tb}.log"},
+    "collect_takt_points": {"table": RES + "/report/takt_points.parquet", "log": RES + "/logs/collect_takt_points.log"},
     "plot_pareto": {"png": RES + "/report/figures/pareto.png", "svg": RES + "/report/figures/pareto.svg",
                     "log": RES + "/logs/plot_pareto.log"},
     "plot_segments": {"figures": RES + "/report/figures/ce{ce}/segments", "log": RES + "/logs/plot_segments_ce{ce}.log"},

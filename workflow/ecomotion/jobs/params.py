@@ -121,6 +121,14 @@ def ocp_params(p: PreparedStation, sg: Segment, c_e: float) -> dict:
     return {**timing_params(p, sg, c_e), "cache_dir": CACHE_DIR, "settings": optimization_settings(p)}
 
 
+def takt_point_params(p: PreparedStation, sg: Segment, point: dict) -> dict:
+    """A time-constrained solve of a segment (issue 30): step (iii)'s definition as ocp_params has it, without
+    a weight, and the point (its bound, price, start and neighbours, ecomotion.report.takt_points)."""
+    out = ocp_params(p, sg, point["start_c_e"])
+    out.pop("c_e")
+    return out | {"point": dict(point)}
+
+
 def track_params(p: PreparedStation, c_e: float) -> dict:
     """Tracking of a station's optimised motions at one weight: the geometry and the dynamics they were
     planned with, the payload (the station file's tool: the perturbations change it) and settings.tracking."""

@@ -274,7 +274,7 @@ SAMPLES = _table(
     "export/ce<c_e>_samples.parquet",
     ("t_s", "float", "time from the start of the cycle [s], every 4 ms"),
     ("segment", "int", "segment the sample belongs to"),
-    ("method", "str", "optimized or velocity_tuned (fallback)"),
+    ("method", "str", "optimized or velocity_tuned (fallback); in export/takt_samples.parquet also time_bounded"),
     ("q*_rad", "float", "joint positions [rad]"),
     ("qd*_rad_s", "float", "joint velocities [rad/s]"),
     ("qdd*_rad_s2", "float", "joint accelerations [rad/s^2]"),
