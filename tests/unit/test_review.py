@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ecomotion.report import compare, review, tables
+from ecomotion.report import compare, review, review_lines, tables
 from ecomotion.report.html import cycle_bar, relative
 from ecomotion.results import columns
 
@@ -180,7 +180,7 @@ def test_lines_and_cells_on_the_first_screen(station):
                                           finish_s=3.5, cycle_time_s=4.0, min_clearance_m=0.08)])
     html = review.review_page([station], [review.LineReview("l1", line)], [review.CellReview("c1", "base", cell)])
     assert html.index('id="stations"') < html.index('id="lines"') < html.index('id="cells"') < html.index('id="st-st-base"')
-    rows = review.line_rows(review.LineReview("l1", line))
+    rows = review_lines.line_rows(review_lines.LineReview("l1", line))
     assert all(r["method"] == "optimized" for r in rows) and len(rows) == 4  # two stations, two weights
     assert {r["pos"] for r in rows} == {1, 2}
     assert ">80.0<" in html  # the cell's closest robots in mm

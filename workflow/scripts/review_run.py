@@ -5,7 +5,8 @@ from pathlib import Path
 import pandas as pd
 
 from ecomotion.jobs.log import start_log
-from ecomotion.report.review import CellReview, LineReview, StationReview, review_page
+from ecomotion.report.review import CellReview, StationReview, review_page
+from ecomotion.report.review_lines import LineReview
 from ecomotion.results.io import read_table, write_text
 
 

@@ -18,9 +18,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..results.columns import CELL, LINE, MOVES, REPLAY, SEGMENTS, STATION
+from ..results.columns import CELL, MOVES, REPLAY, SEGMENTS, STATION
 from .cycle_time import PARTS
 from .html import Col, cycle_bar, esc, figure, finite, legend, link, num, page, relative, table
+from .review_columns import bad_if_negative, cycle_parts, declared, in_mm, meaning, signed, value
+from .review_lines import LineReview, line_figures, line_tables
 from .tables import objective_energy, tradeoff, tradeoff_text
 
 
@@ -56,14 +58,6 @@ class StationReview:
 
 
 @dataclass
-class LineReview:
-    name: str
-    table: pd.DataFrame  # results/lines/<line>/line.parquet
-    takt_png: bytes | None = None
-    energy_png: bytes | None = None  # energy at takt (issue 30)
-
-
-@dataclass
 class CellReview:
     cell: str
     scenario: str
@@ -71,34 +65,7 @@ class CellReview:
     gantts: dict = field(default_factory=dict)  # c_e -> Gantt PNG
 
 
-def _get(key):
-    return lambda r: r.get(key)
-
-
-def _mm(key):
-    return lambda r: 1e3 * r[key] if finite(r.get(key)) else np.nan
-
-
-def _negative(key):
-    return lambda r: "bad" if finite(r.get(key)) and r[key] < 0 else ""
-
-
-def _signed(fmt):
-    return lambda v: format(float(v), "+" + fmt) if finite(v) else ""
-
-
-def _meaning(table, name):
-    return table.meanings.get(name, "")
-
-
-def _c(table, header: str, key: str, fmt=None, cls=None, **kw) -> Col:
-    """A column showing the row's ``key`` of a declared table, its meaning (columns.py) as the tooltip."""
-    return Col(header, _get(key), fmt, _meaning(table, key), cls, **kw)
-
-
 # -- the first screen ------------------------------------------------------------------------------------
-def _parts(r) -> dict:
-    return {k: float(r[c]) for k, c in PARTS.items()}
 
 
 def overview_rows(st: StationReview) -> list[dict]:
@@ -113,7 +80,7 @@ def overview_rows(st: StationReview) -> list[dict]:
             "station": f'<a href="#{st.anchor}">{esc(st.station)}</a> / {esc(st.scenario)}', "c_e": float(ce),
             "cycle": op["cycle_time_s"], "cycle_vt": vt["cycle_time_s"], "takt": op["takt_s"],
             "margin": op["takt_margin_s"],
-            "bar": cycle_bar([("velocity tuned", _parts(vt)), ("optimised", _parts(op))], op["takt_s"], scale, 140),
+            "bar": cycle_bar([("velocity tuned", cycle_parts(vt)), ("optimised", cycle_parts(op))], op["takt_s"], scale, 140),
             "split": " / ".join(num(op[c]) for c in PARTS.values()),
             "saving_s": vt["cycle_time_s"] - op["cycle_time_s"],
             "saving_kwh": 1e3 * (vt["energy_mwh_per_year"] - op["energy_mwh_per_year"]),
@@ -125,88 +92,43 @@ def overview_rows(st: StationReview) -> list[dict]:
 
 
 OVERVIEW = [
-    Col("Station / scenario", _get("station"), raw=True, tip="station (links to its section below) / config scenario"),
-    Col("Energy weight c_e", _get("c_e"), "g", _meaning(STATION, "c_e") + "; objective electrical: c_el [s/J]"),
-    Col("Cycle time optimised [s]", _get("cycle"), ".2f", "optimised: " + _meaning(STATION, "cycle_time_s")),
-    Col("Cycle time velocity tuned [s]", _get("cycle_vt"), ".2f", "the cycle time with velocity-tuned motions (step ii)"),
-    Col("Takt [s]", _get("takt"), ".2f", _meaning(STATION, "takt_s")),
-    Col("Takt margin [s]", _get("margin"), _signed(".2f"), _meaning(STATION, "takt_margin_s"), _negative("margin")),
-    Col("Cycle: velocity tuned / optimised", _get("bar"), raw=True,
+    Col("Station / scenario", value("station"), raw=True, tip="station (links to its section below) / config scenario"),
+    Col("Energy weight c_e", value("c_e"), "g", meaning(STATION, "c_e") + "; objective electrical: c_el [s/J]"),
+    Col("Cycle time optimised [s]", value("cycle"), ".2f", "optimised: " + meaning(STATION, "cycle_time_s")),
+    Col("Cycle time velocity tuned [s]", value("cycle_vt"), ".2f", "the cycle time with velocity-tuned motions (step ii)"),
+    Col("Takt [s]", value("takt"), ".2f", meaning(STATION, "takt_s")),
+    Col("Takt margin [s]", value("margin"), signed(".2f"), meaning(STATION, "takt_margin_s"), bad_if_negative("margin")),
+    Col("Cycle: velocity tuned / optimised", value("bar"), raw=True,
         tip="travel, approach/depart, process and fixed time stacked; the red line is the takt"),
-    Col("Travel / appr.-dep. / process / fixed [s]", _get("split"), tip="the optimised cycle's four parts"),
-    Col("Saving per cycle [s]", _get("saving_s"), ".2f", "velocity-tuned minus optimised cycle time"),
-    Col("Energy saving [kWh/year]", _get("saving_kwh"), ".1f",
+    Col("Travel / appr.-dep. / process / fixed [s]", value("split"), tip="the optimised cycle's four parts"),
+    Col("Saving per cycle [s]", value("saving_s"), ".2f", "velocity-tuned minus optimised cycle time"),
+    Col("Energy saving [kWh/year]", value("saving_kwh"), ".1f",
         "velocity-tuned minus optimised electrical energy per year (settings.plant.cycles_per_year)"),
-    Col("Cost saving [per year]", _get("saving_cost"), tip="its cost at settings.plant.price_per_kwh"),
-    Col("CO2 saving [t/year]", _get("saving_co2"), ".3f", "its CO2 at settings.plant.co2_kg_per_kwh"),
-    _c(STATION, "Complete", "complete", cls=lambda r: "" if r["complete"] else "bad"),
-    Col("Wrist criteria", _get("wrist"), tip=_meaning(STATION, "wrist_criteria")),
+    Col("Cost saving [per year]", value("saving_cost"), tip="its cost at settings.plant.price_per_kwh"),
+    Col("CO2 saving [t/year]", value("saving_co2"), ".3f", "its CO2 at settings.plant.co2_kg_per_kwh"),
+    declared(STATION, "Complete", "complete", cls=lambda r: "" if r["complete"] else "bad"),
+    Col("Wrist criteria", value("wrist"), tip=meaning(STATION, "wrist_criteria")),
 ]
 
 
-def line_rows(ln: LineReview) -> list[dict]:
-    df = ln.table[ln.table["method"] == "optimized"]
-    scale = np.nanmax(np.r_[df["cycle_time_s"].to_numpy(float), df["takt_s"].to_numpy(float), 0.0])
-    return [{**r, "bar": cycle_bar([("optimised", _parts(r))], r["takt_s"], scale),
-             "pos": int(r["position"]) + 1} for r in df.to_dict("records")]
-
-
-LINE_COLS = [
-    Col("Line", _get("line")), _c(LINE, "Energy weight c_e", "c_e", "g"),
-    Col("Position", _get("pos"), tip="place in the flow"), Col("Station", _get("station")),
-    Col("Scenario", _get("scenario")),
-    Col("Cycle time [s]", _get("cycle_time_s"), ".2f", "optimised: " + _meaning(LINE, "cycle_time_s")),
-    _c(LINE, "Takt [s]", "takt_s", ".2f"),
-    _c(LINE, "Takt margin [s]", "takt_margin_s", _signed(".2f"),
-        _negative("takt_margin_s")),
-    Col("Cycle (optimised)", _get("bar"), raw=True, tip="travel, approach/depart, process, fixed; red: takt"),
-    _c(LINE, "Bottleneck", "bottleneck",
-        cls=lambda r: "bad" if r["bottleneck"] else ""),
-    _c(LINE, "Electrical energy [kJ]", "electrical_energy_kj", ".2f"),
-    _c(LINE, "Energy per year [MWh/year]", "energy_mwh_per_year", ".2f"),
-]
-
-
-def _delta(key):
-    return lambda r: r[key] - r["electrical_energy_kj"] if finite(r.get(key)) and finite(r.get("electrical_energy_kj")) \
-        else np.nan
-
-
-LINE_TAKT_COLS = [  # the line table's at_takt rows (issue 30)
-    Col("Line", _get("line")), Col("Position", _get("pos"), tip="place in the flow"), Col("Station", _get("station")),
-    _c(LINE, "Cycle at takt [s]", "cycle_time_s", ".2f"), _c(LINE, "Takt [s]", "takt_s", ".2f"),
-    _c(LINE, "Slack [s]", "slack_s", _signed(".2f"), _negative("slack_s")),
-    _c(LINE, "Energy at takt [kJ]", "electrical_energy_kj", ".3f",
-       cls=lambda r: "" if r["meets_takt"] else "bad"),
-    _c(LINE, "Best single weight [kJ]", "single_weight_energy_kj", ".3f"),
-    _c(LINE, "Velocity tuned [kJ]", "velocity_tuned_energy_kj", ".3f"),
-    Col("Takt - 1 s [kJ]", _delta("takt_minus_1s_energy_kj"), _signed(".3f"), "what 1 s less takt costs (empty: not met)"),
-    Col("Takt + 1 s [kJ]", _delta("takt_plus_1s_energy_kj"), _signed(".3f"), "what 1 s more takt saves"),
-    _c(LINE, "Bottleneck", "bottleneck", cls=lambda r: "bad" if r["bottleneck"] else ""),
-]
-
-
-def line_takt_rows(ln: LineReview) -> list[dict]:
-    df = ln.table[ln.table["method"] == "at_takt"]
-    return [{**r, "pos": int(r["position"]) + 1} for r in df.to_dict("records")]
 
 CELL_COLS = [
-    Col("Cell", _get("cell")), _c(CELL, "Energy weight c_e", "c_e", "g"),
-    _c(CELL, "Robot", "robot"),
-    _c(CELL, "Status", "status", cls=lambda r: "" if r["status"] == "ok" else "bad"),
-    _c(CELL, "Busy [s]", "busy_s", ".2f"),
-    _c(CELL, "Waiting [s]", "wait_s", ".2f"),
-    _c(CELL, "Waits", "waits"),
-    _c(CELL, "Finish [s]", "finish_s", ".2f"),
-    _c(CELL, "Cycle time [s]", "cycle_time_s", ".2f"),
-    _c(CELL, "Takt [s]", "takt_s", ".2f"),
-    _c(CELL, "Takt margin [s]", "takt_margin_s", _signed(".2f"),
-        _negative("takt_margin_s")),
-    Col("Closest robots [mm]", _mm("min_clearance_m"), ".1f", _meaning(CELL, "min_clearance_m")),
-    _c(CELL, "Meetings", "meetings"),
-    _c(CELL, "Meet without waits", "uncoordinated_meet"),
-    _c(CELL, "Schedule", "schedule_status"),
-    _c(CELL, "Reason", "reason", cls=lambda r: "w"),
+    Col("Cell", value("cell")), declared(CELL, "Energy weight c_e", "c_e", "g"),
+    declared(CELL, "Robot", "robot"),
+    declared(CELL, "Status", "status", cls=lambda r: "" if r["status"] == "ok" else "bad"),
+    declared(CELL, "Busy [s]", "busy_s", ".2f"),
+    declared(CELL, "Waiting [s]", "wait_s", ".2f"),
+    declared(CELL, "Waits", "waits"),
+    declared(CELL, "Finish [s]", "finish_s", ".2f"),
+    declared(CELL, "Cycle time [s]", "cycle_time_s", ".2f"),
+    declared(CELL, "Takt [s]", "takt_s", ".2f"),
+    declared(CELL, "Takt margin [s]", "takt_margin_s", signed(".2f"),
+        bad_if_negative("takt_margin_s")),
+    Col("Closest robots [mm]", in_mm("min_clearance_m"), ".1f", meaning(CELL, "min_clearance_m")),
+    declared(CELL, "Meetings", "meetings"),
+    declared(CELL, "Meet without waits", "uncoordinated_meet"),
+    declared(CELL, "Schedule", "schedule_status"),
+    declared(CELL, "Reason", "reason", cls=lambda r: "w"),
 ]
 
 
@@ -244,94 +166,94 @@ def segment_rows(st: StationReview, c_e: float, page_path: str) -> list[dict]:
 
 
 # shown where a weight of the station has a playback page (``StationReview.weights``)
-PLAYBACK = Col("3D playback", _get("playback"), raw=True, tip="the station's motion at this weight in 3D")
+PLAYBACK = Col("3D playback", value("playback"), raw=True, tip="the station's motion at this weight in 3D")
 SEGMENT_COLS = [
-    Col("Rank", _get("rank"), tip="by travel time, longest first (click a header to sort by it)"),
-    Col("Segment", _get("segment")), Col("From", _get("start")), Col("To", _get("end")),
-    Col("Travel time optimised [s]", _get("time"), ".3f", "optimised (the velocity-tuned one where it fell back or failed)"),
-    Col("Travel time velocity tuned [s]", _get("time_vt"), ".3f", "step (ii) alone"),
-    Col("Time change [%]", _get("change"), _signed(".1f"), "optimised against velocity tuned"),
-    Col("Energy ∫uᵀu dt [N²m²s]", _get("energy"), ".3g", _meaning(SEGMENTS, "energy_nm2s")),
-    Col("Electrical energy [J]", _get("electrical"), ".0f", _meaning(SEGMENTS, "electrical_energy_j")),
-    Col("Energy change [%]", _get("energy_change"), _signed(".1f"),
+    Col("Rank", value("rank"), tip="by travel time, longest first (click a header to sort by it)"),
+    Col("Segment", value("segment")), Col("From", value("start")), Col("To", value("end")),
+    Col("Travel time optimised [s]", value("time"), ".3f", "optimised (the velocity-tuned one where it fell back or failed)"),
+    Col("Travel time velocity tuned [s]", value("time_vt"), ".3f", "step (ii) alone"),
+    Col("Time change [%]", value("change"), signed(".1f"), "optimised against velocity tuned"),
+    Col("Energy ∫uᵀu dt [N²m²s]", value("energy"), ".3g", meaning(SEGMENTS, "energy_nm2s")),
+    Col("Electrical energy [J]", value("electrical"), ".0f", meaning(SEGMENTS, "electrical_energy_j")),
+    Col("Energy change [%]", value("energy_change"), signed(".1f"),
         "optimised against velocity tuned, in the energy the objective weighs"),
-    Col("Smallest clearance [mm]", _mm("clearance"), ".1f", _meaning(SEGMENTS, "min_clearance_m"),
+    Col("Smallest clearance [mm]", in_mm("clearance"), ".1f", meaning(SEGMENTS, "min_clearance_m"),
         lambda r: "bad" if finite(r["clearance"]) and r["clearance"] < r["d_c"] else ""),
-    Col("d_c [mm]", _mm("d_c"), ".1f", "the clearance the motion must keep (settings.clearance_m)"),
-    Col("Peak torque / limit", _get("torque"), ".3f", _meaning(SEGMENTS, "peak_torque_ratio"),
+    Col("d_c [mm]", in_mm("d_c"), ".1f", "the clearance the motion must keep (settings.clearance_m)"),
+    Col("Peak torque / limit", value("torque"), ".3f", meaning(SEGMENTS, "peak_torque_ratio"),
         lambda r: "bad" if finite(r["torque"]) and r["torque"] > 1 + 1e-6 else ""),
-    Col("Peak torque rate / limit", _get("rate"), ".3f", _meaning(SEGMENTS, "peak_torque_rate_ratio")),
-    _c(SEGMENTS, "Solver status", "status",
+    Col("Peak torque rate / limit", value("rate"), ".3f", meaning(SEGMENTS, "peak_torque_rate_ratio")),
+    declared(SEGMENTS, "Solver status", "status",
         cls=lambda r: "" if r["valid"] and r["status"] != "fallback" else "bad"),
-    Col("Joint plot", _get("figure"), raw=True, tip="positions, velocities and torques of the segment"),
+    Col("Joint plot", value("figure"), raw=True, tip="positions, velocities and torques of the segment"),
     PLAYBACK,
 ]
 
 CYCLE_COLS = [
-    _c(STATION, "Energy weight c_e", "c_e", "g"),
+    declared(STATION, "Energy weight c_e", "c_e", "g"),
     Col("Method", lambda r: r["method"].replace("_", " ")),
-    _c(STATION, "Complete", "complete", cls=lambda r: "" if r["complete"] else "bad"),
-    _c(STATION, "Cycle time [s]", "cycle_time_s", ".2f"),
-    _c(STATION, "Travel [s]", "cycle_travel_time_s", ".2f"),
-    _c(STATION, "Approach/depart [s]", "approach_depart_time_s", ".2f"),
-    _c(STATION, "Process [s]", "process_time_s", ".2f"),
-    _c(STATION, "Fixed [s]", "fixed_time_s", ".2f"),
-    _c(STATION, "Takt margin [s]", "takt_margin_s", _signed(".2f"),
-        _negative("takt_margin_s")),
-    _c(STATION, "Energy ∫uᵀu dt [N²m²s]", "energy_nm2s", ".3g"),
-    _c(STATION, "Electrical energy [kJ]", "electrical_energy_kj", ".2f"),
-    _c(STATION, "Energy per year [MWh/year]", "energy_mwh_per_year", ".3f"),
-    Col("Travel time change [%]", _get("travel_time_change_pct"), _signed(".1f"),
-        _meaning(STATION, "travel_time_change_pct")),
-    _c(STATION, "Energy change [%]", "energy_change_pct", _signed(".1f")),
-    Col("Electrical energy change [%]", _get("electrical_energy_change_pct"), _signed(".1f"),
-        _meaning(STATION, "electrical_energy_change_pct")),
-    _c(STATION, "Failed segments", "failed"),
-    _c(STATION, "Fallbacks", "fallbacks"),
+    declared(STATION, "Complete", "complete", cls=lambda r: "" if r["complete"] else "bad"),
+    declared(STATION, "Cycle time [s]", "cycle_time_s", ".2f"),
+    declared(STATION, "Travel [s]", "cycle_travel_time_s", ".2f"),
+    declared(STATION, "Approach/depart [s]", "approach_depart_time_s", ".2f"),
+    declared(STATION, "Process [s]", "process_time_s", ".2f"),
+    declared(STATION, "Fixed [s]", "fixed_time_s", ".2f"),
+    declared(STATION, "Takt margin [s]", "takt_margin_s", signed(".2f"),
+        bad_if_negative("takt_margin_s")),
+    declared(STATION, "Energy ∫uᵀu dt [N²m²s]", "energy_nm2s", ".3g"),
+    declared(STATION, "Electrical energy [kJ]", "electrical_energy_kj", ".2f"),
+    declared(STATION, "Energy per year [MWh/year]", "energy_mwh_per_year", ".3f"),
+    Col("Travel time change [%]", value("travel_time_change_pct"), signed(".1f"),
+        meaning(STATION, "travel_time_change_pct")),
+    declared(STATION, "Energy change [%]", "energy_change_pct", signed(".1f")),
+    Col("Electrical energy change [%]", value("electrical_energy_change_pct"), signed(".1f"),
+        meaning(STATION, "electrical_energy_change_pct")),
+    declared(STATION, "Failed segments", "failed"),
+    declared(STATION, "Fallbacks", "fallbacks"),
 ]
 
 MOVE_COLS = [
-    Col("Weld", _get("weld")), _c(MOVES, "Move", "move"),
-    _c(MOVES, "Status", "status", cls=lambda r: "" if r["status"] == "ok" else "bad"),
-    Col("Distance [mm]", _mm("distance_m"), ".1f", _meaning(MOVES, "distance_m")),
-    _c(MOVES, "Travel time [s]", "travel_time_s", ".3f"),
-    Col("Smallest clearance [mm]", _mm("min_clearance_m"), ".1f", _meaning(MOVES, "min_clearance_m")),
-    Col("In the exempt stretch [mm]", _mm("min_clearance_exempt_m"), ".1f", _meaning(MOVES, "min_clearance_exempt_m")),
-    Col("Line deviation [mm]", _mm("line_deviation_m"), ".2f", _meaning(MOVES, "line_deviation_m")),
+    Col("Weld", value("weld")), declared(MOVES, "Move", "move"),
+    declared(MOVES, "Status", "status", cls=lambda r: "" if r["status"] == "ok" else "bad"),
+    Col("Distance [mm]", in_mm("distance_m"), ".1f", meaning(MOVES, "distance_m")),
+    declared(MOVES, "Travel time [s]", "travel_time_s", ".3f"),
+    Col("Smallest clearance [mm]", in_mm("min_clearance_m"), ".1f", meaning(MOVES, "min_clearance_m")),
+    Col("In the exempt stretch [mm]", in_mm("min_clearance_exempt_m"), ".1f", meaning(MOVES, "min_clearance_exempt_m")),
+    Col("Line deviation [mm]", in_mm("line_deviation_m"), ".2f", meaning(MOVES, "line_deviation_m")),
     Col("Orientation deviation [deg]", lambda r: np.degrees(r["line_rotation_rad"]), ".2f",
-        _meaning(MOVES, "line_rotation_rad")),
-    _c(MOVES, "Peak torque / limit", "peak_torque_ratio", ".2f"),
-    _c(MOVES, "Peak torque rate / limit", "peak_torque_rate_ratio", ".2f"),
-    _c(MOVES, "Solver status", "solver_status"),
-    _c(MOVES, "Touched bodies", "touched"),
-    _c(MOVES, "Reason", "reason", cls=lambda r: "w"),
+        meaning(MOVES, "line_rotation_rad")),
+    declared(MOVES, "Peak torque / limit", "peak_torque_ratio", ".2f"),
+    declared(MOVES, "Peak torque rate / limit", "peak_torque_rate_ratio", ".2f"),
+    declared(MOVES, "Solver status", "solver_status"),
+    declared(MOVES, "Touched bodies", "touched"),
+    declared(MOVES, "Reason", "reason", cls=lambda r: "w"),
 ]
 
 
 FORMATS = {"rapid": "ABB RAPID", "urscript": "URScript", "ros2": "ROS 2"}
 PROGRAM_COLS = [
-    _c(REPLAY, "Energy weight c_e", "c_e", "g"),
-    Col("Format", lambda r: FORMATS.get(r["format"], r["format"]), tip=_meaning(REPLAY, "format")),
+    declared(REPLAY, "Energy weight c_e", "c_e", "g"),
+    Col("Format", lambda r: FORMATS.get(r["format"], r["format"]), tip=meaning(REPLAY, "format")),
     Col("Piece", lambda r: "whole cycle" if r["piece"] < 0 else f"{r['segment']} {r['kind']} {r['label']}",
         tip="the piece of the cycle (its segment, kind and move), or the whole cycle"),
-    _c(REPLAY, "Status", "status", cls=lambda r: "" if r["status"] == "ok" else "bad"),
-    _c(REPLAY, "Planned [s]", "planned_s", ".3f"),
-    _c(REPLAY, "Replayed [s]", "replayed_s", ".3f"),
-    Col("Added [s]", lambda r: r["replayed_s"] - r["planned_s"], _signed(".3f"),
+    declared(REPLAY, "Status", "status", cls=lambda r: "" if r["status"] == "ok" else "bad"),
+    declared(REPLAY, "Planned [s]", "planned_s", ".3f"),
+    declared(REPLAY, "Replayed [s]", "replayed_s", ".3f"),
+    Col("Added [s]", lambda r: r["replayed_s"] - r["planned_s"], signed(".3f"),
         "the cycle time the program adds to the plan (RAPID: its slowed pieces)"),
-    _c(REPLAY, "Stretch", "stretch", ".4f"),
-    _c(REPLAY, "Targets", "targets"),
+    declared(REPLAY, "Stretch", "stretch", ".4f"),
+    declared(REPLAY, "Targets", "targets"),
     Col("Move [ms]", lambda r: 1e3 * r["move_s"] if finite(r.get("move_s")) else np.nan, ".1f",
-        _meaning(REPLAY, "move_s")),
-    _c(REPLAY, "Deviation [rad]", "deviation_rad", ".2e"),
-    _c(REPLAY, "Tolerance [rad]", "tolerance_rad", ".2e"),
-    _c(REPLAY, "Joint", "deviation_joint"),
-    Col("TCP deviation [mm]", _mm("tcp_deviation_m"), ".2f", _meaning(REPLAY, "tcp_deviation_m")),
-    Col("Smallest clearance [mm]", _mm("min_clearance_m"), ".2f", _meaning(REPLAY, "min_clearance_m")),
-    _c(REPLAY, "Velocity / limit", "velocity_ratio", ".3f"),
-    _c(REPLAY, "Torque / limit", "torque_ratio", ".3f"),
-    _c(REPLAY, "Torque rate / limit", "torque_rate_ratio", ".3f"),
-    _c(REPLAY, "Reason", "reason", cls=lambda r: "w"),
+        meaning(REPLAY, "move_s")),
+    declared(REPLAY, "Deviation [rad]", "deviation_rad", ".2e"),
+    declared(REPLAY, "Tolerance [rad]", "tolerance_rad", ".2e"),
+    declared(REPLAY, "Joint", "deviation_joint"),
+    Col("TCP deviation [mm]", in_mm("tcp_deviation_m"), ".2f", meaning(REPLAY, "tcp_deviation_m")),
+    Col("Smallest clearance [mm]", in_mm("min_clearance_m"), ".2f", meaning(REPLAY, "min_clearance_m")),
+    declared(REPLAY, "Velocity / limit", "velocity_ratio", ".3f"),
+    declared(REPLAY, "Torque / limit", "torque_ratio", ".3f"),
+    declared(REPLAY, "Torque rate / limit", "torque_rate_ratio", ".3f"),
+    declared(REPLAY, "Reason", "reason", cls=lambda r: "w"),
 ]
 
 
@@ -428,21 +350,12 @@ def review_page(stations: list[StationReview], lines: list[LineReview] = (), cel
             legend(),
             table([r for st in stations for r in overview_rows(st)], OVERVIEW, ident="stations",
                   bad=lambda r: not r["complete"])]
-    if lines:
-        body += ["<h2>Lines: every station against the line's takt (optimised)</h2>",
-                 table([r for ln in lines for r in line_rows(ln)], LINE_COLS, ident="lines")]
-        takt_rows = [r for ln in lines for r in line_takt_rows(ln)]
-        if takt_rows:
-            body += ["<h2>Lines: least electrical energy at the line's takt (one front point per segment)</h2>",
-                     table(takt_rows, LINE_TAKT_COLS, ident="lines_at_takt", bad=lambda r: not r["meets_takt"])]
+    body += line_tables(lines)
     if cells:
         body += ["<h2>Cells: robots coordinated in time</h2>",
                  table([{**r, "cell": f"{c.cell} / {c.scenario}"} for c in cells for r in c.table.to_dict("records")],
                        CELL_COLS, ident="cells", bad=lambda r: r["status"] not in ("ok",))]
-    for ln in lines:
-        body += [f"<h2>Line {esc(ln.name)}</h2>", figure(ln.takt_png, f"takt of line {ln.name}", 640)]
-        if ln.energy_png:
-            body.append(figure(ln.energy_png, f"energy at the takt of line {ln.name}", 640))
+    body += line_figures(lines)
     for c in cells:
         body.append(f"<h2>Cell {esc(c.cell)} / {esc(c.scenario)}</h2>")
         body += [f"<details{' open' if i == 0 else ''}><summary>Gantt chart at c_e = {ce:g}</summary>"
