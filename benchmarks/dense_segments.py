@@ -1,6 +1,7 @@
 """Dense, independent check of every segment trajectory a run wrote: clearance every 1 mm, limits every 1 ms.
 
     python benchmarks/dense_segments.py --station stud_welding [--scenario base] [--step-mm 1] [--config ...]
+    python benchmarks/dense_segments.py --station stud_welding --takt   # the allocation's chosen motions only
 
 For every ``tune_velocity`` and ``solve_ocp`` trajectory under ``results/<station>/<scenario>/``:
 the clearance sampled so finely that no robot or tool point moves more than ``step`` between two
@@ -12,6 +13,10 @@ rate of the gearbox torque profile recomputed here: the link-side torque of ever
 RNEA of the arm without its drives (rotor inertia and friction left out, not the written torques minus
 them), the holding torques at rest, their slopes against rho. The station is read with the scenario's
 overrides from the config (its scenarios). Prints one line per trajectory and the extremes; no assertions.
+
+With ``--takt``: exactly the motions the station's allocation at takt chose (report/takt.parquet, plan
+``allocation``: one per segment, optimised, velocity tuned or time bounded, read from its own job's file), so
+that what export_takt plays back is checked motion by motion; a segment without a chosen motion is named.
 """
 
 import argparse
@@ -19,6 +24,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
@@ -29,6 +35,8 @@ import pinocchio as pin  # noqa: E402
 from dense_clearance import dense_trajectory_clearance  # noqa: E402
 from ecomotion.acceptance.measure import dense_limit_ratios  # noqa: E402
 from ecomotion.jobs.config import read_config  # noqa: E402
+from ecomotion.jobs.layout import ce_label  # noqa: E402
+from ecomotion.report.takt_points import bound_label  # noqa: E402
 from ecomotion.results.io import read_trajectory  # noqa: E402
 from ecomotion.station.schema import station_path  # noqa: E402
 from ecomotion.station.check import load_station  # noqa: E402
@@ -40,6 +48,7 @@ def main(argv=None):
     ap.add_argument("--scenario", default="base")
     ap.add_argument("--step-mm", type=float, default=1.0)
     ap.add_argument("--config", default=str(ROOT / "config" / "config.yaml"))
+    ap.add_argument("--takt", action="store_true", help="only the motions the allocation at takt chose")
     a = ap.parse_args(argv)
     overrides = read_config(a.config)["scenarios"].get(a.scenario, {})
     st = load_station(station_path(ROOT / "stations", a.station), overrides)
@@ -47,10 +56,7 @@ def main(argv=None):
     res = ROOT / "results" / a.station / a.scenario
     worst = {"clearance": np.inf, "torque": 0.0, "velocity": 0.0, "position": -np.inf, "rate": 0.0}
     count = 0
-    for f in sorted(res.glob("*/seg*/ce*.parquet")):
-        if f.name.endswith(("_summary.parquet", "_iterations.parquet")) or f.parent.parent.name not in (
-                "tune_velocity", "solve_ocp"):
-            continue
+    for f in takt_files(res) if a.takt else station_files(res):
         traj, meta = read_trajectory(f)
         if traj is None:
             print(f"{f.relative_to(res)}: no trajectory ({meta.get('status')})")
@@ -74,6 +80,29 @@ def main(argv=None):
           f"largest torque ratio {worst['torque']:.5f}, velocity ratio {worst['velocity']:.5f}, "
           f"gearbox torque rate ratio {worst['rate']:.5f}; largest position beyond a limit {worst['position']:+.2e} rad"
           f"; dynamics: {r.dynamics}")
+
+
+def station_files(res: Path) -> list[Path]:
+    """Every velocity-tuned, optimised and time-bounded trajectory of a station run."""
+    return [f for f in sorted([*res.glob("*/seg*/ce*.parquet"), *res.glob("solve_takt/seg*/t*.parquet")])
+            if not f.name.endswith(("_summary.parquet", "_iterations.parquet"))
+            and f.parent.parent.name in ("tune_velocity", "solve_ocp", "solve_takt")]
+
+
+def takt_files(res: Path) -> list[Path]:
+    """The trajectory file of every segment motion of the allocation at takt (report/takt.parquet)."""
+    df = pd.read_parquet(res / "report" / "takt.parquet")
+    rows = df[(df["plan"] == "allocation") & (df["segment"] >= 0)].sort_values("segment")
+    cycle = df[(df["plan"] == "allocation") & (df["segment"] < 0)]
+    print(f"allocation: {cycle['status'].iloc[0]}, cycle {cycle['cycle_time_s'].iloc[0]:.3f} s at takt "
+          f"{cycle['takt_s'].iloc[0]:.3f} s; {len(rows)} segment motions")
+    folder = {"optimized": "solve_ocp", "velocity_tuned": "tune_velocity", "time_bounded": "solve_takt"}
+    out = []
+    for r in rows.to_dict("records"):
+        seg = f"seg{int(r['segment']):02d}"
+        name = (f"t{bound_label(r['time_bound_s'])}" if r["method"] == "time_bounded" else f"ce{ce_label(r['c_e'])}")
+        out.append(res / folder[r["method"]] / seg / f"{name}.parquet")
+    return out
 
 
 def rate_ratio(robot, traj) -> float:
