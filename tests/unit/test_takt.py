@@ -209,6 +209,7 @@ def test_line_rows_at_takt_slack_bottleneck_and_one_second_either_way(tmp_path):
 
     text = format_line(line, df)
     assert "CANNOT MEET THE TAKT" in text and "takt -1 s" in text
+    assert "the shortest takt the line can run at: 14.80 s" in text  # c's fastest cycle
     from ecomotion.report.figures import takt_energy_figure, takt_figure
 
     paths = takt_energy_figure(df, "line l", tmp_path / "energy") + takt_figure(df, "line l", tmp_path / "takt")

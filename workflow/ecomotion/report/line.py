@@ -94,4 +94,8 @@ def format_line(line: dict, df: pd.DataFrame) -> str:
         out.append(f"    {r['position'] + 1}. {r['station']:<20} cycle {r['cycle_time_s']:7.2f} s, slack "
                    f"{r['slack_s']:+.2f} s, {r['electrical_energy_kj']:.3f} kJ ({', '.join(ref)}); "
                    f"{', '.join(d)}" + ("  bottleneck" if r["bottleneck"] else ""))
+    shortest = (at["takt_s"] - at["slack_s"]).to_numpy(float)
+    if len(at) and at["complete"].all() and np.isfinite(shortest).all():
+        out.append(f"  the shortest takt the line can run at: {shortest.max():.2f} s "
+                   f"(the bottleneck's fastest cycle; the line's takt {float(line['takt_s']):.2f} s)")
     return "\n".join(out)
