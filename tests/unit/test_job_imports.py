@@ -45,6 +45,8 @@ FORBIDDEN = {
     "export_trajectory": SOLVERS | {"matplotlib"},
     "export_program": SOLVERS | {"matplotlib", "jsonschema"},
     "export_takt": SOLVERS | {"matplotlib"},
+    "program_takt": SOLVERS | {"matplotlib", "jsonschema"},
+    "playback_takt": SOLVERS | {"matplotlib", "jsonschema"},
     "approach_moves": {"casadi", "ompl", "matplotlib", "jsonschema"},
     "sweep_pair": {"casadi", "pandas", "matplotlib", "jsonschema"},
     "order_welds": SOLVERS | {"matplotlib", "pinocchio", "coal"},

@@ -1,6 +1,7 @@
 """The station reports end to end on the tiny station, in a temporary copy of the project:
 tables against the trajectories, figures, the MCAP export against its Parquet twin, `--report`."""
 
+import json
 import re
 import subprocess
 import sys
@@ -160,14 +161,15 @@ def test_energy_at_takt_chooses_verified_motions_of_the_run(project):
     station = pd.read_parquet(res / "report" / "station.parquet")
     takt = float(station["cycle_time_s"].min() + station["cycle_time_s"].max()) / 2
     (project / "config" / "takt.yaml").write_text(f"takt_targets:\n  tiny: {takt!r}\n")
+    rel = res.relative_to(project)
     r = subprocess.run(SNAKEMAKE + ["--configfile", "config/test/config.yaml", "config/takt.yaml", "--cores", "1",
-                                    "--", str(res.relative_to(project) / "report" / "takt.parquet"),
-                                    str(res.relative_to(project) / "export" / "takt.mcap")],
+                                    "--", str(rel / "report" / "takt.parquet"), str(rel / "export" / "takt.mcap"),
+                                    str(rel / "program" / "takt" / "replay.parquet"), str(rel / "playback" / "takt.html")],
                        cwd=project, capture_output=True, text=True)
     stats = r.stdout + r.stderr
     assert r.returncode == 0, stats[-3000:]
     ran = dict(re.findall(r"^(\w+)\s+(\d+)$", stats.split("Job stats:")[1].split("\n\n")[0], re.M))
-    assert set(ran) == {"report_takt", "export_takt", "total"}, stats[-2000:]
+    assert set(ran) == {"report_takt", "export_takt", "program_takt", "playback_takt", "total"}, stats[-2000:]
     tab = pd.read_parquet(res / "report" / "takt.parquet")
     fronts = pd.read_parquet(res / "report" / "takt_fronts.parquet")
     assert list(fronts.columns) == TAKT_FRONTS.names
@@ -194,6 +196,23 @@ def test_energy_at_takt_chooses_verified_motions_of_the_run(project):
         assert v.ok, v.reason
         assert dense_trajectory_clearance(cm, traj, step_m=2e-3).min_clearance_m >= cm.d_c
     assert "least electrical energy at the takt" in (res / "report" / "takt.txt").read_text()
+    # the robot programs and the playback follow the allocation: its motions, each format replayed and checked
+    replay, rmeta = pd.read_parquet(res / "program" / "takt" / "replay.parquet"), read_meta(res / "program" / "takt" / "replay.parquet")
+    assert rmeta["allocation_status"] == "optimal" and rmeta["c_e"] == meta["c_e"]
+    assert (replay["status"] == "ok").all() and replay["c_e"].isna().all(), replay[["format", "piece", "reason"]]
+    for fmt, g in replay.groupby("format"):
+        moves = g[g["kind"] == "move"].sort_values("piece")
+        assert list(moves["method"]) == list(chosen.sort_values("segment")["method"]), fmt
+        assert moves["planned_s"].to_numpy() == pytest.approx(chosen.sort_values("segment")["travel_time_s"].to_numpy())
+    assert "allocation at takt" in (res / "program" / "takt" / "replay.txt").read_text()
+    page = (res / "playback" / "takt.html").read_text()
+    assert "allocation at takt" in page
+    from mcap.reader import make_reader
+
+    with open(res / "playback" / "takt.mcap", "rb") as f:
+        scene = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+    assert scene["ecomotion"]["allocation_status"] == "optimal"
+    assert json.loads(scene["ecomotion"]["c_e"]) == meta["c_e"]
 
 
 def test_a_time_constrained_solve_fills_a_gap_of_the_fronts(project):

@@ -169,6 +169,15 @@ def program_files(wc):
             for ce in ce_labels(wc.station, wc.scenario)]
 
 
+def takt_exports(wc):
+    """A station with a takt: its cycle at the allocation exported, and (not a cell's robot, whose cycle is the
+    cell's: coordinate_takt) its robot programs and playback."""
+    out = [PATHS["export_takt"]["mcap"].format(**wc)]
+    if not layout.station_robot(wc["station"]):
+        out += [PATHS["program_takt"]["replay"].format(**wc), PATHS["playback_takt"]["html"].format(**wc)]
+    return out
+
+
 def report_targets():
     """Every station's tables, figures and exports, and the summary over all stations."""
     out = [PATHS["summarize_stations"]["table"]]
@@ -176,7 +185,7 @@ def report_targets():
         wc = {"station": station, "scenario": scenario}
         out += [PATHS["report_station"]["comparison"].format(**wc), PATHS["plot_pareto"]["png"].format(**wc),
                 PATHS["report_takt"]["table"].format(**wc),
-                *([PATHS["export_takt"]["mcap"].format(**wc)] if station_takt(wc_of(wc))["takt_s"] else []),
+                *(takt_exports(wc) if station_takt(wc_of(wc))["takt_s"] else []),
                 PATHS["prepare_station"]["station"].format(**wc)]
         for ce in ce_labels(station, scenario):
             out += [PATHS[r][k].format(ce=ce, **wc) for r, k in
@@ -266,7 +275,11 @@ def review_station(station, scenario):
                       "rate_limit": PATHS["plot_rate_limit"]["png"].format(**wc) if rate else "",
                       "takt": PATHS["report_takt"]["text"].format(**wc),
                       "takt_export": PATHS["export_takt"]["mcap"].format(**wc)
-                      if station_takt(wc_of(wc))["takt_s"] else ""},
+                      if station_takt(wc_of(wc))["takt_s"] else "",
+                      "takt_program": PATHS["program_takt"]["text"].format(**wc)
+                      if station_takt(wc_of(wc))["takt_s"] and not layout.station_robot(station) else "",
+                      "takt_playback": PATHS["playback_takt"]["html"].format(**wc)
+                      if station_takt(wc_of(wc))["takt_s"] and not layout.station_robot(station) else ""},
             "weights": [{"c_e": c, "segments": PATHS["plot_segments"]["figures"].format(ce=layout.ce_label(c), **wc),
                          "tcp": PATHS["plot_tcp"]["png"].format(ce=layout.ce_label(c), **wc),
                          "export": PATHS["export_trajectory"]["mcap"].format(ce=layout.ce_label(c), **wc),

@@ -437,3 +437,64 @@ rule export_takt:
         "../envs/ecomotion.yaml"
     script:
         "../scripts/export_takt.py"
+
+
+rule program_takt:
+    message:
+        "Robot programs of {wildcards.station}/{wildcards.scenario} at its allocation at takt"
+    input:
+        table=PATHS["report_takt"]["table"],
+        trajectories=takt_trajectory_files,
+        points=takt_points_files,
+        moves=PATHS["approach_moves"]["trajectories"],
+        sequence=order_inputs,
+    output:
+        replay=PATHS["program_takt"]["replay"],
+        text=PATHS["program_takt"]["text"],
+        files=directory(PATHS["program_takt"]["files"]),
+    params:
+        station=program_station,
+        names=segment_names,
+        title=lambda wc: f"{wc.station}/{wc.scenario}",
+        trajectory_keys=takt_trajectory_keys,
+        **{k: (lambda wc, k=k: program_params(wc)[k]) for k in ("formats", "locked_deg", "tool", "program")},
+    log:
+        PATHS["program_takt"]["log"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/program_takt.py"
+
+
+rule playback_takt:
+    message:
+        "3D playback of the cycle of {wildcards.station}/{wildcards.scenario} at its allocation at takt (HTML, MCAP)"
+    input:
+        table=PATHS["report_takt"]["table"],
+        trajectories=takt_trajectory_files,
+        points=takt_points_files,
+        moves=PATHS["approach_moves"]["trajectories"],
+    output:
+        **layout.outputs("playback_takt"),
+    params:
+        station=playback_part,
+        visual_meshes=lambda wc: job_params.visual_meshes(prepared_of(wc)),
+        robot=lambda wc: layout.station_robot(wc.station) or "robot",
+        title=lambda wc: f"{wc.station}/{wc.scenario}",
+        trajectory_keys=takt_trajectory_keys,
+        fps=PLAYBACK_FPS,
+        rate_hz=PLAYBACK_MCAP_HZ,
+    log:
+        PATHS["playback_takt"]["log"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/playback_takt.py"

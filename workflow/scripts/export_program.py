@@ -4,44 +4,34 @@ read back, replayed by its controller model and checked against the planned cycl
 replay.txt); a refused format's files end in .refused (docs/programs.md).
 """
 
-from pathlib import Path
-
 from ecomotion.export.cycle import cycle_parts
-from ecomotion.export.program import Info, Settings, export_programs, refused_rows, summary
-from ecomotion.export.replay import Context
-from ecomotion.export.timeline import schedule_starts, station_cycle, timeline
+from ecomotion.export.program import Info
+from ecomotion.export.timeline import schedule_starts
 from ecomotion.jobs.layout import CACHE_DIR
 from ecomotion.jobs.log import start_log
 from ecomotion.results.columns import REPLAY
 from ecomotion.results.io import read_table, read_trajectory, read_weld_moves, write_rows, write_text
 from ecomotion.sequencing.record import cycle_names
 from ecomotion.station.build import load_station_part
+from ecomotion.steps.programs import cycle_programs
 
 
 def main(input, output, params, log):
     start_log(log)
     st = load_station_part(params.station, CACHE_DIR)
     parts = cycle_parts([read_trajectory(f) for f in input.optimized], [read_trajectory(f) for f in input.tuned])
-    moves = read_weld_moves(input.moves)
-    cycle, why = station_cycle(st.name, st, parts, moves, cycle_names(input.sequence, params.names))
-    starts = None
-    if cycle is not None and params.robot:  # one robot of a cell: its blocks where the cell's schedule puts them
+    starts, why = None, ""
+    if params.robot:  # one robot of a cell: its blocks where the cell's schedule puts them
         sched = [r for r in read_table(input.schedule[0]).to_dict("records") if r["robot"] == params.robot]
         if sched:
             starts = schedule_starts(sched, params.robot)
         else:
-            cycle, why = None, f"{st.name}: the cell's coordination has no schedule at this weight (see its coordination.txt)"
+            why = f"{st.name}: the cell's coordination has no schedule at this weight (see its coordination.txt)"
     info = Info(params.title, params.c_e, tuple(st.robot.joint_names), dict(params.locked_deg), dict(params.tool))
-    if cycle is None:
-        rows, lines = refused_rows(params.formats, params.c_e, st.name, why), [f"every format refused: {why}"]
-        Path(output.files).mkdir(parents=True, exist_ok=True)
-        write_text(f"no program: {why}\n", Path(output.files) / "REFUSED.txt")
-    else:
-        rows, lines = export_programs(Context.of_station(st), timeline(cycle, starts), params.formats,
-                                      Settings.of(params.program), output.files, info)
+    rows, text = cycle_programs(st, parts, read_weld_moves(input.moves), cycle_names(input.sequence, params.names),
+                                params.formats, params.program, output.files, info, starts, why)
     write_rows(REPLAY, rows, output.replay, meta={"station": params.title, "c_e": params.c_e,
                                                    "formats": list(params.formats)})
-    text = summary(params.title, params.c_e, rows, lines)
     write_text(text, output.text)
     print(text)
 

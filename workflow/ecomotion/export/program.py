@@ -64,10 +64,20 @@ class Info:
     joint_names: tuple[str, ...]
     locked_deg: dict = field(default_factory=dict)  # robot.locked_joints_deg (RAPID writes all six axes)
     tool: dict = field(default_factory=dict)  # the tool's mass_kg, com, inertia_kgm2 (RAPID's tooldata)
+    plan: str = ""  # a cycle not of one weight: what it is (the allocation at takt); c_e is then NaN
+
+    @property
+    def what(self) -> str:
+        return plan_label(self.c_e, self.plan)
+
+
+def plan_label(c_e: float, plan: str = "") -> str:
+    """How the files name the cycle: its weight, or its plan (the allocation at takt)."""
+    return plan or f"c_e = {c_e:g}"
 
 
 def _header(info: Info, what: str) -> list[str]:
-    return [f"ecomotion: {info.title}, c_e = {info.c_e:g}: the whole cycle {what}",
+    return [f"ecomotion: {info.title}, {info.what}: the whole cycle {what}",
             "replayed by ecomotion and checked against the planned motion (replay.parquet, replay.txt)"]
 
 
@@ -408,9 +418,9 @@ def refused_rows(formats, c_e: float, robot: str, reason: str) -> list[dict]:
             for f in formats]
 
 
-def summary(title: str, c_e: float, rows: list[dict], lines: list[str]) -> str:
+def summary(title: str, c_e: float, rows: list[dict], lines: list[str], plan: str = "") -> str:
     """replay.txt: one line per format, then its pieces that were refused."""
-    out = [f"Robot programs of {title} at c_e = {c_e:g}: each format written, read back, replayed by its "
+    out = [f"Robot programs of {title} at {plan_label(c_e, plan)}: each format written, read back, replayed by its "
            "controller model and checked against the planned cycle (replay.parquet)"] + [f"  {x}" for x in lines]
     for r in rows:
         if r["status"] != "ok" and r["piece"] >= 0:

@@ -75,6 +75,11 @@ PATHS = {
                        "files": RES + "/program/ce{ce}/files", "log": RES + "/logs/export_program_ce{ce}.log"},
     "export_takt": {"mcap": RES + "/export/takt.mcap", "samples": RES + "/export/takt_samples.parquet",
                     "log": RES + "/logs/export_takt.log"},
+    # the allocation at takt's robot programs and playback (issue 30): the cycle of the motions it chose
+    "program_takt": {"replay": RES + "/program/takt/replay.parquet", "text": RES + "/program/takt/replay.txt",
+                     "files": RES + "/program/takt/files", "log": RES + "/logs/program_takt.log"},
+    "playback_takt": {"html": RES + "/playback/takt.html", "mcap": RES + "/playback/takt.mcap",
+                      "log": RES + "/logs/playback_takt.log"},
     "track_trajectory": {"table": RES + "/tracking/ce{ce}/tracking.parquet", "gains": RES + "/tracking/ce{ce}/gains.parquet",
                          "log": RES + "/logs/track_trajectory_ce{ce}.log"},
     "report_tracking": {"table": RES + "/report/tracking.parquet", "html": RES + "/report/tracking.html",

@@ -277,7 +277,9 @@ def _links(st: StationReview, page_path: str, report: str) -> str:
     items = []
     for key, text in (("station_html", "all columns (station.html)"), ("comparison", "Table II (comparison.txt)"),
                       ("cspace", "configuration space"), ("rate_limit", "torques with and without the rate limit"),
-                      ("takt", "energy at takt (takt.txt)"), ("takt_export", "motion at the allocation (MCAP)")):
+                      ("takt", "energy at takt (takt.txt)"), ("takt_export", "motion at the allocation (MCAP)"),
+                      ("takt_playback", "3D playback at the allocation"),
+                      ("takt_program", "robot programs at the allocation (replay.txt)")):
         if st.links.get(key):
             items.append(link(relative(st.links[key], page_path), text))
     for w in st.weights:

@@ -10,14 +10,14 @@ from .table import table as _table
 
 REPLAY = _table(
     "program/ce<c_e>/replay.parquet",
-    ("c_e", "float", "the weight of the cycle's motions (the optimised motion at it, else the velocity-tuned)"),
+    ("c_e", "float", "the weight of the cycle's motions (the optimised motion at it, else the velocity-tuned); empty for the allocation at takt (program/takt: each segment's weight or time bound in the file's metadata)"),
     ("format", "str", "rapid (ABB RAPID, MoveAbsJ \\T), urscript (servoj stream) or ros2 (trajectory_msgs/JointTrajectory)"),
     ("piece", "int", "the piece of the cycle's timeline (0, 1, ...; -1: the whole cycle)"),
     ("block", "int", "its block: the segment it belongs to (a wait: the segment after it; -1: the whole cycle)"),
     ("segment", "str", "the segment (seg00, ...; empty for the whole cycle)"),
     ("kind", "str", "move, approach, weld, depart or wait; cycle for the whole cycle"),
     ("label", "str", "the move (from -> to), the weld, or where the robot waits"),
-    ("method", "str", "optimized or velocity_tuned (the motion's), standing (weld dwell, wait)"),
+    ("method", "str", "optimized, velocity_tuned or time_bounded (the motion's), standing (weld dwell, wait)"),
     ("start_s", "float", "the piece's planned start in the cycle [s]"),
     ("planned_s", "float", "its planned duration (the whole cycle's for the cycle row) [s]"),
     ("replayed_s", "float", "its duration as the controller runs the program [s]"),

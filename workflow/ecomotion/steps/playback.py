@@ -40,8 +40,14 @@ def _cycle_motion(cyc: Cycle) -> tuple[motion.Motion, list]:
 
 def station_variants(ri_optimized: RobotInput, ri_tuned: RobotInput) -> tuple[dict, list[str]]:
     """{"optimized": Variant, "velocity_tuned": Variant} of one robot's station (the ones that exist), notes."""
+    return cycle_variants({"optimized": ri_optimized, "velocity_tuned": ri_tuned})
+
+
+def cycle_variants(named: dict[str, RobotInput]) -> tuple[dict, list[str]]:
+    """{name: Variant} of one robot's station, one per cycle of ``named`` that can be built, and notes naming
+    the ones that cannot (the allocation at takt is the variant "takt")."""
     out, notes = {}, []
-    for name, ri in (("optimized", ri_optimized), ("velocity_tuned", ri_tuned)):
+    for name, ri in named.items():
         cyc, why = robot_cycle(ri)
         if cyc is None:
             notes.append(f"no {name.replace('_', '-')} cycle: {why}")
