@@ -151,3 +151,55 @@ def test_a_start_slower_than_the_bound_fails_without_solving(swept):
          "price_s_per_j": 1.0, "slower_travel_time_s": 1.0, "slower_electrical_energy_j": 1.0}
     traj, iters, r = time_bound_step(st, 0, start, p, N, cache)
     assert traj is None and iters == [] and r["status"] == "failed" and "more than the bound" in r["reason"]
+
+
+# -- the slow end ----------------------------------------------------------------------------------
+def test_the_slow_end_beyond_the_slowest_point_where_the_allocation_leaves_slack():
+    opt = "optimized", "converged"
+    seg = pd.DataFrame([row(0, 0.0, *opt, 1.0, 500.0), row(0, 1e-8, *opt, 2.0, 100.0),
+                        row(1, 0.0, *opt, 1.0, 400.0), row(1, 1e-8, *opt, 1.5, 300.0),
+                        row(2, 0.0, *opt, 1.0, 50.0)])  # one point: no slope, no slow end
+    fronts = takt.fronts_table(seg)
+    fixed = takt.Fixed(0.0, 0.0, 1.0, True)
+    # takt 11.5: all on their slowest (2.0 + 1.5 + 1.0 + 1 s fixed = 5.5 s), 6 s unspent over the two with a slope
+    ends = refine_points(fronts, fixed, 11.5, GAP_S, 0, slow_end=True)
+    assert [(p["segment"], p["kind"], p["time_bound_s"]) for p in ends] == [(0, "slow_end", 5.0), (1, "slow_end", 4.5)]
+    p = ends[0]
+    assert (p["start_method"], p["start_c_e"], p["faster_travel_time_s"]) == ("optimized", 1e-8, 2.0)
+    assert p["price_s_per_j"] == pytest.approx(100 / 400.0) and p["gap_s"] == pytest.approx(3.0)
+    assert interpolated_energy(p, 4.0) == 100.0  # the front extended flat: a new point only below the slowest
+    assert refine_points(fronts, fixed, 11.5, GAP_S, 0) == []  # off
+    # with the gaps: the slow ends first, then the widest gaps, max_points counting the gaps only
+    both = refine_points(fronts, fixed, 11.5, GAP_S, 1, slow_end=True)
+    assert [p["kind"] for p in both] == ["slow_end", "slow_end", "gap"]
+    # no slack left (takt 5.5 s), or not more than gap_s (5.6 s): none; a takt not met: none
+    assert refine_points(fronts, fixed, 5.5, GAP_S, 0, slow_end=True) == []
+    assert refine_points(fronts, fixed, 5.6, GAP_S, 0, slow_end=True) == []
+    assert refine_points(fronts, fixed, 3.0, GAP_S, 0, slow_end=True) == []
+    # a segment the allocation keeps off its slowest point is not extended: at 5.0 s segment 1 runs at 1.0 s
+    tight = refine_points(fronts, fixed, 5.0 + 0.2, GAP_S, 0, slow_end=True)
+    assert takt.at_takt(fronts, fixed, 5.2)[2][1]["travel_time_s"] == 1.0
+    assert [(p["segment"], p["time_bound_s"]) for p in tight] == [(0, 2.2)]
+
+
+def test_a_slow_end_solve_spends_the_time_for_less_energy(swept):
+    """two_dof at a takt far above its slowest motion: the slow-end solve from the slowest point uses less
+    electrical energy than it, is verified and keeps its clearance densely."""
+    st, cache, _, fronts, trajs = swept
+    slowest = fronts[fronts["on_front"]].sort_values("travel_time_s").iloc[-1]
+    fixed = takt.Fixed(0.0, 0.0, 0.0, True)
+    (p,) = refine_points(fronts, fixed, 3.0 * float(slowest["travel_time_s"]), GAP_S, 0, slow_end=True)
+    assert p["kind"] == "slow_end" and p["faster_travel_time_s"] == slowest["travel_time_s"]
+    start = trajs[(p["start_method"], p["start_c_e"])]
+    traj, _, r = time_bound_step(st, 0, start, p, N, cache, OcpSettings())
+    assert r["status"] in TIME_BOUND_VALID and r["valid"] and r["kind"] == "slow_end", r["reason"]
+    e = electrical_energy(st.robot.motors, traj).electrical_energy_j
+    # less energy within the bound (here it is faster too: the velocity-tuned slowest point keeps the planned path)
+    assert e < float(slowest["electrical_energy_j"]) and traj.duration <= p["time_bound_s"] and r["within_bound"]
+    assert r["interpolated_energy_j"] == pytest.approx(float(slowest["electrical_energy_j"]))
+    cm = st.collision_model()
+    v = judge(st.robot, traj, cm, OPTIMIZED_LIMIT_TOL)
+    assert v.ok, v.reason
+    assert dense_trajectory_clearance(cm, traj, step_m=2e-3).min_clearance_m >= cm.d_c
+    print(f"slow end: {slowest['travel_time_s']:.3f} s, {float(slowest['electrical_energy_j']):.1f} J -> "
+          f"{traj.duration:.3f} s, {e:.1f} J ({r['status']}, {r['iterations']} steps)")

@@ -52,15 +52,22 @@ def station_takt(wc):
 
 
 def takt_refine():
-    """config takt_refine: the time-constrained solves where the fronts are too coarse (max_points 0: none)."""
+    """config takt_refine: the time-constrained solves where the fronts are too coarse (max_points 0 and no
+    slow_end: none)."""
     r = config.get("takt_refine") or {}
-    return {"gap_s": float(r.get("gap_s", 0.1)), "max_points": int(r.get("max_points", 0))}
+    return {"gap_s": float(r.get("gap_s", 0.1)), "max_points": int(r.get("max_points", 0)),
+            "slow_end": bool(r.get("slow_end", False))}
+
+
+def takt_refine_on():
+    r = takt_refine()
+    return r["max_points"] > 0 or r["slow_end"]
 
 
 def takt_points_files(wc):
     """[the station's points to solve (the checkpoint takt_gaps)], or none when takt_refine is off."""
     return [PATHS["takt_gaps"]["points"].format(station=wc.station, scenario=wc.scenario)] \
-        if takt_refine()["max_points"] > 0 else []
+        if takt_refine_on() else []
 
 
 def takt_points_table(wc):
@@ -69,12 +76,12 @@ def takt_points_table(wc):
     waits for a checkpoint that has not run (a second pass does, once it ran), so report_takt reruns when
     takt_refine is switched on only because its input files change."""
     return [PATHS["collect_takt_points"]["table"].format(station=wc.station, scenario=wc.scenario)] \
-        if takt_refine()["max_points"] > 0 else []
+        if takt_refine_on() else []
 
 
 def takt_points(wc):
     """The station's time-constrained points (ecomotion.report.takt_points.refine_points), once known."""
-    if takt_refine()["max_points"] <= 0:
+    if not takt_refine_on():
         return []
     f = checkpoints.takt_gaps.get(station=wc.station, scenario=wc.scenario).output.points
     return json.loads(Path(f).read_text())["points"]

@@ -218,7 +218,8 @@ properties:
       Time-constrained solves where a station's time-energy fronts are too coarse (issue 30, docs/takt.md):
       per station at most max_points gaps wider than gap_s between neighbouring front points, those next to
       the allocation at the station's takt first, each solved once more as the least electrical energy within
-      the gap's midpoint (a job per point, its motion verified like every other). Off by default (max_points 0).
+      the gap's midpoint (a job per point, its motion verified like every other), and with slow_end the segments
+      the allocation leaves on their slowest point beyond it. Off by default (max_points 0, slow_end false).
     additionalProperties: false
     default: {}
     properties:
@@ -231,7 +232,14 @@ properties:
         type: integer
         minimum: 0
         default: 0
-        description: "At most this many time-constrained solves per station (0: none)."
+        description: "At most this many time-constrained solves per station in the gaps (0: none)."
+      slow_end:
+        type: boolean
+        default: false
+        description: >-
+          Where the allocation at a station's takt leaves slack and puts segments on their slowest front point,
+          solve each of them once more beyond it: the least electrical energy within its slowest point's time plus
+          an equal share of the slack (not counted in max_points).
   allow_incomplete:
     type: boolean
     description: >-

@@ -16,6 +16,16 @@ c_e = 1e-9 to 1e-8, docs/takt.md).
 point at the station's takt first (the gaps the allocation would move into), then the widest, at most
 ``max_points`` of them; each becomes one time-constrained solve (:mod:`ecomotion.steps.time_bound`)
 at the gap's midpoint, rounded down to the millisecond, started from the faster neighbour.
+
+**The slow end** (``slow_end``). A station with slack at its takt may have every segment that the allocation
+put on its slowest front point still able to spend time for energy, but the sweep knows no slower motion:
+the slack stays unspent. With ``slow_end`` each such segment (its front has at least two points, so that it
+has a slope) is solved once more beyond its slowest point: the least electrical energy within the slowest
+point's travel time plus an equal share of the unspent slack (the takt minus the allocation's cycle, over
+those segments), started from the slowest point and priced at 100 over its last gap's slope. The point's
+``slower_*`` is that bound with the slowest point's energy (the front extended flat), so it counts as a
+new point only where it uses less energy than the slowest one. These come before the gaps and do not count
+against ``max_points``.
 """
 
 from __future__ import annotations
@@ -47,31 +57,71 @@ def _gaps(fronts: pd.DataFrame) -> list[dict]:
     return out
 
 
-def refine_points(fronts: pd.DataFrame, fixed: Fixed | None, takt_s: float | None, gap_s: float = GAP_S,
-                  max_points: int = 0) -> list[dict]:
-    """The time-constrained points to solve (see the module doc), in order of priority; each
-    {segment, time_bound_s, label, gap_s, start_method, start_c_e, faster_* and slower_* travel time and
-    electrical energy, price_s_per_j}. ``fronts``: the sweep's (one level: no point is refined again)."""
-    if max_points <= 0:
+def _point(kind: str, segment: int, bound: float, start, slope: float, slower_t: float, slower_e: float) -> dict:
+    return {"segment": segment, "kind": kind, "time_bound_s": bound, "label": bound_label(bound),
+            "gap_s": slower_t - float(start["travel_time_s"]), "start_method": str(start["method"]),
+            "start_c_e": float(start["c_e"]), "faster_travel_time_s": float(start["travel_time_s"]),
+            "faster_electrical_energy_j": float(start["electrical_energy_j"]),
+            "slower_travel_time_s": slower_t, "slower_electrical_energy_j": slower_e,
+            "price_s_per_j": PRICE_FACTOR / slope}
+
+
+def _ms_down(t: float) -> float:
+    return math.floor(1000.0 * t + 1e-6) / 1000.0  # the guard: 1.65 - 1e-16 is 1.650, not 1.649
+
+
+def slow_end_points(fronts: pd.DataFrame, fixed: Fixed, takt_s: float, gap_s: float = GAP_S) -> list[dict]:
+    """The slow-end points of a station at its takt (see the module doc): none unless the allocation is
+    optimal with more than ``gap_s`` unspent."""
+    status, alloc, rows = at_takt(fronts, fixed, takt_s)
+    if status != "optimal" or alloc is None:
         return []
+    slack = takt_s - (alloc.time_s + fixed.total_s)
+    chosen = {int(r["segment"]): r.name for r in rows}
+    capped = []
+    for s, front in zip(*front_points(fronts)[:2]):
+        r = front.sort_values("travel_time_s", kind="stable")
+        if len(r) >= 2 and chosen.get(int(s)) == r.index[-1]:
+            capped.append((int(s), r.iloc[-2], r.iloc[-1]))
+    if not capped or slack <= gap_s:
+        return []
+    share = slack / len(capped)
+    out = []
+    for s, a, b in capped:
+        tb = float(b["travel_time_s"])
+        slope = (float(a["electrical_energy_j"]) - float(b["electrical_energy_j"])) / (tb - float(a["travel_time_s"]))
+        bound = _ms_down(tb + share)
+        if bound > tb and slope > 0:
+            out.append(_point("slow_end", s, bound, b, slope, bound, float(b["electrical_energy_j"])))
+    return out
+
+
+def refine_points(fronts: pd.DataFrame, fixed: Fixed | None, takt_s: float | None, gap_s: float = GAP_S,
+                  max_points: int = 0, slow_end: bool = False) -> list[dict]:
+    """The time-constrained points to solve (see the module doc), in order of priority; each
+    {segment, kind (gap or slow_end), time_bound_s, label, gap_s, start_method, start_c_e, faster_* and
+    slower_* travel time and electrical energy, price_s_per_j}. ``fronts``: the sweep's (one level: no point
+    is refined again)."""
+    takt = takt_s is not None and fixed is not None and math.isfinite(takt_s)
+    out = slow_end_points(fronts, fixed, takt_s, gap_s) if slow_end and takt else []
+    if max_points <= 0:
+        return out
     chosen = set()
-    if takt_s is not None and fixed is not None and math.isfinite(takt_s):
+    if takt:
         status, _, rows = at_takt(fronts, fixed, takt_s)
         if status in ("optimal", "best_found"):
             chosen = {r.name for r in rows}
     wide = [g for g in _gaps(fronts) if g["gap_s"] > gap_s]
     wide.sort(key=lambda g: (not (chosen & set(g["rows"])), -g["gap_s"], g["segment"]))
-    out = []
+    taken = {(p["segment"], p["label"]) for p in out}
     for g in wide[:max_points]:
         a, b = g["faster"], g["slower"]
         ta, tb, ea, eb = (float(a["travel_time_s"]), float(b["travel_time_s"]), float(a["electrical_energy_j"]),
                           float(b["electrical_energy_j"]))
-        bound = math.floor(500.0 * (ta + tb) + 1e-6) / 1000.0  # the guard: 1.65 - 1e-16 is 1.650, not 1.649
+        bound = _ms_down(0.5 * (ta + tb))
         slope = (ea - eb) / (tb - ta)  # > 0 on a front: the slower point uses less energy
-        out.append({"segment": g["segment"], "time_bound_s": bound, "label": bound_label(bound), "gap_s": g["gap_s"],
-                    "start_method": str(a["method"]), "start_c_e": float(a["c_e"]),
-                    "faster_travel_time_s": ta, "faster_electrical_energy_j": ea,
-                    "slower_travel_time_s": tb, "slower_electrical_energy_j": eb,
-                    "price_s_per_j": PRICE_FACTOR / slope})
+        p = _point("gap", g["segment"], bound, a, slope, tb, eb)
+        if (p["segment"], p["label"]) not in taken:
+            out.append(p)
     return out
 

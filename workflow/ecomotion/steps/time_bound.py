@@ -65,7 +65,7 @@ def time_bound_step(st: Station, index: int, start: MidpointTrajectory | None, p
     time_bound_s, price_s_per_j = float(point["time_bound_s"]), float(point["price_s_per_j"])
     row = {k: point[k] for k in ("time_bound_s", "gap_s", "start_method", "start_c_e", "price_s_per_j",
                                  "slower_travel_time_s", "slower_electrical_energy_j")}
-    row |= {"segment": index, "valid": False, "within_bound": False}
+    row |= {"segment": index, "kind": point.get("kind", "gap"), "valid": False, "within_bound": False}
     iters: list[dict] = []
     try:
         if start is None:
