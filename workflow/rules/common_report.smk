@@ -1,5 +1,8 @@
 # Inputs and params of the report rules (report.smk): the trajectories of a station in a fixed
 # order, what the figure jobs take from the prepared station, and the final targets. No algorithms here.
+import json
+from types import SimpleNamespace
+
 from ecomotion.export.cycle import SAMPLE_RATE_HZ
 from ecomotion.export.playback import FPS as PLAYBACK_FPS
 from ecomotion.export.formats import formats_for
@@ -32,6 +35,93 @@ def cycle_files(method):
     """The trajectories of one method for every segment at the job's c_e, in cycle order."""
     return lambda wc: expand(PATHS[METHOD_RULES[method]]["trajectory"], station=wc.station, scenario=wc.scenario,
                              segment=segment_ids(wc.station, wc.scenario), ce=wc.ce)
+
+
+def wc_of(d):
+    """A dict of wildcards as the wildcards object the input and params functions get."""
+    return SimpleNamespace(**d)
+
+
+def station_takt(wc):
+    """The takt a station's allocation is held to (report_takt): config takt_targets, else settings.process.takt_s."""
+    target = (config.get("takt_targets") or {}).get(wc.station)
+    if target is not None:
+        return {"takt_s": float(target), "source": "config takt_targets"}
+    t = (prepared_of(wc).settings.get("process") or {}).get("takt_s")
+    return {"takt_s": None if t is None else float(t), "source": "settings.process.takt_s" if t is not None else "none"}
+
+
+def takt_refine():
+    """config takt_refine: the time-constrained solves where the fronts are too coarse (max_points 0 and no
+    slow_end: none)."""
+    r = config.get("takt_refine") or {}
+    return {"gap_s": float(r.get("gap_s", 0.1)), "max_points": int(r.get("max_points", 0)),
+            "slow_end": bool(r.get("slow_end", False))}
+
+
+def takt_refine_on():
+    r = takt_refine()
+    return r["max_points"] > 0 or r["slow_end"]
+
+
+def takt_points_files(wc):
+    """[the station's points to solve (the checkpoint takt_gaps)], or none when takt_refine is off."""
+    return [PATHS["takt_gaps"]["points"].format(station=wc.station, scenario=wc.scenario)] \
+        if takt_refine_on() else []
+
+
+def takt_points_table(wc):
+    """[every time-constrained solve's row (collect_takt_points)], or none when takt_refine is off. A plain
+    input of report_takt, not one through the checkpoint: Snakemake does not look at a job whose input
+    waits for a checkpoint that has not run (a second pass does, once it ran), so report_takt reruns when
+    takt_refine is switched on only because its input files change."""
+    return [PATHS["collect_takt_points"]["table"].format(station=wc.station, scenario=wc.scenario)] \
+        if takt_refine_on() else []
+
+
+def takt_points(wc):
+    """The station's time-constrained points (ecomotion.report.takt_points.refine_points), once known."""
+    if not takt_refine_on():
+        return []
+    f = checkpoints.takt_gaps.get(station=wc.station, scenario=wc.scenario).output.points
+    return json.loads(Path(f).read_text())["points"]
+
+
+def takt_point_of(wc):
+    """The point of a solve_takt_point job (its segment and bound label)."""
+    k = int(wc.segment[3:])
+    for p in takt_points(wc):
+        if p["segment"] == k and p["label"] == wc.tb:
+            return p
+    raise ValueError(f"{wc.station}/{wc.scenario}: no time-constrained point {wc.segment} within {wc.tb} s "
+                     f"in {PATHS['takt_gaps']['points'].format(station=wc.station, scenario=wc.scenario)}")
+
+
+def takt_point_start(wc):
+    """A time-constrained solve's start: the trajectory of its gap's faster neighbour."""
+    p = takt_point_of(wc)
+    return PATHS[METHOD_RULES[p["start_method"]]]["trajectory"].format(
+        station=wc.station, scenario=wc.scenario, segment=wc.segment, ce=layout.ce_label(p["start_c_e"]))
+
+
+def takt_point_params(wc):
+    return job_params.takt_point_params(prepared_of(wc), segment_of(wc), takt_point_of(wc))
+
+
+def takt_point_files(key):
+    """The outputs ``key`` of every time-constrained solve of a station, in the order of takt_points."""
+    return lambda wc: [PATHS["solve_takt_point"][key].format(station=wc.station, scenario=wc.scenario,
+                                                             segment=f"seg{p['segment']:02d}", tb=p["label"])
+                       for p in takt_points(wc)]
+
+
+def takt_trajectory_keys(wc):
+    """trajectory_keys and the time-constrained motions' (time_bounded, segment, bound) (report.takt.motion_key)."""
+    return trajectory_keys(wc) + [("time_bounded", p["segment"], p["time_bound_s"]) for p in takt_points(wc)]
+
+
+def takt_trajectory_files(wc):
+    return trajectory_files(wc) + takt_point_files("trajectory")(wc)
 
 
 def station_part(wc):
@@ -86,12 +176,23 @@ def program_files(wc):
             for ce in ce_labels(wc.station, wc.scenario)]
 
 
+def takt_exports(wc):
+    """A station with a takt: its cycle at the allocation exported, and (not a cell's robot, whose cycle is the
+    cell's: coordinate_takt) its robot programs and playback."""
+    out = [PATHS["export_takt"]["mcap"].format(**wc)]
+    if not layout.station_robot(wc["station"]):
+        out += [PATHS["program_takt"]["replay"].format(**wc), PATHS["playback_takt"]["html"].format(**wc)]
+    return out
+
+
 def report_targets():
     """Every station's tables, figures and exports, and the summary over all stations."""
     out = [PATHS["summarize_stations"]["table"]]
     for station, scenario in STATIONS:
         wc = {"station": station, "scenario": scenario}
         out += [PATHS["report_station"]["comparison"].format(**wc), PATHS["plot_pareto"]["png"].format(**wc),
+                PATHS["report_takt"]["table"].format(**wc),
+                *(takt_exports(wc) if station_takt(wc_of(wc))["takt_s"] else []),
                 PATHS["prepare_station"]["station"].format(**wc)]
         for ce in ce_labels(station, scenario):
             out += [PATHS[r][k].format(ce=ce, **wc) for r, k in
@@ -154,6 +255,12 @@ def line_station_tables(wc):
             for s in LINES[wc.line].stations]
 
 
+def line_station_fronts(wc):
+    """Each station's takt fronts (report_takt), in the order of line_station_tables."""
+    return [PATHS["report_takt"]["fronts"].format(station=s.station, scenario=s.scenario)
+            for s in LINES[wc.line].stations]
+
+
 def line_record(wc):
     ln = LINES[wc.line]
     return {"name": ln.name, "file": ln.file, "takt_s": ln.takt_s, "cycles_per_year": ln.cycles_per_year,
@@ -172,7 +279,14 @@ def review_station(station, scenario):
             "links": {"station_html": PATHS["report_station"]["html"].format(**wc),
                       "comparison": PATHS["report_station"]["comparison"].format(**wc),
                       "cspace": PATHS["plot_cspace"]["png"].format(**wc) if p.nq == 2 else "",
-                      "rate_limit": PATHS["plot_rate_limit"]["png"].format(**wc) if rate else ""},
+                      "rate_limit": PATHS["plot_rate_limit"]["png"].format(**wc) if rate else "",
+                      "takt": PATHS["report_takt"]["text"].format(**wc),
+                      "takt_export": PATHS["export_takt"]["mcap"].format(**wc)
+                      if station_takt(wc_of(wc))["takt_s"] else "",
+                      "takt_program": PATHS["program_takt"]["text"].format(**wc)
+                      if station_takt(wc_of(wc))["takt_s"] and not layout.station_robot(station) else "",
+                      "takt_playback": PATHS["playback_takt"]["html"].format(**wc)
+                      if station_takt(wc_of(wc))["takt_s"] and not layout.station_robot(station) else ""},
             "weights": [{"c_e": c, "segments": PATHS["plot_segments"]["figures"].format(ce=layout.ce_label(c), **wc),
                          "tcp": PATHS["plot_tcp"]["png"].format(ce=layout.ce_label(c), **wc),
                          "export": PATHS["export_trajectory"]["mcap"].format(ce=layout.ce_label(c), **wc),

@@ -290,6 +290,7 @@ rule review_run:
                   for s, sc in STATIONS for w in PREPARED[(s, sc)].weights],
         lines=[PATHS["report_line"]["table"].format(line=name) for name in LINES],
         takt_png=[PATHS["report_line"]["png"].format(line=name) for name in LINES],
+        energy_png=[PATHS["report_line"]["energy_png"].format(line=name) for name in LINES],
         cells=[PATHS["report_cell"]["cell"].format(cell=c, scenario=sc) for c, sc in CELLS],
         gantt=[PATHS["coordinate_cell"]["png"].format(cell=c["cell"], scenario=c["scenario"], ce=layout.ce_label(w))
                for c in review_cells() for w in c["weights"]],
@@ -314,3 +315,186 @@ rule review_run:
         "../envs/ecomotion.yaml"
     script:
         "../scripts/review_run.py"
+
+
+checkpoint takt_gaps:
+    message:
+        "Where the fronts of {wildcards.station}/{wildcards.scenario} are too coarse: the time-constrained solves"
+    input:
+        segments=PATHS["report_station"]["segments"],
+        station=PATHS["report_station"]["station"],
+    output:
+        points=PATHS["takt_gaps"]["points"],
+    params:
+        station=lambda wc: f"{wc.station}/{wc.scenario}",
+        takt=station_takt,
+        refine=lambda wc: takt_refine(),
+    log:
+        PATHS["takt_gaps"]["log"],
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/takt_gaps.py"
+
+
+# Where a segment's front from the sweep is too coarse (config takt_refine, issue 30): step (iii) once more
+# within a travel time, the least electrical energy (the points: the checkpoint takt_gaps).
+rule solve_takt_point:
+    message:
+        "Solving {wildcards.station}/{wildcards.scenario} {wildcards.segment} within {wildcards.tb} s (least electrical energy)"
+    input:
+        start=takt_point_start,
+        points=takt_points_files,
+    output:
+        trajectory=PATHS["solve_takt_point"]["trajectory"],
+        iterations=PATHS["solve_takt_point"]["iterations"],
+        summary=PATHS["solve_takt_point"]["summary"],
+    params:
+        point=takt_point_params,
+    log:
+        PATHS["solve_takt_point"]["log"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/solve_takt_point.py"
+
+
+rule collect_takt_points:
+    message:
+        "Collecting the time-constrained solves of {wildcards.station}/{wildcards.scenario}"
+    input:
+        stats=takt_point_files("summary"),
+    output:
+        table=PATHS["collect_takt_points"]["table"],
+    log:
+        PATHS["collect_takt_points"]["log"],
+    threads: 1
+    resources:
+        mem_mb=400,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/collect_takt_points.py"
+
+
+rule report_takt:
+    message:
+        "Energy at takt of {wildcards.station}/{wildcards.scenario}: the segments' fronts and their allocation"
+    input:
+        segments=PATHS["report_station"]["segments"],
+        station=PATHS["report_station"]["station"],
+        points=takt_points_table,
+    output:
+        fronts=PATHS["report_takt"]["fronts"],
+        table=PATHS["report_takt"]["table"],
+        text=PATHS["report_takt"]["text"],
+    params:
+        station=lambda wc: f"{wc.station}/{wc.scenario}",
+        takt=station_takt,
+    log:
+        PATHS["report_takt"]["log"],
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/report_takt.py"
+
+
+rule export_takt:
+    message:
+        "Exporting the cycle of {wildcards.station}/{wildcards.scenario} at its allocation at takt (MCAP, Parquet)"
+    input:
+        table=PATHS["report_takt"]["table"],
+        trajectories=takt_trajectory_files,
+        points=takt_points_files,
+    output:
+        mcap=PATHS["export_takt"]["mcap"],
+        samples=PATHS["export_takt"]["samples"],
+    params:
+        station=station_part,
+        title=lambda wc: f"{wc.station}/{wc.scenario}",
+        trajectory_keys=takt_trajectory_keys,
+        rate_hz=SAMPLE_RATE_HZ,
+    log:
+        PATHS["export_takt"]["log"],
+    threads: 1
+    resources:
+        mem_mb=800,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/export_takt.py"
+
+
+rule program_takt:
+    message:
+        "Robot programs of {wildcards.station}/{wildcards.scenario} at its allocation at takt"
+    input:
+        table=PATHS["report_takt"]["table"],
+        trajectories=takt_trajectory_files,
+        points=takt_points_files,
+        moves=PATHS["approach_moves"]["trajectories"],
+        sequence=order_inputs,
+    output:
+        replay=PATHS["program_takt"]["replay"],
+        text=PATHS["program_takt"]["text"],
+        files=directory(PATHS["program_takt"]["files"]),
+    params:
+        station=program_station,
+        names=segment_names,
+        title=lambda wc: f"{wc.station}/{wc.scenario}",
+        trajectory_keys=takt_trajectory_keys,
+        **{k: (lambda wc, k=k: program_params(wc)[k]) for k in ("formats", "locked_deg", "tool", "program")},
+    log:
+        PATHS["program_takt"]["log"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/program_takt.py"
+
+
+rule playback_takt:
+    message:
+        "3D playback of the cycle of {wildcards.station}/{wildcards.scenario} at its allocation at takt (HTML, MCAP)"
+    input:
+        table=PATHS["report_takt"]["table"],
+        trajectories=takt_trajectory_files,
+        points=takt_points_files,
+        moves=PATHS["approach_moves"]["trajectories"],
+    output:
+        **layout.outputs("playback_takt"),
+    params:
+        station=playback_part,
+        visual_meshes=lambda wc: job_params.visual_meshes(prepared_of(wc)),
+        robot=lambda wc: layout.station_robot(wc.station) or "robot",
+        title=lambda wc: f"{wc.station}/{wc.scenario}",
+        trajectory_keys=takt_trajectory_keys,
+        fps=PLAYBACK_FPS,
+        rate_hz=PLAYBACK_MCAP_HZ,
+    log:
+        PATHS["playback_takt"]["log"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/playback_takt.py"

@@ -203,6 +203,43 @@ properties:
       config, opening on their cycle times; a file below results/); each overlay of a make target names
       its own, so that one run's page does not replace another's.
     default: results/review.html
+  takt_targets:
+    type: object
+    description: >-
+      Takt targets [s] per station name, for the allocation at takt (report_takt, issue 30): a station
+      listed here is held to this takt instead of its settings.process.takt_s (a station with neither gets
+      its fronts and no allocation). A line's stations are held to the line's takt in the line table.
+    propertyNames: {pattern: "^[A-Za-z0-9_.]+$"}
+    additionalProperties: {type: number, exclusiveMinimum: 0}
+    default: {}
+  takt_refine:
+    type: object
+    description: >-
+      Time-constrained solves where a station's time-energy fronts are too coarse (issue 30, docs/takt.md):
+      per station at most max_points gaps wider than gap_s between neighbouring front points, those next to
+      the allocation at the station's takt first, each solved once more as the least electrical energy within
+      the gap's midpoint (a job per point, its motion verified like every other), and with slow_end the segments
+      the allocation leaves on their slowest point beyond it. Off by default (max_points 0, slow_end false).
+    additionalProperties: false
+    default: {}
+    properties:
+      gap_s:
+        type: number
+        minimum: 0.01
+        default: 0.1
+        description: "A gap in travel time between neighbouring front points wider than this is filled [s]."
+      max_points:
+        type: integer
+        minimum: 0
+        default: 0
+        description: "At most this many time-constrained solves per station in the gaps (0: none)."
+      slow_end:
+        type: boolean
+        default: false
+        description: >-
+          Where the allocation at a station's takt leaves slack and puts segments on their slowest front point,
+          solve each of them once more beyond it: the least electrical energy within its slowest point's time plus
+          an equal share of the slack (not counted in max_points).
   allow_incomplete:
     type: boolean
     description: >-

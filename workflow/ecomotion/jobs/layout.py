@@ -5,7 +5,8 @@ One table for the rules (``workflow/rules/*.smk``), the scripts run by hand
 that wrote a file from these templates. Wildcards: ``station``, ``scenario``, ``segment``
 (seg00, seg01, ...), ``ce`` (an energy weight as :func:`ce_label` writes it), ``origin`` and
 ``target`` (a pair's ends: home or weld names, sequence.order optimise), ``scenario_a`` and
-``scenario_b`` (two scenarios compared, config ``compare``).
+``scenario_b`` (two scenarios compared, config ``compare``), ``tb`` (a time bound in whole milliseconds,
+1.234: a time-constrained solve of a segment, config ``takt_refine``).
 """
 
 from __future__ import annotations
@@ -47,6 +48,15 @@ PATHS = {
     "report_station": {"segments": RES + "/report/segments.parquet", "station": RES + "/report/station.parquet",
                        "pareto": RES + "/report/pareto.parquet", "html": RES + "/report/station.html",
                        "comparison": RES + "/report/comparison.txt", "log": RES + "/logs/report_station.log"},
+    "report_takt": {"fronts": RES + "/report/takt_fronts.parquet", "table": RES + "/report/takt.parquet",
+                    "text": RES + "/report/takt.txt", "log": RES + "/logs/report_takt.log"},
+    # where the fronts are too coarse (config takt_refine): the points to solve (a checkpoint), each one a job
+    "takt_gaps": {"points": RES + "/report/takt_gaps.json", "log": RES + "/logs/takt_gaps.log"},
+    "solve_takt_point": {"trajectory": RES + "/solve_takt/{segment}/t{tb}.parquet",
+                         "iterations": RES + "/solve_takt/{segment}/t{tb}_iterations.parquet",
+                         "summary": RES + "/solve_takt/{segment}/t{tb}_summary.parquet",
+                         "log": RES + "/logs/solve_takt/{segment}_t{tb}.log"},
+    "collect_takt_points": {"table": RES + "/report/takt_points.parquet", "log": RES + "/logs/collect_takt_points.log"},
     "plot_pareto": {"png": RES + "/report/figures/pareto.png", "svg": RES + "/report/figures/pareto.svg",
                     "log": RES + "/logs/plot_pareto.log"},
     "plot_segments": {"figures": RES + "/report/figures/ce{ce}/segments", "log": RES + "/logs/plot_segments_ce{ce}.log"},
@@ -63,6 +73,13 @@ PATHS = {
                          "log": RES + "/logs/playback_station_ce{ce}.log"},
     "export_program": {"replay": RES + "/program/ce{ce}/replay.parquet", "text": RES + "/program/ce{ce}/replay.txt",
                        "files": RES + "/program/ce{ce}/files", "log": RES + "/logs/export_program_ce{ce}.log"},
+    "export_takt": {"mcap": RES + "/export/takt.mcap", "samples": RES + "/export/takt_samples.parquet",
+                    "log": RES + "/logs/export_takt.log"},
+    # the allocation at takt's robot programs and playback (issue 30): the cycle of the motions it chose
+    "program_takt": {"replay": RES + "/program/takt/replay.parquet", "text": RES + "/program/takt/replay.txt",
+                     "files": RES + "/program/takt/files", "log": RES + "/logs/program_takt.log"},
+    "playback_takt": {"html": RES + "/playback/takt.html", "mcap": RES + "/playback/takt.mcap",
+                      "log": RES + "/logs/playback_takt.log"},
     "track_trajectory": {"table": RES + "/tracking/ce{ce}/tracking.parquet", "gains": RES + "/tracking/ce{ce}/gains.parquet",
                          "log": RES + "/logs/track_trajectory_ce{ce}.log"},
     "report_tracking": {"table": RES + "/report/tracking.parquet", "html": RES + "/report/tracking.html",
@@ -70,6 +87,8 @@ PATHS = {
                         "log": RES + "/logs/report_tracking.log"},
     "report_line": {"table": "results/lines/{line}/line.parquet", "text": "results/lines/{line}/line.txt",
                     "png": "results/lines/{line}/takt.png", "svg": "results/lines/{line}/takt.svg",
+                    "energy_png": "results/lines/{line}/energy_at_takt.png",
+                    "energy_svg": "results/lines/{line}/energy_at_takt.svg",
                     "log": "results/lines/{line}/logs/report_line.log"},
     "coordinate_cell": {"schedule": CELL_RES + "/ce{ce}/schedule.parquet", "waits": CELL_RES + "/ce{ce}/waits.parquet",
                         "meetings": CELL_RES + "/ce{ce}/meetings.parquet", "cell": CELL_RES + "/ce{ce}/cell.parquet",
@@ -79,6 +98,10 @@ PATHS = {
                         "log": "results/{cell}/{scenario}/logs/coordinate_cell_ce{ce}.log"},
     "playback_cell": {"html": CELL_RES + "/ce{ce}/playback.html", "mcap": CELL_RES + "/ce{ce}/playback.mcap",
                       "log": "results/{cell}/{scenario}/logs/playback_cell_ce{ce}.log"},
+    "coordinate_takt": {"takt": CELL_RES + "/takt/takt.parquet", "cell": CELL_RES + "/takt/cell.parquet",
+                        "schedule": CELL_RES + "/takt/schedule.parquet", "text": CELL_RES + "/takt/takt.txt",
+                        "png": CELL_RES + "/takt/gantt.png", "svg": CELL_RES + "/takt/gantt.svg",
+                        "log": "results/{cell}/{scenario}/logs/coordinate_takt.log"},
     "report_cell": {"cell": CELL_RES + "/cell.parquet", "segments": CELL_RES + "/segments.parquet",
                     "station": CELL_RES + "/station.parquet", "text": CELL_RES + "/comparison.txt",
                     "log": "results/{cell}/{scenario}/logs/report_cell.log"},
