@@ -269,7 +269,7 @@ def takt_energy_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list
     weight that meets the takt, and the allocation per segment; markers: the allocation at the takt 1 s
     shorter and longer; the slack and the bottleneck written above."""
     at = line[line["method"] == "at_takt"].sort_values("position")
-    fig, ax = plt.subplots(figsize=(3.0 + 1.8 * max(len(at), 1), 4.6), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(4.0 + 1.8 * max(len(at), 1), 5.2), constrained_layout=True)
     x = np.arange(len(at))
     bars = (("velocity_tuned_energy_kj", "velocity tuned, best single weight", "0.75", "//"),
             ("single_weight_energy_kj", "optimised, best single weight", "tab:blue", None),
@@ -284,14 +284,15 @@ def takt_energy_figure(line: pd.DataFrame, title: str, stem: str | Path) -> list
     top = np.nanmax(np.r_[at[[b[0] for b in bars] + ["takt_minus_1s_energy_kj"]].to_numpy(float).ravel(), 1e-9])
     for xi, (_, r) in zip(x, at.iterrows()):
         txt = (f"slack {r['slack_s']:+.2f} s" if np.isfinite(r["slack_s"]) else "incomplete")
-        txt += "" if r["meets_takt"] or not np.isfinite(r["slack_s"]) else "\ncannot meet the takt"
+        txt += "" if r["meets_takt"] or not np.isfinite(r["slack_s"]) else \
+            f"\ncannot meet the takt\n(fastest cycle {r['takt_s'] - r['slack_s']:.2f} s)"
         ax.annotate(txt + ("\nbottleneck" if r["bottleneck"] else ""), (xi, 1.02 * top), ha="center", va="bottom",
                     fontsize=8)
     ax.set_xticks(x, at["station"].tolist(), rotation=20, ha="right", fontsize=8)
     ax.set_ylim(0, 1.25 * top)
     ax.set_ylabel("electrical energy per cycle [kJ]")
     ax.grid(alpha=0.3, axis="y")
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)  # below: never over a bar
     takt = float(at["takt_s"].iloc[0]) if len(at) else float("nan")
     ax.set_title(f"{title}: energy at the takt of {takt:g} s", fontsize=10)
     return save(fig, stem)
