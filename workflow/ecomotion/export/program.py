@@ -396,10 +396,10 @@ def export_programs(ctx: Context, tl, formats, settings: Settings, folder: str |
                 if dst.exists():
                     shutil.rmtree(dst) if dst.is_dir() else dst.unlink()
                 src.rename(dst)
-            line = f"{info.title} c_e={info.c_e:g}: {NAMES[fmt]} refused: {cycle['reason']}"
+            line = f"{info.title} {info.what}: {NAMES[fmt]} refused: {cycle['reason']}"
             log.warning(line)
         else:
-            line = (f"{info.title} c_e={info.c_e:g}: {NAMES[fmt]} ok: {', '.join(FILES[fmt])}; cycle "
+            line = (f"{info.title} {info.what}: {NAMES[fmt]} ok: {', '.join(FILES[fmt])}; cycle "
                     f"{cycle['replayed_s']:.3f} s (planned {cycle['planned_s']:.3f} s), {cycle['targets']} "
                     f"{'setpoints' if fmt == 'urscript' else 'moves' if fmt == 'rapid' else 'points'}, deviation "
                     f"{cycle['deviation_rad']:.2e} rad (TCP {cycle['tcp_deviation_m'] * 1000:.3f} mm), clearance "
