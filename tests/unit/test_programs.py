@@ -325,7 +325,7 @@ def test_a_refused_format_carries_no_programs_name(irb, tmp_path):
     rows, lines = export_programs(Context.of_station(st), tl, ["ros2"], Settings(ros2_tolerance_rad=1e-12),
                                   tmp_path, _info(st))
     assert rows[-1]["status"] == "refused" and "deviation" in rows[-1]["reason"]
-    assert lines[0].startswith("tiny c_e=0: ROS 2 refused: seg00 move home -> left: deviation")
+    assert lines[0].startswith("tiny c_e = 0: ROS 2 refused: seg00 move home -> left: deviation")
     assert not (tmp_path / "ros2").exists() and not (tmp_path / "program.mcap").exists()
     assert (tmp_path / "ros2.refused" / "cycle.yaml").exists() and (tmp_path / "program.mcap.refused").exists()
 
