@@ -104,6 +104,9 @@ def test_wrist_criteria_per_joint():
     assert not wrist.criteria([2, 3, 0], [4, 6, 1], [1.0, 1.0, 1.0], [1.0, 1.0, 1.0])  # 0 -> 1 reversal
     assert not wrist.criteria([2, 3, 1], [4, 6, 1], [1.0, 1.0, 1.0], [1.0, 1.11, 1.0])  # 11 % more travel
     assert not wrist.criteria([2, 3, 1], [4, 6, np.nan], [1.0, 1.0, 1.0], [1.0, 1.0, 1.0])
+    # a joint the tuned motion holds still, moved 1e-7 rad (rear_floor's wrist1 in its 1 urad box): within the band
+    assert wrist.criteria([0, 0, 0], [0, 0, 0], [0.0, 0.35, 5.38], [1.06e-7, 0.35, 5.38])
+    assert not wrist.criteria([0, 0, 0], [0, 0, 0], [0.0, 0.35, 5.38], [0.01, 0.35, 5.38])  # 10 mrad is motion
 
 
 def test_plant_costs_by_hand():

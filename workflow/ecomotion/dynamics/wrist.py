@@ -163,12 +163,14 @@ def direction_reversals(traj, band: float = REVERSAL_EXCURSION_RAD) -> np.ndarra
 
 def criteria(tuned_reversals, optimized_reversals, tuned_travel, optimized_travel) -> bool:
     """The wrist criteria on per-joint totals (arrays over the wrist joints): every joint reverses at most
-    :data:`MAX_REVERSAL_RATIO` times as often and travels at most :data:`MAX_TRAVEL_RATIO` as far."""
+    :data:`MAX_REVERSAL_RATIO` times as often and travels at most :data:`MAX_TRAVEL_RATIO` as far, give or take
+    the dead band :data:`REVERSAL_EXCURSION_RAD` (a joint the tuned motion holds still may move within it: the
+    tables count no motion there, and the wrist bounds of step (iii) keep such a joint in a 1 µrad box)."""
     tr, orv = np.asarray(tuned_reversals, float), np.asarray(optimized_reversals, float)
     tt, ot = np.asarray(tuned_travel, float), np.asarray(optimized_travel, float)
     if not (np.all(np.isfinite(tr)) and np.all(np.isfinite(orv)) and np.all(np.isfinite(tt)) and np.all(np.isfinite(ot))):
         return False
-    return bool(np.all(orv <= MAX_REVERSAL_RATIO * tr) and np.all(ot <= MAX_TRAVEL_RATIO * tt + 1e-12))
+    return bool(np.all(orv <= MAX_REVERSAL_RATIO * tr) and np.all(ot <= MAX_TRAVEL_RATIO * tt + REVERSAL_EXCURSION_RAD))
 
 
 #: the per-joint columns of the segment and station tables: the wrist's first, second and third joint
