@@ -39,6 +39,7 @@ from ecomotion.jobs.layout import ce_label  # noqa: E402
 from ecomotion.report.takt_points import bound_label  # noqa: E402
 from ecomotion.results.io import read_trajectory  # noqa: E402
 from ecomotion.station.schema import station_path  # noqa: E402
+from ecomotion.station.cell import split_name  # noqa: E402
 from ecomotion.station.check import load_station  # noqa: E402
 
 
@@ -51,7 +52,7 @@ def main(argv=None):
     ap.add_argument("--takt", action="store_true", help="only the motions the allocation at takt chose")
     a = ap.parse_args(argv)
     overrides = read_config(a.config)["scenarios"].get(a.scenario, {})
-    st = load_station(station_path(ROOT / "stations", a.station), overrides)
+    st = load_station(station_path(ROOT / "stations", a.station), overrides, split_name(a.station)[1])  # a cell's robot
     cm, r = st.collision_model(), st.robot
     res = ROOT / "results" / a.station / a.scenario
     worst = {"clearance": np.inf, "torque": 0.0, "velocity": 0.0, "position": -np.inf, "rate": 0.0}

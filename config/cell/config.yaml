@@ -7,6 +7,10 @@ scenarios:
   base: {}
 run_scenarios:
   - base
+# each robot's segments that its allocation at the takt leaves on their slowest front point solved once more
+# beyond it (the least electrical energy within a share of the slack), then the cell coordinated at takt
+takt_refine:
+  slow_end: true
 # this run's review page and its Snakemake report (make cell; it links to the report)
 review_page: results/cell_review.html
 snakemake_report: results/cell_report.html
