@@ -70,10 +70,11 @@ def _ms_down(t: float) -> float:
     return math.floor(1000.0 * t + 1e-6) / 1000.0  # the guard: 1.65 - 1e-16 is 1.650, not 1.649
 
 
-def slow_end_points(fronts: pd.DataFrame, fixed: Fixed, takt_s: float, gap_s: float = GAP_S) -> list[dict]:
+def slow_end_points(fronts: pd.DataFrame, fixed: Fixed, takt_s: float, gap_s: float = GAP_S,
+                    at: tuple | None = None) -> list[dict]:
     """The slow-end points of a station at its takt (see the module doc): none unless the allocation is
-    optimal with more than ``gap_s`` unspent."""
-    status, alloc, rows = at_takt(fronts, fixed, takt_s)
+    optimal with more than ``gap_s`` unspent; ``at``: :func:`~ecomotion.report.takt.at_takt` of it, if known."""
+    status, alloc, rows = at if at is not None else at_takt(fronts, fixed, takt_s)
     if status != "optimal" or alloc is None:
         return []
     slack = takt_s - (alloc.time_s + fixed.total_s)
@@ -102,15 +103,14 @@ def refine_points(fronts: pd.DataFrame, fixed: Fixed | None, takt_s: float | Non
     {segment, kind (gap or slow_end), time_bound_s, label, gap_s, start_method, start_c_e, faster_* and
     slower_* travel time and electrical energy, price_s_per_j}. ``fronts``: the sweep's (one level: no point
     is refined again)."""
-    takt = takt_s is not None and fixed is not None and math.isfinite(takt_s)
-    out = slow_end_points(fronts, fixed, takt_s, gap_s) if slow_end and takt else []
+    if max_points <= 0 and not slow_end:
+        return []
+    at = at_takt(fronts, fixed, takt_s) if takt_s is not None and fixed is not None and math.isfinite(takt_s) \
+        else None
+    out = slow_end_points(fronts, fixed, takt_s, gap_s, at) if slow_end and at is not None else []
     if max_points <= 0:
         return out
-    chosen = set()
-    if takt:
-        status, _, rows = at_takt(fronts, fixed, takt_s)
-        if status in ("optimal", "best_found"):
-            chosen = {r.name for r in rows}
+    chosen = {r.name for r in at[2]} if at is not None and at[0] in ("optimal", "best_found") else set()
     wide = [g for g in _gaps(fronts) if g["gap_s"] > gap_s]
     wide.sort(key=lambda g: (not (chosen & set(g["rows"])), -g["gap_s"], g["segment"]))
     taken = {(p["segment"], p["label"]) for p in out}
