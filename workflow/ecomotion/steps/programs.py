@@ -20,11 +20,12 @@ def cycle_programs(st, parts: list, moves: dict, names: list, formats, program: 
                    info: Info, starts=None, why: str = "") -> tuple[list[dict], str]:
     """(REPLAY rows, replay.txt) of the cycle of ``parts`` ((segment, method, trajectory) in cycle order) with
     the weld ``moves``; ``starts``: a cell robot's block starts from its schedule; ``why``: a reason not to
-    write the cycle even where it can be built (a cell robot without a schedule; then every format is refused,
-    as when a segment has no motion)."""
-    cycle, no_cycle = station_cycle(st.name, st, parts, moves, names)
-    if cycle is None or why:
-        why = no_cycle or why
+    write any cycle (a cell robot without a schedule, no allocation at takt): then every format is refused with
+    it, as with the station's own reason when a segment has no motion."""
+    cycle = None
+    if not why:
+        cycle, why = station_cycle(st.name, st, parts, moves, names)
+    if cycle is None:
         rows, lines = refused_rows(formats, info.c_e, st.name, why), [f"every format refused: {why}"]
         Path(folder).mkdir(parents=True, exist_ok=True)
         write_text(f"no program: {why}\n", Path(folder) / "REFUSED.txt")
