@@ -177,11 +177,15 @@ def program_files(wc):
 
 
 def takt_exports(wc):
-    """A station with a takt: its cycle at the allocation exported, and (not a cell's robot, whose cycle is the
-    cell's: coordinate_takt) its robot programs and playback."""
-    out = [PATHS["export_takt"]["mcap"].format(**wc)]
+    """What a station with a takt exports of its allocation, by review link name: the cycle's MCAP, and (not a
+    cell's robot, whose cycle is the cell's: coordinate_takt) its robot programs and playback; none without a
+    takt."""
+    if not station_takt(wc_of(wc))["takt_s"]:
+        return {}
+    out = {"takt_export": PATHS["export_takt"]["mcap"].format(**wc)}
     if not layout.station_robot(wc["station"]):
-        out += [PATHS["program_takt"]["replay"].format(**wc), PATHS["playback_takt"]["html"].format(**wc)]
+        out |= {"takt_program": PATHS["program_takt"]["text"].format(**wc),
+                "takt_playback": PATHS["playback_takt"]["html"].format(**wc)}
     return out
 
 
@@ -192,7 +196,7 @@ def report_targets():
         wc = {"station": station, "scenario": scenario}
         out += [PATHS["report_station"]["comparison"].format(**wc), PATHS["plot_pareto"]["png"].format(**wc),
                 PATHS["report_takt"]["table"].format(**wc),
-                *(takt_exports(wc) if station_takt(wc_of(wc))["takt_s"] else []),
+                *takt_exports(wc).values(),
                 PATHS["prepare_station"]["station"].format(**wc)]
         for ce in ce_labels(station, scenario):
             out += [PATHS[r][k].format(ce=ce, **wc) for r, k in
@@ -280,13 +284,7 @@ def review_station(station, scenario):
                       "comparison": PATHS["report_station"]["comparison"].format(**wc),
                       "cspace": PATHS["plot_cspace"]["png"].format(**wc) if p.nq == 2 else "",
                       "rate_limit": PATHS["plot_rate_limit"]["png"].format(**wc) if rate else "",
-                      "takt": PATHS["report_takt"]["text"].format(**wc),
-                      "takt_export": PATHS["export_takt"]["mcap"].format(**wc)
-                      if station_takt(wc_of(wc))["takt_s"] else "",
-                      "takt_program": PATHS["program_takt"]["text"].format(**wc)
-                      if station_takt(wc_of(wc))["takt_s"] and not layout.station_robot(station) else "",
-                      "takt_playback": PATHS["playback_takt"]["html"].format(**wc)
-                      if station_takt(wc_of(wc))["takt_s"] and not layout.station_robot(station) else ""},
+                      "takt": PATHS["report_takt"]["text"].format(**wc), **takt_exports(wc)},
             "weights": [{"c_e": c, "segments": PATHS["plot_segments"]["figures"].format(ce=layout.ce_label(c), **wc),
                          "tcp": PATHS["plot_tcp"]["png"].format(ce=layout.ce_label(c), **wc),
                          "export": PATHS["export_trajectory"]["mcap"].format(ce=layout.ce_label(c), **wc),
