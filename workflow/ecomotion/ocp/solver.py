@@ -47,6 +47,11 @@ IPOPT_OPTIONS = {
     "acceptable_constr_viol_tol": 1e-6,
     "max_iter": 500,
     "linear_solver": "mumps",
+    # MUMPS's ordering (ICNTL(7)): 0, approximate minimum degree, instead of its automatic choice (7). Measured
+    # on stud_welding's 23 segments at c_e = 0 and 1e-8 (docs/steps.md, "Subproblem solver: MUMPS's ordering"):
+    # together with the small kernels compiled (kernels.MIN_INSTRUCTIONS) 0.66-0.68 of the solve time, the
+    # same iterations, the same optima
+    "mumps_pivot_order": 0,
 }
 
 #: IPOPT options added for warm-started solves. Pushes of 1e-9 keep an unchanged
