@@ -16,6 +16,7 @@ library on the path, and prints:
     python benchmarks/bench_workflow.py                                   # make run's workflow, cold
     python benchmarks/bench_workflow.py --station stud_welding --ce 1e-8  # one station, one weight
     python benchmarks/bench_workflow.py --tree /tmp/base15 --json before.json
+    python benchmarks/bench_workflow.py --station stud_welding --ce 1e-8 --like paper  # the paper's model
 
 No assertions; the numbers depend on the machine and its load (say so when quoting them).
 """
@@ -144,6 +145,8 @@ def main():
     ap.add_argument("--tree", type=Path, default=ROOT, help="project checkout to run (its workflow/ on the path)")
     ap.add_argument("--station", default=None, help="one station (default: the config's, as make run)")
     ap.add_argument("--ce", type=float, nargs="*", default=None, help="energy weights (default: the station's)")
+    ap.add_argument("--like", default=None, metavar="SCENARIO",
+                    help="the run's settings those of this scenario of the tree's config (e.g. paper)")
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--report", action="store_true", help="also time snakemake --report, as make run does")
     ap.add_argument("--json", type=Path, default=None, help="write the numbers to this file")
@@ -155,9 +158,17 @@ def main():
         print(f"{len(jobs)} jobs, overhead of all jobs together: {jobs['overhead_s'].sum():.1f} s")
         return
     config = None
-    if a.station or a.ce:
-        config = {"stations": [a.station or "stud_welding"], "run_scenarios": ["bench"],
-                  "scenarios": {"bench": {"energy_weights": a.ce} if a.ce else {}}}
+    if a.station or a.ce or a.like:
+        bench = {}
+        if a.like:
+            scenarios = yaml.safe_load((a.tree / "config" / "config.yaml").read_text()).get("scenarios", {})
+            if a.like not in scenarios:
+                ap.error(f"--like: {a.tree / 'config' / 'config.yaml'} has no scenario {a.like!r} "
+                         f"(it has {', '.join(scenarios)})")
+            bench = dict(scenarios[a.like] or {})
+        if a.ce:
+            bench["energy_weights"] = a.ce
+        config = {"stations": [a.station or "stud_welding"], "run_scenarios": ["bench"], "scenarios": {"bench": bench}}
     out = run(a.tree.resolve(), config, a.cores, a.report)
     print(f"tree {out['tree']}: {out['jobs']} jobs, --cores {a.cores}")
     print(f"wall of the run (cold): {out['wall_s']:.1f} s" +

@@ -252,7 +252,9 @@ def test_linear_rows_hold_at_the_solution(model, f_id, line):
     side = np.array([-d[1], d[0]])  # the free optimum bows away from the straight line to one side
     bow = (free.trajectory.q - QA) @ side
     a = -np.sign(bow[np.argmax(np.abs(bow))]) * side  # a^T (q - QA) >= -half the bow: the line is inside
-    assert np.max(np.abs(bow)) > 1e-2
+    # time-optimal has flat directions: how far the free optimum bows depends on the solver's path (1.0e-2 rad
+    # with IPOPT's default barrier start, 0.997e-2 from mu_init 1e-3); enough for a row it breaks by half of it
+    assert np.max(np.abs(bow)) > 5e-3
     A = np.zeros((M + 1, 1, 2))
     A[1:-1, 0] = a
     lb = np.full((M + 1, 1), -np.inf)

@@ -52,6 +52,10 @@ IPOPT_OPTIONS = {
     # together with the small kernels compiled (kernels.MIN_INSTRUCTIONS) 0.66-0.68 of the solve time, the
     # same iterations, the same optima
     "mumps_pivot_order": 0,
+    # the barrier parameter of a cold solve (IPOPT's default 0.1): the start is a verified motion, feasible
+    # but for the linearised rows. Measured as above: 0.70-0.80 of the solve time, 13-20 % fewer iterations,
+    # the same optima (1e-4: fewer iterations still, but more factorisations each, 1.12 times the time of 1e-3)
+    "mu_init": 1e-3,
 }
 
 #: IPOPT options added for warm-started solves. Pushes of 1e-9 keep an unchanged
