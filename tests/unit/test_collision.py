@@ -103,6 +103,36 @@ def test_motion_bound_holds_for_finite_motions(ball_cell):
         assert moved <= bound + 1e-9
 
 
+
+def test_step_bounds_of_a_path_are_each_steps_motion_bound(ball_cell):
+    """The replay's batched bounds (weights_many, step_bounds) are those of weights, grown_weights and
+    motion_bound step by step, in paths longer than one batch, and bound how far a point moves in a step."""
+    cm = ball_cell
+    r = cm.robot
+    rng = np.random.default_rng(2)
+    Q = np.clip(np.cumsum(rng.normal(0.0, 0.05, (1500, 6)), axis=0) + 0.5 * (r.q_lower + r.q_upper),
+                r.q_lower, r.q_upper)
+    W = cm.weights_many(Q)
+    np.testing.assert_allclose(W, np.array([cm.weights(q) for q in Q]), rtol=1e-12, atol=1e-14)
+    b = cm.step_bounds(Q)
+    steps = np.array([cm.motion_bound(cm.grown_weights(cm.weights(Q[i]), Q[i + 1] - Q[i]), Q[i + 1] - Q[i])
+                      for i in range(len(Q) - 1)])
+    np.testing.assert_allclose(b, steps, rtol=1e-12, atol=1e-15)
+    assert cm.step_bounds(Q[:1]).shape == (0,)
+    model, data = r.model, r.model.createData()
+    pts = [(g, _support(g.geometry)[0]) for g in cm.robot_objs]
+    for i in rng.choice(len(Q) - 1, 30, replace=False):  # along the straight step, not only at its end
+        moved = 0.0
+        for s in np.linspace(0.0, 1.0, 11)[1:]:
+            for g, p in pts:
+                pin.forwardKinematics(model, data, Q[i])
+                A = data.oMi[g.parentJoint] * g.placement
+                pin.forwardKinematics(model, data, Q[i] + s * (Q[i + 1] - Q[i]))
+                B = data.oMi[g.parentJoint] * g.placement
+                moved = max(moved, np.max(np.linalg.norm((p @ B.rotation.T + B.translation)
+                                                         - (p @ A.rotation.T + A.translation), axis=1)))
+        assert moved <= b[i] + 1e-12
+
 # -- certificates against the independent dense check ---------------------------------------------------
 # A J1 sweep carries the nozzle (the robot's farthest point from joint 1 at q = 0) along a circle of
 # radius NOZZLE_R; small obstacles on or near that circle. Without self-collision pairs the certificate's

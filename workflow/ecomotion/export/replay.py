@@ -97,8 +97,7 @@ def _grid(duration: float, knots) -> np.ndarray:
 def _bounds(cm: CollisionModel, q: np.ndarray) -> np.ndarray:
     """How far any robot point can move between consecutive rows of q (joint travel |dq|, lever arms
     at the step's start grown by the step): (len(q) - 1,) [m]."""
-    return np.array([cm.motion_bound(cm.grown_weights(cm.weights(q[i]), q[i + 1] - q[i]), np.abs(q[i + 1] - q[i]))
-                     for i in range(len(q) - 1)])
+    return cm.step_bounds(q)
 
 
 def _clearance(ctx: Context, piece, sample, times: np.ndarray) -> tuple[float, tuple[str, str], float, int]:

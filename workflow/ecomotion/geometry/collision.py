@@ -93,6 +93,10 @@ def bounding_spheres(objs) -> tuple[np.ndarray, np.ndarray]:
     return np.array(cen).reshape(-1, 3), np.array(rad)
 
 
+#: rows of :meth:`CollisionModel.weights_many` computed together
+_ROWS_AT_ONCE = 1024
+
+
 @dataclass(frozen=True)
 class Clearance:
     """phi at one configuration, with the closest pairs."""
@@ -258,6 +262,45 @@ class CollisionModel:
             dist = np.sqrt(np.maximum(np.einsum("jpk,jpk->jp", rel, rel) - ar * ar, 0.0)) + self._rad[None, :]
         w = np.where(self._down, dist, 0.0).max(axis=1)
         return np.where(self._revolute, w, 1.0)
+
+    def weights_many(self, Q: np.ndarray) -> np.ndarray:
+        """:meth:`weights` (norm 2) of every row of Q at once, (len(Q), n) [m/rad]: one forward kinematics per
+        row, the lever arms of all rows in one pass (a replay's check asks for hundreds of thousands).
+        |a x r|^2 = |r|^2 - (a . r)^2 with r = p - o expanded, so that no (rows, joints, points, 3) array is
+        formed; equal to :meth:`weights` to about 1e-13 relative."""
+        Q = np.atleast_2d(np.asarray(Q, float))
+        if len(Q) > _ROWS_AT_ONCE:  # a few (rows, points, n) arrays at a time: memory stays ~10 MB each
+            return np.vstack([self.weights_many(Q[i:i + _ROWS_AT_ONCE]) for i in range(0, len(Q), _ROWS_AT_ONCE)])
+        H = np.empty((len(Q), self.model.njoints, 4, 4))
+        for i, q in enumerate(Q):
+            pin.forwardKinematics(self.model, self.data, q)
+            H[i] = [m.homogeneous for m in self.data.oMi]
+        R, T = H[:, :, :3, :3], H[:, :, :3, 3]
+        world = np.empty((len(Q), len(self._pts), 3))  # the points in the world, by the joint they move with
+        for j in np.unique(self._jnt):
+            idx = np.nonzero(self._jnt == j)[0]
+            world[:, idx] = np.matmul(R[:, j], self._pts[idx].T).transpose(0, 2, 1) + T[:, j, None, :]
+        A = np.matmul(R[:, 1:], self._axes[:, :, None])[..., 0]  # world axes of joints 1..n: (rows, n, 3)
+        O = T[:, 1:]  # their origins
+        rr = (np.square(world).sum(axis=2)[:, :, None] - 2.0 * np.matmul(world, O.transpose(0, 2, 1))
+              + np.square(O).sum(axis=2)[:, None, :])  # |p - o_j|^2: (rows, points, n)
+        ar = np.matmul(world, A.transpose(0, 2, 1)) - (A * O).sum(axis=2)[:, None, :]  # a_j . (p - o_j)
+        dist = np.sqrt(np.maximum(rr - ar * ar, 0.0)) + self._rad[None, :, None]
+        w = np.where(self._down.T[None], dist, 0.0).max(axis=1)
+        return np.where(self._revolute[None], w, 1.0)
+
+    def step_bounds(self, Q: np.ndarray) -> np.ndarray:
+        """How far any robot point can move between consecutive rows of Q, (len(Q) - 1,) [m]: for each step,
+        :meth:`motion_bound` of the joint travel with the lever arms at the step's start grown by the step
+        (:meth:`grown_weights`), for all steps at once."""
+        Q = np.atleast_2d(np.asarray(Q, float))
+        if len(Q) < 2:
+            return np.zeros(0)
+        V = np.abs(np.diff(Q, axis=0))
+        tail = np.cumsum((self.R_global * V)[:, ::-1], axis=1)[:, ::-1]
+        tail = np.concatenate([tail[:, 1:], np.zeros((len(V), 1))], axis=1)  # sum over k > j of R_k |dq_k|
+        w = self.weights_many(Q[:-1]) + tail  # grown_weights
+        return np.sum((w + tail) * V, axis=1)  # motion_bound
 
     def _global_radii(self) -> np.ndarray:
         """R_k: bound over all configurations of the distance of points downstream of k from o_k."""
