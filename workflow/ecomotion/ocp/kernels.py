@@ -35,10 +35,10 @@ import casadi as ca
 
 #: compiler flags of the kernels; -O2 runs ~2.5x faster than -O1 for a compile of a few seconds more
 FLAGS = ("-O2",)
-#: kernels smaller than this (SX instructions) are not worth a compile. Was 2000: the rate, clearance and end
-#: kernels below it (a few hundred instructions, evaluated once per interval and iteration) then ran in casadi's
-#: SX virtual machine, about a tenth of step (iii)'s CPU; compiling them costs about 2 s once per robot
-MIN_INSTRUCTIONS = 100
+#: kernels smaller than this (SX instructions) are not worth a compile. 100 compiled the rate, clearance and end
+#: kernels too (0.87 of stud_welding's solve time), but every edit of a robot's dynamics compiles its kernels
+#: again, and the test suite's edited tiny robots took 100 s longer (docs/steps.md)
+MIN_INSTRUCTIONS = 2000
 #: where casadi puts the temporary shared objects of a compiled or loaded kernel (its default: the
 #: working directory, where a killed job left ``tmp_casadi_compiler_shell*.so`` files behind). A fixed
 #: folder, not $TMPDIR: the folder is stored in the kernel and is part of its key, and a cluster may give

@@ -40,22 +40,12 @@ from .transcription import Transcription, transcribe
 
 #: IPOPT options of every solve (overridden by the ``options`` argument).
 IPOPT_OPTIONS = {
-    "print_level": 0,
-    "sb": "yes",
-    "tol": 1e-8,
-    "constr_viol_tol": 1e-9,
-    "acceptable_constr_viol_tol": 1e-6,
-    "max_iter": 500,
-    "linear_solver": "mumps",
-    # MUMPS's ordering (ICNTL(7)): 0, approximate minimum degree, instead of its automatic choice (7). Measured
-    # on stud_welding's 23 segments at c_e = 0 and 1e-8 (docs/steps.md, "Subproblem solver: MUMPS's ordering"):
-    # together with the small kernels compiled (kernels.MIN_INSTRUCTIONS) 0.66-0.68 of the solve time, the
-    # same iterations, the same optima
-    "mumps_pivot_order": 0,
-    # the barrier parameter of a cold solve (IPOPT's default 0.1): the start is a verified motion, feasible
-    # but for the linearised rows. Measured as above: 0.70-0.80 of the solve time, 13-20 % fewer iterations,
-    # the same optima (1e-4: fewer iterations still, but more factorisations each, 1.12 times the time of 1e-3)
-    "mu_init": 1e-3,
+    "print_level": 0, "sb": "yes", "tol": 1e-8, "constr_viol_tol": 1e-9, "acceptable_constr_viol_tol": 1e-6,
+    "max_iter": 500, "linear_solver": "mumps",
+    # MUMPS's ordering: approximate minimum degree, not its automatic choice (7); and the barrier parameter of
+    # a cold solve (IPOPT's 0.1), whose start is a verified motion. Both measured on stud_welding's 23 segments
+    # at two weights: the same optima in about half the solve time (docs/steps.md, "MUMPS's ordering")
+    "mumps_pivot_order": 0, "mu_init": 1e-3,
 }
 
 #: IPOPT options added for warm-started solves. Pushes of 1e-9 keep an unchanged
