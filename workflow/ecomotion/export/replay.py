@@ -94,12 +94,6 @@ def _grid(duration: float, knots) -> np.ndarray:
     return np.unique(np.concatenate([t, np.clip(np.asarray(knots, float), 0.0, duration)]))
 
 
-def _bounds(cm: CollisionModel, q: np.ndarray) -> np.ndarray:
-    """How far any robot point can move between consecutive rows of q (joint travel |dq|, lever arms
-    at the step's start grown by the step): (len(q) - 1,) [m]."""
-    return cm.step_bounds(q)
-
-
 def _clearance(ctx: Context, piece, sample, times: np.ndarray) -> tuple[float, tuple[str, str], float, int]:
     """(smallest clearance, its pair, its time, samples) of the replayed piece (module docstring)."""
     cm, robot = ctx.cm, ctx.robot
@@ -128,13 +122,13 @@ def _clearance(ctx: Context, piece, sample, times: np.ndarray) -> tuple[float, t
         query(0.0, q[0], None)
         return best[0], best[1], best[2], best[3]
     q, _, _ = sample(times)
-    b = _bounds(cm, q)
+    b = cm.step_bounds(q)  # how far any robot point can move in each step [m]
     if np.any(b > ctx.step_m):  # steps that move more than step_m get samples in between
         extra = [np.linspace(times[i], times[i + 1], int(np.ceil(b[i] / ctx.step_m)) + 1)[1:-1]
                  for i in np.nonzero(b > ctx.step_m)[0]]
         times = np.unique(np.concatenate([times, *extra]))
         q, _, _ = sample(times)
-        b = _bounds(cm, q)
+        b = cm.step_bounds(q)
     moved = None if not query(times[0], q[0], None) else 0.0
     acc = 0.0
     for i in range(len(b)):

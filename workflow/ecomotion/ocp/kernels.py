@@ -37,7 +37,7 @@ import casadi as ca
 FLAGS = ("-O2",)
 #: kernels smaller than this (SX instructions) are not worth a compile. 100 compiled the rate, clearance and end
 #: kernels too (0.87 of stud_welding's solve time), but every edit of a robot's dynamics compiles its kernels
-#: again, and the test suite's edited tiny robots took 100 s longer (docs/steps.md)
+#: again, and the fresh-clone test suite, which edits its tiny robots, took 105 s longer (docs/steps.md)
 MIN_INSTRUCTIONS = 2000
 #: where casadi puts the temporary shared objects of a compiled or loaded kernel (its default: the
 #: working directory, where a killed job left ``tmp_casadi_compiler_shell*.so`` files behind). A fixed
