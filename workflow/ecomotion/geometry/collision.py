@@ -297,8 +297,7 @@ class CollisionModel:
         if len(Q) < 2:
             return np.zeros(0)
         V = np.abs(np.diff(Q, axis=0))
-        tail = np.cumsum((self.R_global * V)[:, ::-1], axis=1)[:, ::-1]
-        tail = np.concatenate([tail[:, 1:], np.zeros((len(V), 1))], axis=1)  # sum over k > j of R_k |dq_k|
+        tail = self._downstream(V)
         w = self.weights_many(Q[:-1]) + tail  # grown_weights
         return np.sum((w + tail) * V, axis=1)  # motion_bound
 
@@ -318,14 +317,17 @@ class CollisionModel:
     def grown_weights(self, w: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """An upper bound of w(q + dq) from w = w(q): w_j + sum_{k>j} R_k |dq_k| (the lever arms of joint j
         grow by at most the motion of the joints after it)."""
-        t = np.cumsum((self.R_global * np.abs(np.asarray(dq, float)))[::-1])[::-1]
-        return w + np.concatenate([t[1:], [0.0]])
+        return w + self._downstream(np.abs(np.asarray(dq, float)))
 
     def motion_bound(self, w: np.ndarray, V: np.ndarray) -> float:
         """B(q, V): largest displacement of any robot point for joint travels V (see module doc)."""
         V = np.abs(np.asarray(V, float))
-        tail = np.concatenate([np.cumsum((self.R_global * V)[::-1])[::-1][1:], [0.0]])
-        return float(np.sum((w + tail) * V))
+        return float(np.sum((w + self._downstream(V)) * V))
+
+    def _downstream(self, V: np.ndarray) -> np.ndarray:
+        """sum_{k>j} R_k V_k for every joint j, over the last axis of the joint travels V (>= 0)."""
+        t = np.cumsum((self.R_global * V)[..., ::-1], axis=-1)[..., ::-1]
+        return np.concatenate([t[..., 1:], np.zeros_like(t[..., :1])], axis=-1)
 
     # -- certificates -----------------------------------------------------------------------
     def certify_segment(self, qa: np.ndarray, qb: np.ndarray, min_slack: float = 1e-5,
