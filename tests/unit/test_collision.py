@@ -277,3 +277,24 @@ def test_mesh_body_matches_its_primitive(tmp_path, ext):
         cm = CollisionModel(build_robot(raw), build_environment(raw), 0.01)
         out.append([cm.clearance(np.radians(q)).phi_env for q in ([0, 0, 0, 0, 30, 0], [20, 10, -10, 40, 60, 0])])
     assert np.allclose(out[0], out[1], atol=1e-6)
+
+
+def test_a_mesh_file_is_read_by_trimesh_once_then_from_the_store(tmp_path, monkeypatch):
+    """The arrays kept in the store are trimesh's reading of the file; a file whose bytes changed is read again."""
+    import sys
+
+    import trimesh
+
+    from ecomotion.robot.bodies import _read_mesh
+
+    monkeypatch.setenv("ECOMOTION_CACHE_DIR", str(tmp_path / "cache"))
+    f = tmp_path / "block.stl"
+    trimesh.creation.box(extents=[0.4, 0.3, 0.2]).export(f)
+    v, t = _read_mesh("station.yaml", "environment[0].file", f)
+    assert len(list((tmp_path / "cache" / "collision_meshes").glob("*.npz"))) == 1
+    monkeypatch.setitem(sys.modules, "trimesh", None)  # importing it now raises
+    v2, t2 = _read_mesh("station.yaml", "environment[0].file", f)
+    assert np.array_equal(v, v2) and np.array_equal(t, t2) and t.shape == (12, 3)
+    f.write_bytes(f.read_bytes()[:-50] + bytes(50))  # another file under the same name: not in the store
+    with pytest.raises(ImportError):
+        _read_mesh("station.yaml", "environment[0].file", f)

@@ -180,7 +180,7 @@ write_trajectory(trajectory, {str(tmp_path / "t.parquet")!r}, "ok", tp["N"])
 def test_a_urdf_robots_segment_job_loads_no_yaml_at_run_time(tmp_path):
     """A robot from a URDF of the station's own (tiny_edit) has no built-in motor data file to read: building
     its cell and planning a segment, as the job does, leaves yaml unloaded (a built-in robot's job reads its
-    motor data with it)."""
+    motor data with it); its mesh comes from the store, without trimesh and SciPy (0.5 s to import)."""
     from ecomotion.jobs.params import plan_params
     from ecomotion.station.prepared import prepared_station
 
@@ -194,4 +194,5 @@ cell = load_cell(pp["planning"], pp["clearance_m"], {str(tmp_path)!r})
 path, row = plan_step(cell, pp["index"], pp["q_start"], pp["q_end"], pp["planner"])
 assert row["status"] == "ok", row
 """)
-    assert "ompl" in mods and not mods & {"yaml", "pandas", "casadi"}  # (trimesh, reading its mesh, loads difflib)
+    # its post is an STL mesh, read by trimesh once (when the station was prepared) and by the job from the store
+    assert "ompl" in mods and not mods & {"yaml", "pandas", "casadi", "trimesh", "scipy"}

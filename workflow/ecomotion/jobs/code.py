@@ -23,18 +23,6 @@ PACKAGE = Path(__file__).resolve().parents[1]  # the ecomotion package
 _FORMAT = b"code-2\0"  # the cached records' format (their imports: every candidate name, not resolved)
 
 
-def _module_file(name: str, package: Path = PACKAGE) -> Path | None:
-    """The source file of module ``name`` (dotted, starting with the package's name), or None."""
-    parts = name.split(".")
-    if parts[0] != package.name:
-        return None
-    base = package.joinpath(*parts[1:])
-    for f in (base.with_suffix(".py"), base / "__init__.py"):
-        if f.is_file():
-            return f
-    return None
-
-
 def _module_name(f: Path, package: Path) -> str:
     rel = f.relative_to(package.parent).with_suffix("")
     parts = list(rel.parts)
@@ -120,38 +108,53 @@ def _parsed(f: Path, package: Path, cache: Path | None = None) -> tuple[str, fro
     return digest, deps
 
 
-def closure(script: str | Path, package: Path = PACKAGE, cache: Path | None = None) -> list[str]:
-    """The package's modules a script runs (sorted names): its imports, followed transitively."""
+def _modules(package: Path) -> dict[str, Path]:
+    """Every module of the package by its dotted name (``x.py`` before ``x/__init__.py``, as Python finds
+    it): one walk of the folder instead of two file tests per imported name."""
+    out: dict[str, Path] = {}
+    for f in sorted(package.rglob("*.py")):
+        name = _module_name(f, package)
+        if f.name == "__init__.py":
+            out.setdefault(name, f)
+        else:
+            out[name] = f
+    return out
+
+
+def closure(script: str | Path, package: Path = PACKAGE, cache: Path | None = None,
+            modules: dict[str, Path] | None = None) -> list[str]:
+    """The package's modules a script runs (sorted names): its imports, followed transitively.
+    ``modules``: :func:`_modules` of the package, if already taken."""
+    modules = _modules(package) if modules is None else modules
     _, todo = _parsed(Path(script).resolve(), package, cache)
     seen: set[str] = set()
     todo = set(todo)
-    skipped: set[str] = set()
     while todo:
         m = todo.pop()
-        if m in seen:
-            continue
-        f = _module_file(m, package) if m not in skipped else None
-        if f is None:  # an imported name that is no module (a function, a class)
-            skipped.add(m)
+        f = modules.get(m)
+        if f is None or m in seen:  # an imported name that is no module (a function, a class)
             continue
         seen.add(m)
-        todo |= set(_parsed(f, package, cache)[1]) - seen - skipped
+        todo |= set(_parsed(f, package, cache)[1]) - seen
     return sorted(seen)
 
 
-def library_digest(script: str | Path, package: Path = PACKAGE, cache: Path | None = None) -> str:
+def library_digest(script: str | Path, package: Path = PACKAGE, cache: Path | None = None,
+                   modules: dict[str, Path] | None = None) -> str:
     """A digest (16 hex digits) of the code of every package module ``script`` runs (:func:`closure`);
     ``cache``: a folder for the modules' parsed records (:func:`_parsed`)."""
+    modules = _modules(package) if modules is None else modules
     h = hashlib.sha256()
-    for m in closure(script, package, cache):
-        h.update(m.encode() + b"\0" + _parsed(_module_file(m, package), package, cache)[0].encode() + b"\0")
+    for m in closure(script, package, cache, modules):
+        h.update(m.encode() + b"\0" + _parsed(modules[m], package, cache)[0].encode() + b"\0")
     return h.hexdigest()[:16]
 
 
 def track_library_code(rules, cache: Path | None = None) -> None:
     """Give every Snakemake rule with a script the param ``library``: :func:`library_digest` of its script,
     so that an edit of a module reruns exactly the jobs that run it (called once the rules are defined)."""
+    modules = _modules(PACKAGE)
     for r in rules:
         if r.script and "library" not in r.params._names:
             script = r.basedir.join(r.script).get_path_or_uri(secret_free=True)
-            r.set_params(library=library_digest(script, cache=cache))
+            r.set_params(library=library_digest(script, cache=cache, modules=modules))

@@ -5,6 +5,7 @@ whole, and their sizes against the robot's reach, are :mod:`ecomotion.station.en
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import math
 from dataclasses import dataclass, field
@@ -48,17 +49,22 @@ def _positive(file, field, value):
     return float(value)
 
 
-def _load_mesh(file, field, mesh_path: Path, scale: float, meshes: dict) -> tuple:
-    """A coal BVH of an STL/OBJ file with its (scaled) vertices and triangles, read once per file and
-    scale (``meshes`` caches them per station); refuses empty, degenerate, non-finite meshes and more
-    than :data:`MAX_MESH_TRIANGLES` triangles in all the station's meshes together."""
+def _read_mesh(file, field, mesh_path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, triangles) of an STL/OBJ file as trimesh reads it (unprocessed), kept in the store
+    (:mod:`ecomotion.robot.store`) by the file's bytes, trimesh's version and this module's source: trimesh
+    and the SciPy it imports take about 0.5 s to import, which a segment job would pay for each mesh station."""
+    from importlib import metadata
+
+    from . import store
+
+    raw = mesh_path.read_bytes()
+    key = store.key_of("collision mesh", store.source_digest("robot/bodies.py"), metadata.version("trimesh"),
+                       hashlib.sha256(raw).hexdigest())
+    cached = store.load_arrays("collision_meshes", key)
+    if cached is not None:
+        return cached[0], cached[1]
     import trimesh
 
-    key = (str(mesh_path.resolve()), scale)
-    if key in meshes:
-        return meshes[key]
-    if not mesh_path.is_file():
-        raise StationError(file, field, f"mesh file not found: {mesh_path}")
     quiet = logging.getLogger("trimesh")
     level = quiet.level
     quiet.setLevel(logging.ERROR)  # missing materials and the like are no concern of a collision mesh
@@ -70,6 +76,21 @@ def _load_mesh(file, field, mesh_path: Path, scale: float, meshes: dict) -> tupl
         quiet.setLevel(level)
     vertices = np.asarray(getattr(mesh, "vertices", np.zeros((0, 3))), float)
     faces = np.asarray(getattr(mesh, "faces", np.zeros((0, 3))), np.int64)
+    if 0 < faces.shape[0] <= MAX_MESH_TRIANGLES:  # one that is refused is not kept
+        store.save_arrays("collision_meshes", key, [vertices, faces])
+    return vertices, faces
+
+
+def _load_mesh(file, field, mesh_path: Path, scale: float, meshes: dict) -> tuple:
+    """A coal BVH of an STL/OBJ file with its (scaled) vertices and triangles, read once per file and
+    scale (``meshes`` caches them per station); refuses empty, degenerate, non-finite meshes and more
+    than :data:`MAX_MESH_TRIANGLES` triangles in all the station's meshes together."""
+    key = (str(mesh_path.resolve()), scale)
+    if key in meshes:
+        return meshes[key]
+    if not mesh_path.is_file():
+        raise StationError(file, field, f"mesh file not found: {mesh_path}")
+    vertices, faces = _read_mesh(file, field, mesh_path)
     if faces.shape[0] == 0:
         raise StationError(file, field, f"mesh file {mesh_path.name} has no triangles (empty, or not an STL/OBJ mesh)")
     total = faces.shape[0] + sum(len(m[2]) for m in meshes.values())
