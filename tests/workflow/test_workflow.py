@@ -81,3 +81,24 @@ def test_editing_one_weld_reruns_only_its_two_segments(project, tmp_path):
 def test_lint(project):
     r = smk(project, "--lint", check=False)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+
+
+def test_the_rate_limit_timers_do_not_hold_the_processs_exit(project):
+    """Once the Snakefile is read, the scheduler's rate-limit timer is a daemon thread (workflow/rules/common.smk,
+    _rate_limit_timer_fix), so a run's process exits when its jobs are done instead of waiting up to 5 s for
+    the last timer; the timer still wakes the scheduling loop."""
+    import threading
+
+    from runs import plan
+    from snakemake.scheduling.job_scheduler import JobScheduler
+
+    plan(project)  # a dry run: reads the Snakefile in this process
+
+    class Loop:
+        _open_jobs = threading.Semaphore(0)
+
+    before = set(threading.enumerate())
+    JobScheduler._schedule_reevalutation(Loop(), 0.05)
+    started = set(threading.enumerate()) - before
+    assert started and all(t.daemon for t in started)
+    assert Loop._open_jobs.acquire(timeout=10)

@@ -50,6 +50,30 @@ def _list_changes_params_fix():
 _list_changes_params_fix()
 
 
+def _rate_limit_timer_fix():
+    """Snakemake 9.27's job scheduler ends every scheduling round by starting a ``threading.Timer`` of the
+    rate limit's timespan (5 s: profiles/default) that wakes its loop again. The timer is not a daemon
+    thread, so the process waits for the last one before it exits: up to 5 s after every run that executed
+    jobs, and twice in each SLURM job (its Snakemake and the one srun starts there). A daemon timer wakes the
+    loop the same way while the run lasts and does not hold the exit (docs/performance.md, "Overhead").
+    Applied only where the method is there."""
+    import threading
+    from snakemake.scheduling.job_scheduler import JobScheduler
+
+    if not callable(getattr(JobScheduler, "_schedule_reevalutation", None)):
+        return
+
+    def _schedule_reevalutation(self, delay):
+        timer = threading.Timer(delay, lambda: self._open_jobs.release())
+        timer.daemon = True
+        timer.start()
+
+    JobScheduler._schedule_reevalutation = _schedule_reevalutation
+
+
+_rate_limit_timer_fix()
+
+
 wildcard_constraints:
     station=r"[A-Za-z0-9_]+(?:\.[A-Za-z0-9_]+)?",
     cell=r"[A-Za-z0-9_]+",
