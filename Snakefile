@@ -53,4 +53,6 @@ onsuccess:
 
 # Snakemake reruns a job when its rule or script changes; the package modules its script imports are
 # tracked by a param of every rule with a script: the digest of their code (ecomotion/jobs/code.py).
-track_library_code(workflow.rules, Path(layout.CACHE_DIR) / "code")
+# Their parsed records are kept in the derived-data store (results/.cache unless ECOMOTION_CACHE_DIR says
+# otherwise), by the digest of each file.
+track_library_code(workflow.rules, code_store())

@@ -212,7 +212,8 @@ def main():
             script = tree / "workflow" / "scripts" / f"{rule}.py"
             part = setup["station"]
             params = setup[rule] if rule in SEGMENT_RULES else \
-                {"station": part, "moves": part, "pair": setup["tune_velocity"]["timing"]}
+                {"station": part, "moves": part, "pair": setup["tune_velocity"]["timing"],
+                 "point": setup["tune_velocity"]["timing"]}  # a takt point's job loads its cell as tuning does
             f = d / f"tmpbench.{rule}.py"  # Snakemake names its copy .snakemake/scripts/tmpXXXX.<rule>.py
             f.write_text(probe(rule, script, d, params, setup, search))
             out[rule] = measure(f, d, env, a.repeat, d / "phases.json")

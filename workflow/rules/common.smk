@@ -12,7 +12,7 @@ from ecomotion.messages import did_you_mean
 from ecomotion.jobs.config import config_problem, station_problem
 from ecomotion.jobs import layout
 from ecomotion.jobs.bytecode import write_bytecode
-from ecomotion.jobs.code import track_library_code
+from ecomotion.jobs.code import code_store, track_library_code
 from ecomotion.jobs import params as job_params
 from ecomotion.station.line import line_path, load_line
 from ecomotion.station.schema import station_path

@@ -150,6 +150,15 @@ def library_digest(script: str | Path, package: Path = PACKAGE, cache: Path | No
     return h.hexdigest()[:16]
 
 
+def code_store() -> Path:
+    """Where the modules' parsed records are kept: the derived-data store's ``code/`` (results/.cache/code
+    unless ``ECOMOTION_CACHE_DIR`` names another folder, :func:`ecomotion.robot.store.cache_dir`), which
+    projects sharing that folder share, since the records are keyed by each file's bytes."""
+    from ..robot.store import cache_dir
+
+    return cache_dir() / "code"
+
+
 def track_library_code(rules, cache: Path | None = None) -> None:
     """Give every Snakemake rule with a script the param ``library``: :func:`library_digest` of its script,
     so that an edit of a module reruns exactly the jobs that run it (called once the rules are defined)."""
