@@ -74,10 +74,11 @@ def read_jobs(project: Path) -> dict[str, Job]:
     return jobs
 
 
-def station_jobs(jobs: dict[str, Job], station: str) -> dict[str, Job]:
-    """The jobs whose outputs all lie in the station's results (results/<station>/ or a cell's parts)."""
-    keep = {k: j for k, j in jobs.items()
-            if all(o.startswith((f"results/{station}/", f"results/{station}.")) for o in j.outputs)}
+def station_jobs(jobs: dict[str, Job], station: str | list[str]) -> dict[str, Job]:
+    """The jobs whose outputs all lie in the station's results (results/<station>/ or a cell's parts); with
+    several stations, those of any of them (graphs that ran side by side)."""
+    prefixes = tuple(f"results/{s}{c}" for s in ([station] if isinstance(station, str) else station) for c in "/.")
+    keep = {k: j for k, j in jobs.items() if all(o.startswith(prefixes) for o in j.outputs)}
     for j in keep.values():
         j.deps &= set(keep)
     return keep
@@ -171,7 +172,8 @@ def _hms(s: float) -> str:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--project", required=True, help="a project folder that has run (with .snakemake/)")
-    ap.add_argument("--station", required=True)
+    ap.add_argument("--station", required=True, nargs="+",
+                    help="a station (several: their graphs side by side, as one run made them)")
     ap.add_argument("--weights", type=int, nargs="*", default=[], help="sweeps of M weights to compute")
     ap.add_argument("--lines", type=int, nargs="*", default=[], help="lines of N stations to compute")
     ap.add_argument("--local-cores", type=int, default=2)
@@ -186,12 +188,12 @@ def main():
 
     jobs = station_jobs(read_jobs(Path(a.project)), a.station)
     if not jobs:
-        raise SystemExit(f"{a.project}: no job of results/{a.station}/ in .snakemake/metadata")
+        raise SystemExit(f"{a.project}: no job of results/{'|'.join(a.station)}/ in .snakemake/metadata")
     missing = [j for j in jobs.values() if not j.measured]
     for j in missing:  # a job without a resource line (e.g. a rule without a log): no CPU known, counted as 0
         j.cpu_s = 0.0
     weights = sorted({j.weight for j in jobs.values() if j.weight is not None})
-    print(f"{a.station} in {a.project}: {len(jobs)} jobs, {len(weights)} weights ({', '.join(weights)}); "
+    print(f"{' + '.join(a.station)} in {a.project}: {len(jobs)} jobs, {len(weights)} weights ({', '.join(weights)}); "
           f"{len(missing)} jobs without a measured CPU ({', '.join(sorted({j.rule for j in missing})) or '-'})")
     if a.rules:
         per: dict[str, list] = {}
