@@ -150,6 +150,20 @@ def test_the_master_reads_cached_stations_without_robot_libraries(tmp_path):
     assert not mods & (SOLVERS | {"pinocchio", "coal", "jsonschema", "pandas", "matplotlib"})
 
 
+def test_reading_the_workflow_imports_no_robot_library():
+    """The package imports of the Snakefile and its rule files (every statement that imports from ecomotion at
+    a line's start), as the Snakemake process runs them when it reads the workflow: neither pinocchio, coal nor
+    pandas (the exports' sample and frame rates come from export/rates.py, the run's summary reads its tables
+    at the end). Every Snakemake command reads the workflow, twice per SLURM job."""
+    import re
+
+    files = [ROOT / "Snakefile", *sorted((ROOT / "workflow" / "rules").glob("*.smk"))]
+    lines = sorted({m for f in files for m in re.findall(r"^(?:from|import) ecomotion\b.*$", f.read_text(), re.M)})
+    assert len(lines) >= 10, lines
+    mods = loaded_by("\n".join(lines))
+    assert not mods & (SOLVERS | {"pinocchio", "coal", "pandas", "matplotlib", "scipy", "trimesh"})
+
+
 def test_planning_and_tuning_at_run_time_load_neither_scipy_nor_pandas(tmp_path):
     """Not only the imports: a segment of the tiny station planned and tuned (the default dynamics, with
     friction: its time scale is a bounded Brent minimum, once scipy's) and their outputs written, as the

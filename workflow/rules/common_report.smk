@@ -3,8 +3,7 @@
 import json
 from types import SimpleNamespace
 
-from ecomotion.export.cycle import SAMPLE_RATE_HZ
-from ecomotion.export.playback import FPS as PLAYBACK_FPS
+from ecomotion.export.rates import FPS as PLAYBACK_FPS, SAMPLE_RATE_HZ
 from ecomotion.export.formats import formats_for
 
 PLAYBACK_MCAP_HZ = 50.0  # the 3D MCAP's samples (the link transforms of every robot)

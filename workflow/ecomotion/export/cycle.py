@@ -37,8 +37,8 @@ from ..dynamics.trajectory import MidpointTrajectory
 from ..results.io import atomic_output, joint_cols
 from ..results.statuses import OPTIMIZED_VALID
 from ..robot.robot import Robot
+from .rates import SAMPLE_RATE_HZ
 
-SAMPLE_RATE_HZ = 250.0
 STATION_FRAME = "station"
 TCP_FRAME = "tcp"
 TCP_COLS = ["tcp_x_m", "tcp_y_m", "tcp_z_m", "tcp_qx", "tcp_qy", "tcp_qz", "tcp_qw"]

@@ -26,9 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .rates import FPS
 from .shapes import Shape, joint_poses
 
-FPS = 25.0
 VARIANT_TITLES = {"optimized": "optimised", "velocity_tuned": "velocity tuned", "takt": "allocation at takt"}
 ROBOT_COLORS = (0xE8A33D, 0x4F86C6, 0x6AAA64, 0xB565A7)  # one per robot of a cell
 TOOL_COLOR = 0x555555

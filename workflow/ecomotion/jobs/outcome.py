@@ -15,8 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import pandas as pd
+if TYPE_CHECKING:  # the tables are read at the run's end: the Snakemake process loads no pandas to read the workflow
+    import pandas as pd
 
 from ..results.io import read_table
 from .layout import PATHS
