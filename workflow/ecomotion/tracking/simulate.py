@@ -149,27 +149,28 @@ def simulate(ref: Reference, arm: Plant, schedule: GainSchedule, u_max: np.ndarr
     Fv, Fc, ieps, lo = arm.viscous, arm.coulomb, 1.0 / arm.eps, -u_max
 
     def acc(q, v, tau):
-        """qdd and whether a torque was clipped (the friction inline: this is the inner loop)."""
-        t = np.minimum(np.maximum(tau, lo), u_max)
-        return aba(model, data, q, v, t - Fv * v - Fc * np.tanh(v * ieps)), bool((t != tau).any())
+        """qdd under the (already clipped) torque, the friction inline: this is the inner loop."""
+        return aba(model, data, q, v, tau - Fv * v - Fc * np.tanh(v * ieps))
 
     for k, (hs, ffs) in enumerate(steps.period):
         j = max(k - delay, 0)
         u_fb = -schedule.gains[k] @ (X[j] - x_ref[j])
-        sat = False
-        for h, ff in zip(hs, ffs):
+        # the torques of every stage of the period at once (the feedback is held over the period): clipped to
+        # the drives' limits, the period saturated if any was
+        taus = ffs + u_fb
+        clipped = np.minimum(np.maximum(taus, lo), u_max)
+        saturated += bool((clipped != taus).any())
+        for h, tau in zip(hs, clipped):
             h2 = 0.5 * h
-            a1, s1 = acc(q, v, ff[0] + u_fb)
+            a1 = acc(q, v, tau[0])
             v2 = v + h2 * a1
-            a2, s2 = acc(q + h2 * v, v2, ff[1] + u_fb)
+            a2 = acc(q + h2 * v, v2, tau[1])
             v3 = v + h2 * a2
-            a3, s3 = acc(q + h2 * v2, v3, ff[1] + u_fb)
+            a3 = acc(q + h2 * v2, v3, tau[1])
             v4 = v + h * a3
-            a4, s4 = acc(q + h * v3, v4, ff[2] + u_fb)
+            a4 = acc(q + h * v3, v4, tau[2])
             q = q + (h / 6.0) * (v + 2.0 * (v2 + v3) + v4)
             v = v + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
-            sat |= s1 or s2 or s3 or s4
-        saturated += sat
         X[k + 1, :n], X[k + 1, n:] = q, v
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))) or np.abs(q - q_ref[k + 1]).max() > DIVERGED_RAD:
             diverged, last = True, k + 1
