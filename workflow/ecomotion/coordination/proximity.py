@@ -28,7 +28,7 @@ class Placed:
         pin.forwardKinematics(self.model, self.data, np.asarray(q, float))
         pin.updateGeometryPlacements(self.model, self.data, self.gm, self.gd)
         self._tf = [None] * len(self.objs)
-        oMi = self.data.oMi
+        oMi = self.data.oMi.tolist()  # copies: faster than indexing pinocchio's vector element by element
         R = np.array([oMi[int(j)].rotation for j in self.sj])
         T = np.array([oMi[int(j)].translation for j in self.sj])
         return np.einsum("oij,oj->oi", R, self.sc) + T

@@ -196,8 +196,7 @@ class CollisionModel:
         the pairs' order), from the bounding spheres and boxes; valid for every pair that does not
         penetrate (a penetrating pair's bound is <= 0). Leaves the forward kinematics at q in data."""
         pin.forwardKinematics(self.model, self.data, q)
-        oMi = self.data.oMi
-        M = [oMi[j] for j in range(self.model.njoints)]
+        M = self.data.oMi.tolist()  # copies: about 8 times faster than indexing pinocchio's vector element by element
         R = np.array([m.rotation for m in M])[self._bs_joint]
         T = np.array([m.translation for m in M])[self._bs_joint]
         c = np.einsum("oij,oj->oi", R, self._bs_c) + T
@@ -248,8 +247,7 @@ class CollisionModel:
         norm=2: the distance from the axis (the point's speed per rad); norm=1: the paper's
         1-norm ||a_j x (p - o_j)||_1 (a body's radius r adds sqrt(3) r, a bound over its ball)."""
         pin.forwardKinematics(self.model, self.data, np.asarray(q, float))
-        oMi = self.data.oMi
-        M = [oMi[j] for j in range(self.model.njoints)]
+        M = self.data.oMi.tolist()
         R = np.array([m.rotation for m in M])
         T = np.array([m.translation for m in M])
         world = np.einsum("mij,mj->mi", R[self._jnt], self._pts) + T[self._jnt]
@@ -274,7 +272,7 @@ class CollisionModel:
         H = np.empty((len(Q), self.model.njoints, 4, 4))
         for i, q in enumerate(Q):
             pin.forwardKinematics(self.model, self.data, q)
-            H[i] = [m.homogeneous for m in self.data.oMi]
+            H[i] = [m.homogeneous for m in self.data.oMi.tolist()]
         R, T = H[:, :, :3, :3], H[:, :, :3, 3]
         world = np.empty((len(Q), len(self._pts), 3))  # the points in the world, by the joint they move with
         for j in np.unique(self._jnt):

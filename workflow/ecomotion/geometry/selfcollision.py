@@ -194,7 +194,7 @@ class _Pairs:
     def place(self, q: np.ndarray):
         pin.forwardKinematics(self.model, self.data, q)
         pin.updateGeometryPlacements(self.model, self.data, self.gm, self.gd)
-        oMi = self.data.oMi
+        oMi = self.data.oMi.tolist()  # copies: faster than indexing pinocchio's vector element by element
         R = np.empty((self.model.njoints, 3, 3))
         T = np.zeros((self.model.njoints, 3))
         for j in self._moving:
