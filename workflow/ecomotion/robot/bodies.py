@@ -5,7 +5,6 @@ whole, and their sizes against the robot's reach, are :mod:`ecomotion.station.en
 
 from __future__ import annotations
 
-import hashlib
 import logging
 import math
 from dataclasses import dataclass, field
@@ -57,9 +56,8 @@ def _read_mesh(file, field, mesh_path: Path) -> tuple[np.ndarray, np.ndarray]:
 
     from . import store
 
-    raw = mesh_path.read_bytes()
     key = store.key_of("collision mesh", store.source_digest("robot/bodies.py"), metadata.version("trimesh"),
-                       hashlib.sha256(raw).hexdigest())
+                       store.file_digest(mesh_path))
     cached = store.load_arrays("collision_meshes", key)
     if cached is not None:
         return cached[0], cached[1]

@@ -35,6 +35,16 @@ def source_digest(*modules: str) -> str:
     return h.hexdigest()[:16]
 
 
+def file_digest(path: str | Path) -> str:
+    """sha256 (hex) of a file's bytes, read 1 MiB at a time: the part of a key that names the file an entry is
+    derived from (a mesh), whatever its name or folder."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
 def key_of(*parts) -> str:
     """sha256 (24 hex digits) of JSON-serialisable parts (numpy arrays by their bytes and shape)."""
     h = hashlib.sha256()

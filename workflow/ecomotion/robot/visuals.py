@@ -19,7 +19,6 @@ found, unreadable, empty) gets no visuals and a note saying why: it is drawn fro
 
 from __future__ import annotations
 
-import hashlib
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import lru_cache
@@ -89,14 +88,6 @@ def _rgba(visual: ET.Element, materials: dict[str, tuple]) -> tuple | None:
     return materials.get(m.get("name", ""))
 
 
-def _digest(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
 def load_mesh(path: str | Path, scale=(1.0, 1.0, 1.0)) -> tuple[np.ndarray, np.ndarray]:
     """(vertices (n, 3) [m], triangles (m, 3)) of a mesh file scaled per axis, as coal's assimp loader (the one
     pinocchio uses) reads it; kept in the store by the file's content and the scale."""
@@ -105,7 +96,7 @@ def load_mesh(path: str | Path, scale=(1.0, 1.0, 1.0)) -> tuple[np.ndarray, np.n
     from .hulls import mesh_arrays
 
     scale = np.asarray(scale, float)
-    key = store.key_of("visual mesh", store.source_digest("robot/visuals.py"), _digest(Path(path)), scale)
+    key = store.key_of("visual mesh", store.source_digest("robot/visuals.py"), store.file_digest(path), scale)
     cached = store.load_arrays("visual_meshes", key)
     if cached is not None:
         return cached[0], cached[1]
@@ -187,7 +178,7 @@ def visual_mesh_files(urdf: str, packages: tuple = ()) -> tuple[tuple[str, str],
         for m in link.iterfind("visual/geometry/mesh"):
             uri = m.get("filename", "")
             try:
-                out.append((uri, _digest(resolve_uri("(robot)", "robot", Path(urdf), uri, dict(packages)))))
+                out.append((uri, store.file_digest(resolve_uri("(robot)", "robot", Path(urdf), uri, dict(packages)))))
             except StationError:
                 out.append((uri, "missing"))
     return tuple(out)
