@@ -489,3 +489,33 @@ def test_exact_torques_replace_only_with_friction(tuned_with_drives):
     assert exact_torques(r.model, tr, None) is tr
     bumped = MidpointTrajectory(tr.h, tr.N, tr.q, tr.qd, tr.qdd, tr.u + 1.0)
     np.testing.assert_allclose(exact_torques(r.model, bumped, r.friction).u, tr.u, atol=1e-9 * r.u_max.max())
+
+
+def test_a_built_in_robots_motor_data_comes_from_the_store_as_yaml_reads_it(tmp_path):
+    """The IRB 6640's motor data file is read by PyYAML once and kept in the store (robot/drives.py): a second
+    process gets the same values without loading yaml, and a changed file is read again."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import ecomotion.robot as robot_pkg
+
+    src = Path(robot_pkg.__file__).parent / "robots" / "irb6640" / "motors.yaml"
+    f = tmp_path / "motors.yaml"
+    f.write_text(src.read_text())
+    probe = ("import json, sys\nfrom ecomotion.robot.drives import _motor_file\n"
+             f"spec = _motor_file({str(f)!r})\nprint(json.dumps([spec, 'yaml' in sys.modules]))")
+
+    def read():
+        r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                           env={**os.environ, "ECOMOTION_CACHE_DIR": str(tmp_path / "store")})
+        assert r.returncode == 0, r.stderr[-2000:]
+        return json.loads(r.stdout.splitlines()[-1])
+
+    first, second = read(), read()
+    assert first == [yaml.safe_load(src.read_text()), True] and second == [first[0], False]
+    f.write_text(src.read_text().replace("gear_ratio:", "gear_ratio: [1, 2, 3, 4, 5, 6]\nold_gear_ratio:", 1))
+    third = read()
+    assert third[1] and third[0]["gear_ratio"] == [1, 2, 3, 4, 5, 6]

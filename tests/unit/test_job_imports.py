@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[2]
 SCRIPTS = ROOT / "workflow" / "scripts"
 SOLVERS = {"casadi", "ompl", "clarabel"}
 # loaded where they are used, not by a segment job's imports: yaml (a built-in robot's motor data, read when its
-# cell is built), difflib (the hint of a bad name)
+# cell is built the first time, from the store after that), difflib (the hint of a bad name)
 LAZY = {"yaml", "difflib"}
 # rule -> libraries its job must not load
 FORBIDDEN = {

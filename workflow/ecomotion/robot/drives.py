@@ -15,12 +15,7 @@ from ..errors import StationError
 
 def robot_motors(file, r: dict, default_file, n: int) -> Motors | None:
     """robot.motors over the built-in robot's defaults; None if a key has no value (a URDF without motors)."""
-    spec = {}
-    if default_file is not None:
-        import yaml  # a built-in robot's motor data; a URDF robot's job does not load yaml
-
-        with open(default_file) as f:
-            spec = yaml.safe_load(f)
+    spec = _motor_file(default_file) if default_file is not None else {}
     spec |= r.get("motors", {})
     keys = ("gear_ratio", "torque_constant_nm_a", "resistance_ohm")
     if not all(k in spec for k in keys):
@@ -30,6 +25,23 @@ def robot_motors(file, r: dict, default_file, n: int) -> Motors | None:
             raise StationError(file, f"robot.motors.{k}", f"has {len(spec[k])} values, the robot has {n} joints")
     return Motors(*(spec[k] for k in keys), spec.get("braking_recovery", False), spec.get("recovery_efficiency", 1.0),
                   **{k: spec[k] for k in DRIVE_KEYS if k in spec})
+
+
+def _motor_file(path) -> dict:
+    """A built-in robot's motor data file as YAML reads it, kept in the store (:mod:`ecomotion.robot.store`)
+    as JSON by the file's bytes: every job that builds the robot reads it, and importing and running PyYAML's
+    parser costs such a job about 0.015 s of CPU."""
+    from . import store
+
+    key = store.key_of("motor data", store.file_digest(path))
+    spec = store.load_json("motor_data", key)
+    if spec is None:
+        import yaml
+
+        with open(path) as f:
+            spec = yaml.safe_load(f)
+        store.save_json("motor_data", key, spec)
+    return dict(spec)
 
 
 # settings.drives switch -> the robot.motors keys it needs
