@@ -16,7 +16,6 @@ import pathlib
 
 import casadi as ca
 
-from .fatrop import FatropSolver
 from .kernels import kernel_folder
 from .problem import OcpProblem
 from .solver import OcpSolver
@@ -56,7 +55,12 @@ def cached_solver(model, problem: OcpProblem, *, cache_dir: str | pathlib.Path, 
     cache_dir = pathlib.Path(cache_dir)
     key = solver_key(model_digest(model), problem, method, options)
     path = cache_dir / f"ocp_{key[:32]}.casadi"
-    cls = FatropSolver if method == "fatrop" else OcpSolver
+    if method == "fatrop":  # imported here: a job on IPOPT (the default) does not build fatrop's stage layout
+        from .fatrop import FatropSolver
+
+        cls = FatropSolver
+    else:
+        cls = OcpSolver
     if path.exists():
         try:
             return cls.load(path, problem)
