@@ -3,7 +3,9 @@
 For every script of a project tree (``workflow/scripts/<rule>.py``) a fresh process runs what the
 job runs besides its work, as Snakemake runs it: a script file that starts with Snakemake's own
 preamble (``sys.path``, the pickled ``snakemake`` object of the job unpickled, ``snakemake.logging``
-and ``snakemake.iocontainers`` imported), then the script's own imports, then its ``main`` up to
+and ``snakemake.iocontainers`` imported), or, for a rule whose shell command runs its script by
+``ecomotion.jobs.run`` (``run_script("<rule>")`` in the tree's rule files; marked "(runner)"), that
+command with the job's JSON, then the script's own imports, then its ``main`` up to
 and including the statement that loads its robot and cell (``load_cell`` with the job's params;
 ``load_station_part`` with the station's part; the job's log started), and for the segment jobs
 (plan_path, tune_velocity, solve_ocp) the writing of outputs of the job's shape (the writers they
@@ -14,12 +16,13 @@ process writes it (in a tree that does: ``ecomotion.jobs.bytecode``); the thread
 those Snakemake sets (1 thread).
 
 Prints the medians of ``--repeat`` processes: the process's CPU time (user + sys, from
-``getrusage``: what a loaded machine inflates least) and its wall time; and per phase the CPU time
+``getrusage``: what a loaded machine inflates least; also its least, "min", which a machine shared with
+other runs inflates less than the median) and its wall time; and per phase the CPU time
 inside the process (``time.process_time``): the interpreter's start with Snakemake's preamble, the
 script's imports, its loading, its writing, and its exit (the rest: the interpreter's shutdown, which
-grows with the modules loaded). The first rows are the floor that no script of ours can go below:
-the interpreter alone, with the preamble, and with the libraries a segment job needs (numpy,
-pinocchio, coal, pyarrow; plus its step's solver library).
+grows with the modules loaded; the runner skips it). The first rows are the floor that no script of
+ours can go below: the interpreter alone, with the preamble (or the runner), and with the libraries a
+segment job needs (numpy, pinocchio, coal, pyarrow; plus its step's solver library).
 
     python benchmarks/bench_job_overhead.py                      # this tree, stud_welding
     python benchmarks/bench_job_overhead.py --tree /tmp/base     # another checkout (e.g. a git worktree)
@@ -33,6 +36,7 @@ import ast
 import json
 import os
 import pickle
+import re
 import resource
 import statistics
 import subprocess
@@ -149,13 +153,28 @@ def loading(tree: ast.Module) -> str:
     return bind + "\n".join(body)
 
 
-def probe(rule: str, script: Path, d: Path, params: dict, setup: dict, search: list[str]) -> str:
+def run_rules(tree: Path) -> set[str]:
+    """The rules of a tree whose jobs start their script by ``ecomotion.jobs.run`` (``run_script("<rule>")`` in
+    a rule file), not by Snakemake's preamble."""
+    text = "\n".join(f.read_text() for f in (tree / "workflow" / "rules").glob("*.smk"))
+    return set(re.findall(r'run_script\("([a-z_]+)"\)', text))
+
+
+def runner_argv(script: Path, params: dict, d: Path) -> list[str]:
+    """The command of a job run by ``ecomotion.jobs.run`` (its rule's shell command, filled in)."""
+    files = {"input": {"files": [str(d / "in.parquet")], "names": {"path": [0, None]}},
+             "output": {"files": [str(d / "out")], "names": {"stats": [0, None]}}}
+    return ["-m", "ecomotion.jobs.run", str(script), "1", str(d / "logs" / "job.log"), json.dumps(files),
+            json.dumps(params)]
+
+
+def probe(rule: str, script: Path, d: Path, params: dict, setup: dict, search: list[str], runner: bool) -> str:
     tree = ast.parse(script.read_text())
     write = WRITES.get(rule, "")
     if write:
         write = f"N, NQ, PARAMS = {setup['N']}, {setup['nq']}, {next(iter(params.values()))!r}\n" + write
     phases = [("imports_s", script_imports(tree)), ("load_s", loading(tree)), ("write_s", write)]
-    src = preamble(snakemake_object(rule, params, d), search, script)
+    src = "" if runner else preamble(snakemake_object(rule, params, d), search, script)
     src += "import time as _t\n_c = {'preamble_s': _t.process_time()}\n"  # the preamble's CPU includes Python's own
     for name, code in phases:
         src += f"{code}\n_c[{name!r}] = _t.process_time() - sum(_c.values())\n"
@@ -163,22 +182,22 @@ def probe(rule: str, script: Path, d: Path, params: dict, setup: dict, search: l
     return src
 
 
-def run(path: Path, cwd: Path, env: dict) -> tuple[float, float]:
+def run(argv: list[str], cwd: Path, env: dict) -> tuple[float, float]:
     t, c = time.perf_counter(), resource.getrusage(resource.RUSAGE_CHILDREN)
-    r = subprocess.run([sys.executable, str(path)], cwd=cwd, env=env, capture_output=True, text=True)
+    r = subprocess.run([sys.executable, *argv], cwd=cwd, env=env, capture_output=True, text=True)
     wall, c2 = time.perf_counter() - t, resource.getrusage(resource.RUSAGE_CHILDREN)
     if r.returncode != 0:
-        raise RuntimeError(f"{path.name}: {r.stderr[-3000:]}")
+        raise RuntimeError(f"{' '.join(argv)[:200]}: {r.stderr[-3000:]}")
     return c2.ru_utime + c2.ru_stime - c.ru_utime - c.ru_stime, wall
 
 
-def measure(path: Path, cwd: Path, env: dict, repeat: int, phases: Path | None) -> dict:
+def measure(argv: list[str], cwd: Path, env: dict, repeat: int, phases: Path | None) -> dict:
     runs = []
     for _ in range(repeat):
-        cpu, wall = run(path, cwd, env)
+        cpu, wall = run(argv, cwd, env)
         x = json.loads(phases.read_text()) if phases else {}
         runs.append({"cpu_s": cpu, "wall_s": wall} | x | ({"exit_s": cpu - sum(x.values())} if x else {}))
-    return {k: statistics.median(x[k] for x in runs) for k in runs[0]}
+    return {k: statistics.median(x[k] for x in runs) for k in runs[0]} | {"cpu_min_s": min(x["cpu_s"] for x in runs)}
 
 
 def main():
@@ -203,11 +222,16 @@ def main():
         subprocess.run([sys.executable, "-c", code], cwd=d, env=env, check=True)
         setup = json.loads((d / "params.json").read_text())
         search = get_snakemake_searchpaths() + [str(tree / "workflow" / "scripts")]
+        runners = run_rules(tree)
         if not a.no_floor:
             for name, code in FLOORS.items():
                 f = d / "floor.py"
                 f.write_text("pass\n" if code is None else preamble(snakemake_object("floor", {}, d), search, f) + code)
-                out[name] = measure(f, d, env, a.repeat, None)
+                out[name] = measure([str(f)], d, env, a.repeat, None)
+                if code is not None and runners:  # the same started by ecomotion.jobs.run
+                    f.write_text(code + "\n")
+                    out[name.replace("preamble", "runner") if not code else name + " (runner)"] = \
+                        measure(runner_argv(f, {}, d), d, env, a.repeat, None)
         for rule in rules:
             script = tree / "workflow" / "scripts" / f"{rule}.py"
             part = setup["station"]
@@ -215,16 +239,17 @@ def main():
                 {"station": part, "moves": part, "pair": setup["tune_velocity"]["timing"],
                  "point": setup["tune_velocity"]["timing"]}  # a takt point's job loads its cell as tuning does
             f = d / f"tmpbench.{rule}.py"  # Snakemake names its copy .snakemake/scripts/tmpXXXX.<rule>.py
-            f.write_text(probe(rule, script, d, params, setup, search))
-            out[rule] = measure(f, d, env, a.repeat, d / "phases.json")
+            f.write_text(probe(rule, script, d, params, setup, search, rule in runners))
+            argv = runner_argv(f, params, d) if rule in runners else [str(f)]
+            out[rule + (" (runner)" if rule in runners else "")] = measure(argv, d, env, a.repeat, d / "phases.json")
     print(f"tree {tree}, station {a.station}, medians of {a.repeat} fresh processes; CPU [s] (user + sys) unless "
           f"marked wall; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
-    print(f"{'script':36s} {'cpu':>6s} {'wall':>6s} {'preamble':>9s} {'imports':>8s} {'loading':>8s} {'writing':>8s} "
-          f"{'exit':>8s}")
+    print(f"{'script':44s} {'cpu':>6s} {'(min)':>6s} {'wall':>6s} {'preamble':>9s} {'imports':>8s} {'loading':>8s} "
+          f"{'writing':>8s} {'exit':>8s}")
     for r, m in out.items():
         cells = [f"{m[k]:8.3f}" if k in m else f"{'-':>8s}" for k in ("imports_s", "load_s", "write_s", "exit_s")]
         pre = f"{m['preamble_s']:9.3f}" if "preamble_s" in m else f"{'-':>9s}"
-        print(f"{r:36s} {m['cpu_s']:6.3f} {m['wall_s']:6.2f} {pre} {' '.join(cells)}")
+        print(f"{r:44s} {m['cpu_s']:6.3f} {m['cpu_min_s']:6.3f} {m['wall_s']:6.2f} {pre} {' '.join(cells)}")
     if a.json:
         a.json.write_text(json.dumps(out, indent=1))
 

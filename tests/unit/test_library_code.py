@@ -1,5 +1,6 @@
 """The package code a job runs is tracked (issue 25): every rule with a script has the digest of the modules
-its script imports, transitively, and an edit reruns exactly the jobs whose scripts reach the module."""
+its script imports, transitively, and an edit reruns exactly the jobs whose scripts reach the module; a rule
+that runs its script by ecomotion.jobs.run has the script's own code in it too."""
 
 from __future__ import annotations
 
@@ -8,10 +9,11 @@ from pathlib import Path
 
 import pytest
 
-from ecomotion.jobs import code
+from ecomotion.jobs import code, run
 
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPTS = ROOT / "workflow" / "scripts"
+SEGMENT_RULES = ("plan_path", "tune_velocity", "solve_ocp", "sweep_pair", "order_path", "solve_takt_point")
 
 
 def test_the_closure_follows_the_imports_and_leaves_out_the_standalone_branch():
@@ -78,3 +80,31 @@ def test_every_rule_with_a_script_has_the_library_param():
         for r in rules:
             script = Path(r.basedir.join(r.script).get_path_or_uri(secret_free=True))
             assert r.params.library == code.library_digest(script), r.name
+        # the segment jobs run their scripts by ecomotion.jobs.run (a shell rule): the digest covers the script too
+        runs = {r.name: r for r in wf._workflow.rules if run.script_of(r.shellcmd)}
+        assert set(SEGMENT_RULES) <= set(runs)
+        for name, r in runs.items():
+            assert r.shellcmd == run.command(name), name
+            assert r.params.library == code.library_digest(SCRIPTS / f"{name}.py", run=True), name
+
+
+def test_a_run_rules_digest_covers_its_script_and_the_runner(package):
+    """A shell rule is rerun by Snakemake when its command changes, not its script: the script's code and the
+    runner's modules are in its digest (a comment or a docstring is not)."""
+    tmp, pkg = package
+    script = tmp / "plan_job.py"
+
+    def digest():
+        code._parsed.cache_clear()
+        return code.library_digest(script, pkg, run=True)
+
+    before = digest()
+    assert before != code.library_digest(script, pkg)  # not the digest of a script: rule
+    src = script.read_text()
+    script.write_text(src + "X = 1\n")
+    assert digest() != before
+    script.write_text(src + "# a comment\n")
+    assert digest() == before
+    f = pkg / "jobs" / "run.py"
+    f.write_text(f.read_text().replace("_MAX_TEXT = 100_000", "_MAX_TEXT = 90_000"))
+    assert digest() != before

@@ -13,6 +13,7 @@ from ecomotion.jobs.config import config_problem, station_problem
 from ecomotion.jobs import layout
 from ecomotion.jobs.bytecode import write_bytecode
 from ecomotion.jobs.code import code_store, track_library_code
+from ecomotion.jobs.run import command as run_script, python_first_on_path, run_params
 from ecomotion.jobs import params as job_params
 from ecomotion.station.line import line_path, load_line
 from ecomotion.station.schema import station_path
@@ -89,6 +90,9 @@ wildcard_constraints:
 
 
 PATHS = layout.PATHS
+
+
+python_first_on_path()  # the python of run_script's commands is this process's (ecomotion.jobs.run)
 
 
 def _lines():

@@ -11,7 +11,7 @@ rule solve_ocp:
         iterations=PATHS["solve_ocp"]["iterations"],
         summary=PATHS["solve_ocp"]["summary"],
     params:
-        ocp=ocp_params,
+        **run_params(ocp=ocp_params),
     log:
         PATHS["solve_ocp"]["log"],
     threads: 1
@@ -20,8 +20,8 @@ rule solve_ocp:
         runtime=30,
     conda:
         "../envs/ecomotion.yaml"
-    script:
-        "../scripts/solve_ocp.py"
+    shell:
+        run_script("solve_ocp")
 
 
 rule collect_ocp:

@@ -8,7 +8,7 @@ rule plan_path:
         path=PATHS["plan_path"]["path"],
         stats=PATHS["plan_path"]["stats"],
     params:
-        segment=plan_params,
+        **run_params(segment=plan_params),
     log:
         PATHS["plan_path"]["log"],
     threads: 1
@@ -17,8 +17,8 @@ rule plan_path:
         runtime=10,
     conda:
         "../envs/ecomotion.yaml"
-    script:
-        "../scripts/plan_path.py"
+    shell:
+        run_script("plan_path")
 
 
 rule collect_plans:

@@ -354,7 +354,7 @@ rule solve_takt_point:
         iterations=PATHS["solve_takt_point"]["iterations"],
         summary=PATHS["solve_takt_point"]["summary"],
     params:
-        point=takt_point_params,
+        **run_params(point=takt_point_params),
     log:
         PATHS["solve_takt_point"]["log"],
     threads: 1
@@ -363,8 +363,8 @@ rule solve_takt_point:
         runtime=30,
     conda:
         "../envs/ecomotion.yaml"
-    script:
-        "../scripts/solve_takt_point.py"
+    shell:
+        run_script("solve_takt_point")
 
 
 rule collect_takt_points:

@@ -12,7 +12,7 @@ rule sweep_pair:
         stats=PATHS["sweep_pair"]["stats"],
         pair=PATHS["sweep_pair"]["pair"],
     params:
-        pair=pair_params,
+        **run_params(pair=pair_params),
     log:
         PATHS["sweep_pair"]["log"],
     threads: 1
@@ -21,8 +21,8 @@ rule sweep_pair:
         runtime=15,
     conda:
         "../envs/ecomotion.yaml"
-    script:
-        "../scripts/sweep_pair.py"
+    shell:
+        run_script("sweep_pair")
 
 
 checkpoint order_welds:
@@ -60,7 +60,7 @@ rule order_path:
         path=PATHS["order_path"]["path"],
         stats=PATHS["order_path"]["stats"],
     params:
-        index=lambda wc: int(wc.segment[3:]),
+        **run_params(index=lambda wc: int(wc.segment[3:])),
     log:
         PATHS["order_path"]["log"],
     threads: 1
@@ -69,5 +69,5 @@ rule order_path:
         runtime=5,
     conda:
         "../envs/ecomotion.yaml"
-    script:
-        "../scripts/order_path.py"
+    shell:
+        run_script("order_path")

@@ -10,7 +10,7 @@ rule tune_velocity:
         trajectory=PATHS["tune_velocity"]["trajectory"],
         summary=PATHS["tune_velocity"]["summary"],
     params:
-        timing=timing_params,
+        **run_params(timing=timing_params),
     log:
         PATHS["tune_velocity"]["log"],
     threads: 1
@@ -19,8 +19,8 @@ rule tune_velocity:
         runtime=10,
     conda:
         "../envs/ecomotion.yaml"
-    script:
-        "../scripts/tune_velocity.py"
+    shell:
+        run_script("tune_velocity")
 
 
 rule collect_tuning:

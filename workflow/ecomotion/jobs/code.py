@@ -20,6 +20,7 @@ from functools import lru_cache
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1]  # the ecomotion package
+RUNNER = "jobs.run"  # the module that runs a shell rule's script (.run), in the package
 _FORMAT = b"code-2\0"  # the cached records' format (their imports: every candidate name, not resolved)
 
 
@@ -122,13 +123,14 @@ def _modules(package: Path) -> dict[str, Path]:
 
 
 def closure(script: str | Path, package: Path = PACKAGE, cache: Path | None = None,
-            modules: dict[str, Path] | None = None) -> list[str]:
+            modules: dict[str, Path] | None = None, also: tuple[str, ...] = ()) -> list[str]:
     """The package's modules a script runs (sorted names): its imports, followed transitively.
-    ``modules``: :func:`_modules` of the package, if already taken."""
+    ``modules``: :func:`_modules` of the package, if already taken; ``also``: modules that run with it
+    (dotted names: their packages and imports are followed too)."""
     modules = _modules(package) if modules is None else modules
     _, todo = _parsed(Path(script).resolve(), package, cache)
     seen: set[str] = set()
-    todo = set(todo)
+    todo = set(todo) | {".".join(m.split(".")[:k]) for m in also for k in range(1, m.count(".") + 2)}
     while todo:
         m = todo.pop()
         f = modules.get(m)
@@ -140,13 +142,18 @@ def closure(script: str | Path, package: Path = PACKAGE, cache: Path | None = No
 
 
 def library_digest(script: str | Path, package: Path = PACKAGE, cache: Path | None = None,
-                   modules: dict[str, Path] | None = None) -> str:
+                   modules: dict[str, Path] | None = None, run: bool = False) -> str:
     """A digest (16 hex digits) of the code of every package module ``script`` runs (:func:`closure`);
-    ``cache``: a folder for the modules' parsed records (:func:`_parsed`)."""
+    ``cache``: a folder for the modules' parsed records (:func:`_parsed`). ``run``: the script is run by
+    :mod:`.run` (a shell rule, which Snakemake does not rerun when the script changes): the digest also
+    covers the script's own code and the runner's modules."""
     modules = _modules(package) if modules is None else modules
     h = hashlib.sha256()
-    for m in closure(script, package, cache, modules):
+    also = (f"{package.name}.{RUNNER}",) if run else ()
+    for m in closure(script, package, cache, modules, also):
         h.update(m.encode() + b"\0" + _parsed(modules[m], package, cache)[0].encode() + b"\0")
+    if run:
+        h.update(b"__script__\0" + _parsed(Path(script).resolve(), package, cache)[0].encode())
     return h.hexdigest()[:16]
 
 
@@ -160,10 +167,17 @@ def code_store() -> Path:
 
 
 def track_library_code(rules, cache: Path | None = None) -> None:
-    """Give every Snakemake rule with a script the param ``library``: :func:`library_digest` of its script,
-    so that an edit of a module reruns exactly the jobs that run it (called once the rules are defined)."""
+    """Give every Snakemake rule with a script (``script:``, or a shell command of :mod:`.run`) the param
+    ``library``: :func:`library_digest` of its script, so that an edit of a module reruns exactly the jobs
+    that run it (called once the rules are defined)."""
+    from .run import script_of
+
     modules = _modules(PACKAGE)
     for r in rules:
-        if r.script and "library" not in r.params._names:
+        if "library" in r.params._names:
+            continue
+        if r.script:
             script = r.basedir.join(r.script).get_path_or_uri(secret_free=True)
             r.set_params(library=library_digest(script, cache=cache, modules=modules))
+        elif (script := script_of(r.shellcmd)) is not None:
+            r.set_params(library=library_digest(script, cache=cache, modules=modules, run=True))
