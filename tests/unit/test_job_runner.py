@@ -124,3 +124,17 @@ def test_the_python_of_the_command_is_this_processs(monkeypatch):
     run.python_first_on_path()
     run.python_first_on_path()
     assert os.environ["PATH"] == f"{folder}:/usr/bin:/bin"
+
+
+def test_a_profiled_job_keeps_its_profile(tmp_path):
+    """The runner skips the interpreter's teardown, except under a profiler, which writes at its exit."""
+    p = run.run_params()
+    texts = (p["files"](None, files([]), OutputFiles([])), p["job"](None))
+    (tmp_path / "probe.py").write_text("x = sum(range(1000))\n")
+    r = subprocess.run([sys.executable, "-m", "cProfile", "-o", str(tmp_path / "job.prof"), "-m", "ecomotion.jobs.run",
+                        str(tmp_path / "probe.py"), "1", str(tmp_path / "j.log"), *texts],
+                       cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    import pstats
+
+    assert pstats.Stats(str(tmp_path / "job.prof")).total_calls > 0

@@ -120,7 +120,8 @@ def main(argv: list[str]) -> None:
 
     job = job_object(files, params, log, int(threads))
     runpy.run_path(str(path), init_globals={"snakemake": job}, run_name="__main__")
-    _exit_now()
+    if sys.getprofile() is None and sys.gettrace() is None:  # a profiler or a coverage tool writes at its exit
+        _exit_now()
 
 
 def _exit_now() -> None:
