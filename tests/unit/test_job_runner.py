@@ -126,8 +126,18 @@ def test_the_python_of_the_command_is_this_processs(monkeypatch):
     assert os.environ["PATH"] == f"{folder}:/usr/bin:/bin"
 
 
+def test_a_jobs_log_ends_with_its_resources_line(tmp_path):
+    """The job's log (jobs/log.py) gets its last line at the process's exit, as in a script: job."""
+    p = run.run_params()
+    texts = (p["files"](None, files([]), OutputFiles([])), p["job"](None))
+    r = runner(tmp_path, "from ecomotion.jobs.log import start_log\nstart_log(snakemake.log[0])\nprint('work')\n", texts)
+    assert r.returncode == 0, r.stderr
+    lines = (tmp_path / "j.log").read_text().splitlines()
+    assert "work" in lines and " INFO resources: wall " in lines[-1], lines
+
+
 def test_a_profiled_job_keeps_its_profile(tmp_path):
-    """The runner skips the interpreter's teardown, except under a profiler, which writes at its exit."""
+    """A job's command under cProfile (docs/workflow.md) writes its profile."""
     p = run.run_params()
     texts = (p["files"](None, files([]), OutputFiles([])), p["job"](None))
     (tmp_path / "probe.py").write_text("x = sum(range(1000))\n")

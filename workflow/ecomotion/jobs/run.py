@@ -120,22 +120,6 @@ def main(argv: list[str]) -> None:
 
     job = job_object(files, params, log, int(threads))
     runpy.run_path(str(path), init_globals={"snakemake": job}, run_name="__main__")
-    if sys.getprofile() is None and sys.gettrace() is None:  # a profiler or a coverage tool writes at its exit
-        _exit_now()
-
-
-def _exit_now() -> None:
-    """End a job whose script returned: its outputs are written and closed, its log and streams are flushed
-    here, and the interpreter's teardown of every module the job loaded (about 0.02 s of CPU, and nothing a
-    job's result depends on) is skipped. A script that raised does not come here: Python prints its
-    traceback and exits with 1, as before."""
-    import logging
-    import os
-
-    logging.shutdown()
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(0)
 
 
 if __name__ == "__main__":
