@@ -20,7 +20,7 @@ Prints the medians of ``--repeat`` processes: the process's CPU time (user + sys
 other runs inflates less than the median) and its wall time; and per phase the CPU time
 inside the process (``time.process_time``): the interpreter's start with Snakemake's preamble, the
 script's imports, its loading, its writing, and its exit (the rest: the interpreter's shutdown, which
-grows with the modules loaded; the runner skips it). The first rows are the floor that no script of
+grows with the modules loaded). The first rows are the floor that no script of
 ours can go below: the interpreter alone, with the preamble (or the runner), and with the libraries a
 segment job needs (numpy, pinocchio, coal, pyarrow; plus its step's solver library).
 
