@@ -100,9 +100,14 @@ def concurrency(timeline: list[dict]) -> list[tuple[int, float]]:
     return sorted(spent.items())
 
 
-def run(tree: Path, config: dict | None, cores: int, report: bool) -> dict:
+def run(tree: Path, config: dict | None, cores: int, report: bool, keep: Path | None = None) -> dict:
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
+        if keep:  # the run's project folder kept for a look afterwards (--keep): the same run, elsewhere
+            if keep.exists():
+                sys.exit(f"--keep: {keep} exists; give a new folder")
+            keep.mkdir(parents=True)
+            d = keep.resolve()
         for item in ("Snakefile", "workflow", "config", "stations", "profiles"):
             src = tree / item
             if src.exists():
@@ -151,6 +156,7 @@ def main():
     ap.add_argument("--report", action="store_true", help="also time snakemake --report, as make run does")
     ap.add_argument("--json", type=Path, default=None, help="write the numbers to this file")
     ap.add_argument("--analyze", type=Path, default=None, help="no run: the per-rule table of a project that ran")
+    ap.add_argument("--keep", type=Path, default=None, help="run in this new folder and keep it (for --analyze, profiles)")
     a = ap.parse_args()
     if a.analyze:
         jobs, per = per_rule(a.analyze)
@@ -169,7 +175,7 @@ def main():
         if a.ce:
             bench["energy_weights"] = a.ce
         config = {"stations": [a.station or "stud_welding"], "run_scenarios": ["bench"], "scenarios": {"bench": bench}}
-    out = run(a.tree.resolve(), config, a.cores, a.report)
+    out = run(a.tree.resolve(), config, a.cores, a.report, a.keep)
     print(f"tree {out['tree']}: {out['jobs']} jobs, --cores {a.cores}")
     print(f"wall of the run (cold): {out['wall_s']:.1f} s" +
           (f", of snakemake --report: {out['report_wall_s']:.1f} s" if "report_wall_s" in out else ""))

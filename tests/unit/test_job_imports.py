@@ -33,6 +33,7 @@ FORBIDDEN = {
     "collect_tables": SOLVERS | {"pandas", "pinocchio", "coal", "matplotlib"},
     "collect_takt_points": SOLVERS | {"pandas", "pinocchio", "coal", "matplotlib"},
     "report_station": SOLVERS | {"matplotlib", "coal"},
+    "page_station": SOLVERS | {"matplotlib", "pinocchio", "coal"},
     "summarize_stations": SOLVERS | {"matplotlib", "pinocchio", "coal"},
     "report_line": SOLVERS,
     "report_takt": {"casadi", "ompl", "clarabel", "matplotlib", "pinocchio", "coal"},

@@ -41,11 +41,13 @@ def copy_project(dst: Path, stations=("tiny",)) -> Path:
 
 
 def station_tables(station: str, scenario: str = "base") -> list[str]:
-    """report_station's outputs for one station: asking for them makes every table of the station (report_station
-    reads every plan, timing, optimisation, approach move and robot program of it) and none of the figures,
-    exports, playback and tracking that the default target adds (most of a tiny run's job CPU)."""
+    """report_station's outputs and the station page for one station: asking for them makes every table of the
+    station (report_station reads every plan, timing, optimisation and approach move of it, page_station every
+    robot program) and none of the figures, exports, playback and tracking that the default target adds (most of
+    a tiny run's job CPU)."""
     wc = {"station": station, "scenario": scenario}
-    return [t.format(**wc) for k, t in PATHS["report_station"].items() if k != "log"]
+    return ([t.format(**wc) for k, t in PATHS["report_station"].items() if k != "log"]
+            + [PATHS["page_station"]["html"].format(**wc)])
 
 
 def clone_run(src: Path, dst: Path) -> Path:

@@ -61,7 +61,7 @@ def test_the_station_runs_on_the_optimised_order_with_the_pairs_paths(sequence_r
     text = out(sequence_run, "report_station", "comparison").read_text()
     assert "given: home left right middle home" in text
     assert f"optimised: home {' '.join(record['order'])} home" in text
-    page = out(sequence_run, "report_station", "html").read_text()  # the review report's station page
+    page = out(sequence_run, "page_station", "html").read_text()  # the review report's station page
     assert "Weld order" in page and "left right middle" in page and " ".join(record["order"]) in page
 
 

@@ -39,15 +39,16 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]  # the venv's interpreter; the p
 PROFILE = ["--executor", "slurm", "--profile", "profiles/slurm", "--slurm-init-seconds-before-status-checks", "2"]
 TINY = {"station": "tiny", "scenario": "base"}
 SEQ = {"station": "tiny_sequence", "scenario": "base"}
-#: the tiny station's tables (report_station makes all five of its outputs) and its Pareto plot (one SLURM job
-#: with them: the profile's group station_tables); tiny_sequence's weld order
+#: the tiny station's tables (report_station makes all four of its outputs) and its Pareto plot (one SLURM job
+#: with them: the profile's group station_tables), its station page (the robot programs' replays);
+#: tiny_sequence's weld order
 TARGETS = [PATHS["report_station"]["comparison"].format(**TINY), PATHS["plot_pareto"]["png"].format(**TINY),
-           PATHS["order_welds"]["order"].format(**SEQ)]
+           PATHS["page_station"]["html"].format(**TINY), PATHS["order_welds"]["order"].format(**SEQ)]
 #: the SLURM jobs of TARGETS, by rule (a group by its name and rules): the tiny station's 3 segments at 2
-#: weights, its approach moves, 3 collections and 2 robot programs, its tables with the Pareto plot (22);
-#: 4 x 3 ordered weld pairs (home included) and the order of tiny_sequence (13)
+#: weights, its approach moves, 3 collections and 2 robot programs, its tables with the Pareto plot, its
+#: page (23); 4 x 3 ordered weld pairs (home included) and the order of tiny_sequence (13)
 JOBS = {"approach_moves": 1, "plan_path": 3, "collect_plans": 1, "tune_velocity": 6, "collect_tuning": 1,
-        "solve_ocp": 6, "collect_ocp": 1, "export_program": 2,
+        "solve_ocp": 6, "collect_ocp": 1, "export_program": 2, "page_station": 1,
         "group_station_tables_plot_pareto_report_station": 1, "sweep_pair": 12, "order_welds": 1}
 #: the environment of the session without the SLURM_CONF=/dev/null that tests/conftest.py sets for local runs
 ENV = {k: v for k, v in os.environ.items()

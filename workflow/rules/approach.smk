@@ -11,6 +11,7 @@ rule approach_moves:
         moves=lambda wc: job_params.approach_params(prepared_of(wc)),  # the whole definition: welds, settings
     log:
         PATHS["approach_moves"]["log"],
+    priority: PRIORITY_LONG
     threads: 1
     resources:
         mem_mb=500,

@@ -29,6 +29,17 @@ def _check_config():
         sys.exit(f"ecomotion: config: {problem}")
 
 
+# The order among ready jobs (the greedy scheduler takes the highest priority first, then the largest
+# inputs): the small jobs on the way to a long one first (the collections, the station tables and the takt
+# allocation that program_takt waits for), then the long single jobs, longest first (30-45 s each at
+# stud_welding: the programs, the tracking, the approach moves; 10-20 s: the segment figures), so that these
+# start as soon as they can and run side by side, not alone at the end after the short ones
+# (docs/performance.md, "The run's last minute").
+PRIORITY_CHAIN = 100
+PRIORITY_LONG = 50
+PRIORITY_MEDIUM = 20
+
+
 _check_config()
 validate(config, "../schemas/config.schema.yaml", set_default=True)
 # Every job imports the package: its bytecode is written here, once, not compiled by each job

@@ -193,7 +193,8 @@ def report_targets():
     out = [PATHS["summarize_stations"]["table"]]
     for station, scenario in STATIONS:
         wc = {"station": station, "scenario": scenario}
-        out += [PATHS["report_station"]["comparison"].format(**wc), PATHS["plot_pareto"]["png"].format(**wc),
+        out += [PATHS["report_station"]["comparison"].format(**wc), PATHS["page_station"]["html"].format(**wc),
+                PATHS["plot_pareto"]["png"].format(**wc),
                 PATHS["report_takt"]["table"].format(**wc),
                 *takt_exports(wc).values(),
                 PATHS["prepare_station"]["station"].format(**wc)]
@@ -279,7 +280,7 @@ def review_station(station, scenario):
     return {"station": station, "scenario": scenario, "description": p.description,
             "dynamics": p.settings["dynamics"], "clearance_m": float(p.settings["clearance_m"]),
             "objective": p.settings["objective"],
-            "links": {"station_html": PATHS["report_station"]["html"].format(**wc),
+            "links": {"station_html": PATHS["page_station"]["html"].format(**wc),
                       "comparison": PATHS["report_station"]["comparison"].format(**wc),
                       "cspace": PATHS["plot_cspace"]["png"].format(**wc) if p.nq == 2 else "",
                       "rate_limit": PATHS["plot_rate_limit"]["png"].format(**wc) if rate else "",

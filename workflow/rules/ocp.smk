@@ -33,6 +33,7 @@ rule collect_ocp:
         table=PATHS["collect_ocp"]["table"],
     log:
         PATHS["collect_ocp"]["log"],
+    priority: PRIORITY_CHAIN
     threads: 1
     resources:
         mem_mb=400,

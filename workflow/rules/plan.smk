@@ -30,6 +30,7 @@ rule collect_plans:
         table=PATHS["collect_plans"]["table"],
     log:
         PATHS["collect_plans"]["log"],
+    priority: PRIORITY_CHAIN
     threads: 1
     resources:
         mem_mb=400,

@@ -25,6 +25,7 @@ rule export_program:
         **{k: (lambda wc, k=k: program_params(wc)[k]) for k in ("formats", "locked_deg", "tool", "program")},
     log:
         PATHS["export_program"]["log"],
+    priority: PRIORITY_LONG
     threads: 1
     resources:
         mem_mb=1000,

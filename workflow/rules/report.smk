@@ -16,18 +16,14 @@ rule report_station:
         moves=PATHS["approach_moves"]["table"],
         trajectories=trajectory_files,
         sequence=order_inputs,
-        programs=program_files,
     output:
         segments=PATHS["report_station"]["segments"],
         station=PATHS["report_station"]["station"],
         pareto=PATHS["report_station"]["pareto"],
-        html=report(PATHS["report_station"]["html"], caption="../report/station_table.rst",
-                    category=REPORT_CATEGORY, subcategory="all weights", labels={"figure": "station tables"}),
         comparison=PATHS["report_station"]["comparison"],
     params:
         names=segment_names,
         station=lambda wc: f"{wc.station}/{wc.scenario}",
-        description=lambda wc: prepared_of(wc).description,
         motors=lambda wc: prepared_of(wc).motors,
         trajectory_keys=trajectory_keys,
         plant=lambda wc: prepared_of(wc).settings["plant"],
@@ -36,6 +32,7 @@ rule report_station:
         dynamics=lambda wc: prepared_of(wc).settings["dynamics"],
     log:
         PATHS["report_station"]["log"],
+    priority: PRIORITY_CHAIN
     threads: 1
     resources:
         mem_mb=500,
@@ -44,6 +41,39 @@ rule report_station:
         "../envs/ecomotion.yaml"
     script:
         "../scripts/report_station.py"
+
+
+# The station's page of every column: the tables above with the robot programs' replays, its own job so
+# that the tables, and the takt allocation made from them, need not wait for the programs.
+
+
+rule page_station:
+    message:
+        "Station page of {wildcards.station}/{wildcards.scenario}"
+    input:
+        segments=PATHS["report_station"]["segments"],
+        station=PATHS["report_station"]["station"],
+        pareto=PATHS["report_station"]["pareto"],
+        moves=PATHS["approach_moves"]["table"],
+        sequence=order_inputs,
+        programs=program_files,
+    output:
+        html=report(PATHS["page_station"]["html"], caption="../report/station_table.rst",
+                    category=REPORT_CATEGORY, subcategory="all weights", labels={"figure": "station tables"}),
+    params:
+        station=lambda wc: f"{wc.station}/{wc.scenario}",
+        description=lambda wc: prepared_of(wc).description,
+        dynamics=lambda wc: prepared_of(wc).settings["dynamics"],
+    log:
+        PATHS["page_station"]["log"],
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    conda:
+        "../envs/ecomotion.yaml"
+    script:
+        "../scripts/page_station.py"
 
 
 rule plot_pareto:
@@ -87,6 +117,7 @@ rule plot_segments:
         c_e=lambda wc: float(wc.ce),
     log:
         PATHS["plot_segments"]["log"],
+    priority: PRIORITY_MEDIUM
     threads: figure_threads  # the figures are drawn by this many processes
     resources:
         mem_mb=800,
@@ -331,6 +362,7 @@ checkpoint takt_gaps:
         refine=lambda wc: takt_refine(),
     log:
         PATHS["takt_gaps"]["log"],
+    priority: PRIORITY_CHAIN
     threads: 1
     resources:
         mem_mb=500,
@@ -357,6 +389,7 @@ rule solve_takt_point:
         **run_params(point=takt_point_params),
     log:
         PATHS["solve_takt_point"]["log"],
+    priority: PRIORITY_CHAIN
     threads: 1
     resources:
         mem_mb=1000,
@@ -376,6 +409,7 @@ rule collect_takt_points:
         table=PATHS["collect_takt_points"]["table"],
     log:
         PATHS["collect_takt_points"]["log"],
+    priority: PRIORITY_CHAIN
     threads: 1
     resources:
         mem_mb=400,
@@ -402,6 +436,7 @@ rule report_takt:
         takt=station_takt,
     log:
         PATHS["report_takt"]["log"],
+    priority: PRIORITY_CHAIN
     threads: 1
     resources:
         mem_mb=500,
@@ -460,6 +495,7 @@ rule program_takt:
         **{k: (lambda wc, k=k: program_params(wc)[k]) for k in ("formats", "locked_deg", "tool", "program")},
     log:
         PATHS["program_takt"]["log"],
+    priority: PRIORITY_LONG
     threads: 1
     resources:
         mem_mb=1000,

@@ -32,6 +32,7 @@ rule collect_tuning:
         table=PATHS["collect_tuning"]["table"],
     log:
         PATHS["collect_tuning"]["log"],
+    priority: PRIORITY_CHAIN
     threads: 1
     resources:
         mem_mb=400,

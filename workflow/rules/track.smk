@@ -14,6 +14,7 @@ rule track_trajectory:
         track=lambda wc: job_params.track_params(prepared_of(wc), float(wc.ce)),
     log:
         PATHS["track_trajectory"]["log"],
+    priority: PRIORITY_LONG
     threads: 1
     resources:
         mem_mb=1500,

@@ -46,8 +46,11 @@ PATHS = {
                   "log": RES + "/logs/solve_ocp/{segment}_ce{ce}.log"},
     "collect_ocp": {"table": RES + "/ocp_summary.parquet", "log": RES + "/logs/collect_ocp.log"},
     "report_station": {"segments": RES + "/report/segments.parquet", "station": RES + "/report/station.parquet",
-                       "pareto": RES + "/report/pareto.parquet", "html": RES + "/report/station.html",
+                       "pareto": RES + "/report/pareto.parquet",
                        "comparison": RES + "/report/comparison.txt", "log": RES + "/logs/report_station.log"},
+    # the station's page of every column, with its robot programs' replays: apart from the tables, so that the
+    # takt allocation (report_takt) and what follows it need not wait for the programs (export_program)
+    "page_station": {"html": RES + "/report/station.html", "log": RES + "/logs/page_station.log"},
     "report_takt": {"fronts": RES + "/report/takt_fronts.parquet", "table": RES + "/report/takt.parquet",
                     "text": RES + "/report/takt.txt", "log": RES + "/logs/report_takt.log"},
     # where the fronts are too coarse (config takt_refine): the points to solve (a checkpoint), each one a job
