@@ -433,6 +433,65 @@ def test_rapids_tolerance_is_its_interpolation_bound():
             assert bound > 100 * math.radians(1e-4)
 
 
+def _fit_problem(n: int, seed: int):
+    """A joint's fit of place_targets' form: H = B'B + mu I of a least-squares fit, the end row, a blend matrix."""
+    rng = np.random.default_rng(seed)
+    B = rng.normal(size=(5 * n, n))
+    H = B.T @ B + 0.1 * np.eye(n)
+    b = B.T @ rng.normal(size=5 * n)
+    e = np.full(n, 0.1)
+    e[0] = e[-1] = 0.075
+    G = np.zeros((n + 1, n))
+    G[np.arange(n), np.arange(n)] = 10.0
+    G[np.arange(1, n + 1), np.arange(n)] -= 10.0
+    return H, b, e, G
+
+
+def _kkt_optimal(H, b, A_eq, A_in, rhs_in, x, tol=1e-7) -> bool:
+    """x is the optimum of min x'Hx/2 - b'x s.t. A_eq x = const, A_in x <= rhs_in: the gradient is a combination
+    of the equality rows and the active rows with multipliers >= 0 (a least-squares fit of the multipliers)."""
+    active = A_in @ x >= rhs_in - 1e-8
+    C = np.vstack([A_eq, A_in[active]])
+    lam, *_ = np.linalg.lstsq(C.T, -(H @ x - b), rcond=None)
+    return np.linalg.norm(C.T @ lam + H @ x - b) < tol * max(1.0, np.linalg.norm(b)) and np.all(lam[len(A_eq):] > -tol)
+
+
+def test_a_joints_fit_within_the_plan_is_the_programmes_optimum_or_its_relaxation():
+    """_fit_joint: within feasible ranges the optimum (the KKT conditions; no worse than scipy's SLSQP, used before);
+    where the acceleration ranges leave no point, the optimum within the velocity range alone; where even that
+    leaves none, the free fit as given."""
+    from scipy.optimize import minimize
+
+    n = 8
+    H, b, e, G = _fit_problem(n, 0)
+    f = lambda x: 0.5 * x @ H @ x - b @ x  # noqa: E731
+    free = np.linalg.solve(np.block([[H, e[:, None]], [e[None, :], np.zeros((1, 1))]]), np.append(b, 0.3))[:n]
+    d = np.tile([0.3, -0.3], n // 2)  # a point of the end row away from the free fit (e @ d = 0) ...
+    d[[0, -1]] = 0.0
+    inside = free + d
+    v = (inside - 0.05, inside + 0.05)  # ... and ranges around it, which the free fit leaves: they bind
+    a = (G @ inside - 0.5, G @ inside + 0.5)
+    assert abs(e @ d) < 1e-12 and np.any(free < v[0]) and np.any(free > v[1])
+    x = rapid._fit_joint(H, b, e, 0.3, v, G, a, free)
+    A_in = np.vstack([-np.eye(n), np.eye(n), -G, G])
+    rhs_in = np.concatenate([-v[0], v[1], -a[0], a[1]])
+    assert abs(e @ x - 0.3) < 1e-9 and np.all(A_in @ x <= rhs_in + 1e-9)
+    assert _kkt_optimal(H, b, e[None, :], A_in, rhs_in, x)
+    ref = minimize(f, np.clip(free, *v), jac=lambda y: H @ y - b, method="SLSQP", bounds=list(zip(*v)),
+                   constraints=[{"type": "eq", "fun": lambda y: np.array([e @ y - 0.3])},
+                                {"type": "ineq", "fun": lambda y: rhs_in[2 * n:] - A_in[2 * n:] @ y}],
+                   options={"maxiter": 500, "ftol": 1e-14})
+    ref_feasible = abs(e @ ref.x - 0.3) < 1e-8 and np.all(A_in @ ref.x <= rhs_in + 1e-8)
+    assert f(x) <= f(ref.x) + 1e-9 or not ref_feasible  # SLSQP stops short here (a failed line search)
+    # acceleration ranges that no point meets (every blend window's acceleration above 1e3): velocity range alone
+    v = (inside - 0.15, inside + 0.15)
+    x2 = rapid._fit_joint(H, b, e, 0.3, v, G, (np.full(n + 1, 1e3), np.full(n + 1, 2e3)), free)
+    assert abs(e @ x2 - 0.3) < 1e-9 and np.all(x2 >= v[0] - 1e-9) and np.all(x2 <= v[1] + 1e-9)
+    assert _kkt_optimal(H, b, e[None, :], np.vstack([-np.eye(n), np.eye(n)]), np.concatenate([-v[0], v[1]]), x2)
+    # a velocity range that the end position cannot meet (every line velocity at most 0): the free fit
+    assert np.array_equal(rapid._fit_joint(H, b, e, 0.3, (v[0] - 10.0, np.zeros(n)), G, a, free), free)
+
+
 # -- coarsened programs that cut the corner over the wall are refused -----------------------------------
 def _coarsen_rapid(text: str, piece: int, keep: int) -> str:
     """Keep every ``keep``-th MoveAbsJ of one piece (and its last), each lasting the moves it replaces."""

@@ -133,7 +133,7 @@ def place_targets(traj, moves: int, within_plan: bool = False) -> tuple[np.ndarr
     within the plan's own range, each c_k within the planned velocities over its move and each blend's
     acceleration within the planned accelerations over its window (so that the replay keeps the plan's
     velocity limits and its torques stay near the plan's, at some cost in deviation; a quadratic
-    programme per joint, scipy's SLSQP, from the unconstrained fit)."""
+    programme per joint, :func:`_fit_joint`)."""
     if moves < 2:
         raise ValueError("RAPID: a piece needs at least two moves")
     from ..dynamics.motion import of_trajectory
@@ -162,10 +162,14 @@ def place_targets(traj, moves: int, within_plan: bool = False) -> tuple[np.ndarr
     return P, T
 
 
+#: Clarabel's settings for :func:`_fit_joint`: the targets are written to 1e-4 deg (1.7e-6 rad), the fit is
+#: solved far below that
+QP_SETTINGS = {"verbose": False, "tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12,
+               "tol_ktratio": 1e-10, "max_iter": 200}
+
+
 def _within(c, m, knots, T, moves, H, rhs, e, dq) -> None:
     """c (moves, n) moved, joint by joint, into the plan's range (:func:`place_targets`), in place."""
-    from scipy.optimize import minimize
-
     v_lo, v_hi, a_lo, a_hi = _envelopes(m, knots, T, moves)
     # blend window j's acceleration: (c_j - c_j-1) / width_j, with c_-1 = c_M = 0
     width = np.diff(knots)
@@ -181,17 +185,41 @@ def _within(c, m, knots, T, moves, H, rhs, e, dq) -> None:
         if np.all(c[:, i] >= v_lo[:, i] - tol) and np.all(c[:, i] <= v_hi[:, i] + tol) and \
                 np.all(acc >= a_lo[:, i] - tol) and np.all(acc <= a_hi[:, i] + tol):
             continue
-        b = rhs[:, i]
-        x0 = np.clip(c[:, i], v_lo[:, i], v_hi[:, i])
-        res = minimize(lambda x: 0.5 * x @ H @ x - b @ x, x0, jac=lambda x: H @ x - b, method="SLSQP",
-                       bounds=list(zip(v_lo[:, i], v_hi[:, i])),
-                       constraints=[{"type": "eq", "fun": lambda x: np.array([e @ x - dq[i]]),
-                                     "jac": lambda x: e[None, :]},
-                                    {"type": "ineq", "fun": lambda x: np.concatenate([G @ x - a_lo[:, i],
-                                                                                      a_hi[:, i] - G @ x]),
-                                     "jac": lambda x: np.vstack([G, -G])}],
-                       options={"maxiter": 200, "ftol": 1e-14})
-        c[:, i] = res.x
+        c[:, i] = _fit_joint(H, rhs[:, i], e, dq[i], (v_lo[:, i], v_hi[:, i]), G, (a_lo[:, i], a_hi[:, i]),
+                             c[:, i])
+
+
+def _fit_joint(H, b, e, dq, v, G, a, start) -> np.ndarray:
+    """The quadratic programme of one joint's line velocities x: min x'Hx/2 - b'x with e'x = dq, v[0] <= x <=
+    v[1] and a[0] <= G x <= a[1], by Clarabel (an interior-point method; the optimum to about 1e-12). Where the
+    ranges leave no x (the planned accelerations over the blend windows and the end position together; 3 % of
+    stud_welding's fits), the acceleration rows are dropped, and where the velocity range alone leaves none,
+    ``start`` (the free fit) is kept: the replay's check decides either way (scipy's SLSQP, used before, ended
+    such a programme at its iteration cap, at a point of no meaning)."""
+    n = len(b)
+    eye = np.eye(n)
+    for A, rhs in ((np.vstack([e[None, :], -eye, eye, -G, G]), np.concatenate([[dq], -v[0], v[1], -a[0], a[1]])),
+                   (np.vstack([e[None, :], -eye, eye]), np.concatenate([[dq], -v[0], v[1]]))):
+        x = _qp(H, b, A, rhs)
+        if x is not None:
+            return x
+    return np.asarray(start, float)
+
+
+def _qp(H, b, A, rhs) -> np.ndarray | None:
+    """min x'Hx/2 - b'x with the first row of A x = rhs an equality, the others A x <= rhs; None if Clarabel does
+    not report it solved (infeasible, or its iterations ran out)."""
+    import clarabel
+
+    from ..timing.rows import CscMatrix
+
+    settings = clarabel.DefaultSettings()
+    for key, value in QP_SETTINGS.items():
+        setattr(settings, key, value)
+    sol = clarabel.DefaultSolver(CscMatrix.of_dense(np.triu(H)), -np.asarray(b, float), CscMatrix.of_dense(A),
+                                 np.asarray(rhs, float), [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(len(rhs) - 1)],
+                                 settings).solve()
+    return np.asarray(sol.x, float) if str(sol.status) in ("Solved", "AlmostSolved") else None
 
 
 def interpolation_bound(traj, move_times) -> np.ndarray:

@@ -25,6 +25,15 @@ class CscMatrix:
     def zeros(cls, m: int, n: int) -> CscMatrix:
         return cls(np.zeros(0), np.zeros(0, np.int64), np.zeros(n + 1, np.int64), (m, n), True)
 
+    @classmethod
+    def of_dense(cls, M: np.ndarray) -> CscMatrix:
+        """The nonzeros of a dense matrix (m, n), column by column."""
+        M = np.asarray(M, float)
+        cols, rows = np.nonzero(M.T)  # column-major order: by column, then row
+        indptr = np.zeros(M.shape[1] + 1, np.int64)
+        np.cumsum(np.bincount(cols, minlength=M.shape[1]), out=indptr[1:])
+        return cls(M.T[cols, rows].copy(), rows.astype(np.int64), indptr, M.shape, True)
+
 
 class Rows:
     """COO triplets and right-hand sides of A x + s = b, appended block by block."""
