@@ -104,6 +104,28 @@ def test_motion_bound_holds_for_finite_motions(ball_cell):
 
 
 
+def test_the_batched_placements_are_pinocchios(ball_cell):
+    """_placements_many (every row's joint placements at once along the chain) equals pinocchio's oMi row by row,
+    and so does its fallback (pinocchio's forward kinematics per row, for joints the chain does not cover)."""
+    cm = ball_cell
+    assert cm._chain is not None  # the IRB 6640's revolute joints: the batched chain
+    rng = np.random.default_rng(5)
+    Q = rng.uniform(cm.robot.q_lower, cm.robot.q_upper, (200, cm.model.nq))
+    R, T = cm._placements_many(Q)
+    chain, cm._chain = cm._chain, None
+    try:
+        R0, T0 = cm._placements_many(Q)
+    finally:
+        cm._chain = chain
+    for i in range(0, len(Q), 17):
+        pin.forwardKinematics(cm.model, cm.data, Q[i])
+        for j in range(cm.model.njoints):
+            np.testing.assert_allclose(R[i, j], cm.data.oMi[j].rotation, rtol=0, atol=1e-14)
+            np.testing.assert_allclose(T[i, j], cm.data.oMi[j].translation, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(R0, R, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(T0, T, rtol=0, atol=1e-14)
+
+
 def test_step_bounds_of_a_path_are_each_steps_motion_bound(ball_cell):
     """The replay's batched bounds (weights_many, step_bounds) are those of weights, grown_weights and
     motion_bound step by step, in paths longer than one batch, and bound how far a point moves in a step."""
