@@ -141,6 +141,10 @@ def test_step_bounds_of_a_path_are_each_steps_motion_bound(ball_cell):
                       for i in range(len(Q) - 1)])
     np.testing.assert_allclose(b, steps, rtol=1e-12, atol=1e-15)
     assert cm.step_bounds(Q[:1]).shape == (0,)
+    V = np.diff(Q, axis=0)  # the bounds of many rows at once are each row's, to the last bit
+    grown = cm.grown_weights(W[:-1], V)
+    np.testing.assert_array_equal(grown, [cm.grown_weights(W[i], V[i]) for i in range(len(V))])
+    np.testing.assert_array_equal(cm.motion_bounds(grown, V), [cm.motion_bound(grown[i], V[i]) for i in range(len(V))])
     model, data = r.model, r.model.createData()
     pts = [(g, _support(g.geometry)[0]) for g in cm.robot_objs]
     for i in rng.choice(len(Q) - 1, 30, replace=False):  # along the straight step, not only at its end

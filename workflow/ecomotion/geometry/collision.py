@@ -362,6 +362,11 @@ class CollisionModel:
         V = np.abs(np.asarray(V, float))
         return float(np.sum((w + self._downstream(V)) * V))
 
+    def motion_bounds(self, w: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """:meth:`motion_bound` of every row of the lever arms ``w`` and joint travels ``V``, (rows,) [m]."""
+        V = np.abs(np.asarray(V, float))
+        return np.sum((w + self._downstream(V)) * V, axis=-1)
+
     def _downstream(self, V: np.ndarray) -> np.ndarray:
         """sum_{k>j} R_k V_k for every joint j, over the last axis of the joint travels V (>= 0)."""
         t = np.cumsum((self.R_global * V)[..., ::-1], axis=-1)[..., ::-1]

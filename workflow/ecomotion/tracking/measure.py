@@ -114,9 +114,8 @@ def tracked_clearance(cm, planned: Profile, times: np.ndarray, q: np.ndarray, q_
     K = len(q) - 1
     err = np.abs(q - q_ref[:len(q)])
     e = np.maximum(err[:-1], err[1:])
-    bound = np.array([planned.interval_min[k] - step_m
-                      - 2.0 * cm.motion_bound(cm.grown_weights(planned.weights[k], planned.travel[k]), e[k])
-                      for k in range(K)])
+    grown = cm.grown_weights(planned.weights[:K], planned.travel[:K])  # every interval's at once
+    bound = planned.interval_min[:K] - step_m - 2.0 * cm.motion_bounds(grown, e)
     order = np.argsort(bound, kind="stable")
     best, count = (np.inf, 0.0, ("", "")), 0
     track = cm.tracker()
