@@ -7,10 +7,10 @@ its motor data, a mesh post, one weld), runs Snakemake once on a copy of a finis
 * every table equals that of a clean run of the edited project in another folder (timings apart),
 * the segment jobs the edit does not affect did not rerun (and those it does, did).
 
-The edited run and its clean reference make the station's tables (TABLES: report_station reads every plan,
-timing, optimisation, approach move and robot program of the station), not the figures, exports, playback
-and tracking that the default target adds: no comparison reads those (they are not tables, or the clean run
-never made them), and they were most of the jobs. The finished run the edits start from (baseline) is the
+The edited run and its clean reference make the station's tables and page (TABLES: report_station reads every
+plan, timing, optimisation and approach move of the station, page_station every robot program), not the figures,
+exports, playback and tracking that the default target adds: no comparison reads those (they are not tables, or
+the clean run never made them), and they were most of the jobs. The finished run the edits start from (baseline) is the
 default target's, so that test_nothing_is_listed_as_changed_after_a_run covers every rule; the mesh edit,
 which reruns every rule (the playback reads the mesh too), runs the default target, so that one test still
 checks that a run of every rule leaves nothing to do.
@@ -33,7 +33,7 @@ WC = {"station": "tiny_edit", "scenario": "base"}
 #: what the edited and the clean runs make: every table of the station (its figures and exports need the same
 #: jobs and more)
 TABLES = [PATHS["report_station"]["station"].format(**WC), PATHS["report_station"]["segments"].format(**WC),
-          PATHS["approach_moves"]["table"].format(**WC)]
+          PATHS["approach_moves"]["table"].format(**WC), PATHS["page_station"]["html"].format(**WC)]
 
 
 def n_tables(weights: int) -> int:

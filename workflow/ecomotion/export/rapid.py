@@ -216,9 +216,9 @@ def _qp(H, b, A, rhs) -> np.ndarray | None:
     settings = clarabel.DefaultSettings()
     for key, value in QP_SETTINGS.items():
         setattr(settings, key, value)
+    cones = [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(len(rhs) - 1)]
     sol = clarabel.DefaultSolver(CscMatrix.of_dense(np.triu(H)), -np.asarray(b, float), CscMatrix.of_dense(A),
-                                 np.asarray(rhs, float), [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(len(rhs) - 1)],
-                                 settings).solve()
+                                 np.asarray(rhs, float), cones, settings).solve()
     return np.asarray(sol.x, float) if str(sol.status) in ("Solved", "AlmostSolved") else None
 
 

@@ -45,7 +45,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..robot.bodies import Body
-from ..robot.joints import chain_bound
+from ..robot.joints import chain_bound, fk_chain, placements_many
 from ..robot.robot import Robot
 
 
@@ -174,7 +174,7 @@ class CollisionModel:
         self._revolute = np.array(self._revolute)
         self._down = np.array([self._jnt >= jid for jid in range(1, self.model.njoints)])  # serial chain
         self._jids = np.unique(self._jnt)
-        self._chain = self._fk_chain()
+        self._chain = fk_chain(self.model)
         self.R_global = self._global_radii()
         self._init_bounds()
 
@@ -284,48 +284,9 @@ class CollisionModel:
         w = np.where(self._down.T[None], dist, 0.0).max(axis=1)
         return np.where(self._revolute[None], w, 1.0)
 
-    def _fk_chain(self) -> list | None:
-        """Per joint 1..n: (parent, placement rotation, translation, axis, revolute, q index) for
-        :meth:`_placements_many`; None where a joint is not a one-coordinate revolute or prismatic one (then
-        pinocchio's forward kinematics row by row)."""
-        out = []
-        for jid in range(1, self.model.njoints):
-            jm = self.model.joints[jid]
-            S = jm.shortname()
-            if jm.nq != 1 or jm.nv != 1 or not S.startswith(("JointModelR", "JointModelP")) or "RUB" in S:
-                return None
-            M = self.model.jointPlacements[jid]
-            out.append((int(self.model.parents[jid]), np.array(M.rotation), np.array(M.translation),
-                        self._axes[jid - 1], bool(self._revolute[jid - 1]), int(jm.idx_q)))
-        return out
-
     def _placements_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The joints' world placements of every row of Q: rotations (rows, njoints, 3, 3), origins (rows,
-        njoints, 3); pinocchio's oMi, computed for all rows at once along the chain (Rodrigues' formula for a
-        revolute joint's motion; equal to pinocchio's to about 1e-15, tests/unit/test_collision.py)."""
-        N = len(Q)
-        R = np.empty((N, self.model.njoints, 3, 3))
-        T = np.empty((N, self.model.njoints, 3))
-        if self._chain is None:
-            for i, q in enumerate(Q):
-                pin.forwardKinematics(self.model, self.data, q)
-                for j, m in enumerate(self.data.oMi.tolist()):
-                    R[i, j], T[i, j] = m.rotation, m.translation
-            return R, T
-        R[:, 0], T[:, 0] = np.eye(3), 0.0
-        for jid, (parent, Rpl, tpl, axis, revolute, iq) in enumerate(self._chain, start=1):
-            q = Q[:, iq]
-            Rp, Tp = R[:, parent], T[:, parent]
-            base = np.matmul(Rp, Rpl)  # the joint's frame at q = 0
-            T[:, jid] = np.matmul(Rp, tpl) + Tp
-            if revolute:  # Rodrigues: I + sin K + (1 - cos) K^2, K the axis' cross-product matrix
-                K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-                Rq = np.eye(3) + np.sin(q)[:, None, None] * K + (1.0 - np.cos(q))[:, None, None] * (K @ K)
-                R[:, jid] = np.matmul(base, Rq)
-            else:
-                R[:, jid] = base
-                T[:, jid] += np.matmul(base, axis) * q[:, None]
-        return R, T
+        """The joints' world placements of every row of Q (:func:`~ecomotion.robot.joints.placements_many`)."""
+        return placements_many(self.model, self.data, self._chain, Q)
 
     def step_bounds(self, Q: np.ndarray) -> np.ndarray:
         """How far any robot point can move between consecutive rows of Q, (len(Q) - 1,) [m]: for each step,
