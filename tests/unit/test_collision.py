@@ -10,6 +10,7 @@ from dense_clearance import dense_path_clearance, dense_trajectory_clearance
 from ecomotion.dynamics.trajectory import MidpointTrajectory
 from ecomotion.geometry.certificate import certify_trajectory
 from ecomotion.geometry.collision import CollisionModel, _support
+from ecomotion.robot.joints import placements_many
 from ecomotion.robot.robot import build_robot
 from ecomotion.station.environment import build_environment
 from ecomotion.station.schema import read_station_file
@@ -105,18 +106,14 @@ def test_motion_bound_holds_for_finite_motions(ball_cell):
 
 
 def test_the_batched_placements_are_pinocchios(ball_cell):
-    """_placements_many (every row's joint placements at once along the chain) equals pinocchio's oMi row by row,
+    """placements_many (every row's joint placements at once along the chain) equals pinocchio's oMi row by row,
     and so does its fallback (pinocchio's forward kinematics per row, for joints the chain does not cover)."""
     cm = ball_cell
     assert cm._chain is not None  # the IRB 6640's revolute joints: the batched chain
     rng = np.random.default_rng(5)
     Q = rng.uniform(cm.robot.q_lower, cm.robot.q_upper, (200, cm.model.nq))
-    R, T = cm._placements_many(Q)
-    chain, cm._chain = cm._chain, None
-    try:
-        R0, T0 = cm._placements_many(Q)
-    finally:
-        cm._chain = chain
+    R, T = placements_many(cm.model, cm.data, cm._chain, Q)
+    R0, T0 = placements_many(cm.model, cm.data, None, Q)
     for i in range(0, len(Q), 17):
         pin.forwardKinematics(cm.model, cm.data, Q[i])
         for j in range(cm.model.njoints):

@@ -197,10 +197,10 @@ def _fit_joint(H, b, e, dq, v, G, a, start) -> np.ndarray:
     ``start`` (the free fit) is kept: the replay's check decides either way (scipy's SLSQP, used before, ended
     such a programme at its iteration cap, at a point of no meaning)."""
     n = len(b)
-    eye = np.eye(n)
-    for A, rhs in ((np.vstack([e[None, :], -eye, eye, -G, G]), np.concatenate([[dq], -v[0], v[1], -a[0], a[1]])),
-                   (np.vstack([e[None, :], -eye, eye]), np.concatenate([[dq], -v[0], v[1]]))):
-        x = _qp(H, b, A, rhs)
+    A = np.vstack([e[None, :], -np.eye(n), np.eye(n), -G, G])  # the end row, the velocities', the accelerations'
+    rhs = np.concatenate([[dq], -v[0], v[1], -a[0], a[1]])
+    for rows in (len(rhs), 1 + 2 * n):  # every row; without the accelerations'
+        x = _qp(H, b, A[:rows], rhs[:rows])
         if x is not None:
             return x
     return np.asarray(start, float)

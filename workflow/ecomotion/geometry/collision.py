@@ -270,7 +270,7 @@ class CollisionModel:
         Q = np.atleast_2d(np.asarray(Q, float))
         if len(Q) > _ROWS_AT_ONCE:  # a few (rows, points, n) arrays at a time: memory stays ~10 MB each
             return np.vstack([self.weights_many(Q[i:i + _ROWS_AT_ONCE]) for i in range(0, len(Q), _ROWS_AT_ONCE)])
-        R, T = self._placements_many(Q)
+        R, T = placements_many(self.model, self.data, self._chain, Q)
         world = np.empty((len(Q), len(self._pts), 3))  # the points in the world, by the joint they move with
         for j in np.unique(self._jnt):
             idx = np.nonzero(self._jnt == j)[0]
@@ -283,10 +283,6 @@ class CollisionModel:
         dist = np.sqrt(np.maximum(rr - ar * ar, 0.0)) + self._rad[None, :, None]
         w = np.where(self._down.T[None], dist, 0.0).max(axis=1)
         return np.where(self._revolute[None], w, 1.0)
-
-    def _placements_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The joints' world placements of every row of Q (:func:`~ecomotion.robot.joints.placements_many`)."""
-        return placements_many(self.model, self.data, self._chain, Q)
 
     def step_bounds(self, Q: np.ndarray) -> np.ndarray:
         """How far any robot point can move between consecutive rows of Q, (len(Q) - 1,) [m]: for each step,
