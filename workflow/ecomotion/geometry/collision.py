@@ -45,7 +45,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..robot.bodies import Body
-from ..robot.joints import chain_bound, fk_chain, placements_many
+from ..robot.joints import chain_bound, fk_chain, joint_axis, placements_many
 from ..robot.robot import Robot
 
 
@@ -162,16 +162,9 @@ class CollisionModel:
         self._rad = np.concatenate(rad)
         self._jnt = np.concatenate(jnt)
         self.n = self.model.nv
-        self._axes, self._revolute = [], []
-        for jid in range(1, self.model.njoints):
-            S = self.model.joints[jid].shortname()
-            self._revolute.append(S.startswith("JointModelR"))
-            ax = {"X": [1, 0, 0], "Y": [0, 1, 0], "Z": [0, 0, 1]}.get(S[-1])
-            if ax is None:
-                ax = self.model.joints[jid].extract().axis
-            self._axes.append(np.asarray(ax, float))
-        self._axes = np.array(self._axes)
-        self._revolute = np.array(self._revolute)
+        joints = range(1, self.model.njoints)
+        self._axes = np.array([joint_axis(self.model, jid) for jid in joints])
+        self._revolute = np.array([self.model.joints[jid].shortname().startswith("JointModelR") for jid in joints])
         self._down = np.array([self._jnt >= jid for jid in range(1, self.model.njoints)])  # serial chain
         self._jids = np.unique(self._jnt)
         self._chain = fk_chain(self.model)

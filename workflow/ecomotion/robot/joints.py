@@ -32,6 +32,12 @@ def chain_bound(model: pin.Model, k: int, j: int) -> float:
     return total
 
 
+def joint_axis(model: pin.Model, jid: int) -> np.ndarray:
+    """The unit axis of a one-axis joint in its own frame (RX/RY/RZ, PX/PY/PZ, or the unaligned joints' axis)."""
+    axis = {"X": [1.0, 0.0, 0.0], "Y": [0.0, 1.0, 0.0], "Z": [0.0, 0.0, 1.0]}.get(model.joints[jid].shortname()[-1])
+    return np.asarray(model.joints[jid].extract().axis if axis is None else axis, float)
+
+
 def fk_chain(model: pin.Model) -> list | None:
     """Per joint 1..n: (parent, placement rotation, translation, unit axis, revolute, q index) for
     :func:`placements_many`; None where a joint is not a one-coordinate revolute or prismatic one."""
@@ -40,13 +46,9 @@ def fk_chain(model: pin.Model) -> list | None:
         kind, jm = joint_kind(model, jid), model.joints[jid]
         if kind not in ("revolute", "prismatic") or jm.nq != 1 or jm.nv != 1:
             return None
-        S = jm.shortname()
-        axis = {"X": [1.0, 0.0, 0.0], "Y": [0.0, 1.0, 0.0], "Z": [0.0, 0.0, 1.0]}.get(S[-1])
-        if axis is None:  # an unaligned axis
-            axis = jm.extract().axis
         M = model.jointPlacements[jid]
         out.append((int(model.parents[jid]), np.array(M.rotation), np.array(M.translation),
-                    np.asarray(axis, float), kind == "revolute", int(jm.idx_q)))
+                    joint_axis(model, jid), kind == "revolute", int(jm.idx_q)))
     return out
 
 
