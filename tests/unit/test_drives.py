@@ -27,6 +27,7 @@ from ecomotion.dynamics.friction import (COULOMB_SMOOTHING_RAD_S, Friction, exac
                                          rnea_rows)
 from ecomotion.dynamics.objective import Objective, evaluate
 from ecomotion.dynamics.symbolic import inverse_dynamics
+from ecomotion.dynamics.torque_rate import gravity_rows
 from ecomotion.dynamics.trajectory import MidpointTrajectory
 from ecomotion.errors import StationError
 from ecomotion.ocp import OcpProblem, OcpSolver
@@ -303,6 +304,39 @@ def test_every_tangent_solve_meets_the_exact_torque_limits(two_joint_drives, mon
     assert once.solves == 1
     assert grid_feasible(grid, once.b, U_FRACTION * r.u_max, tol=1e-7)
     assert once.objective >= converged.objective * (1 - 1e-7)  # conservative: never better than the optimum
+    assert converged.status == "optimal" and once.status == "acceptable"  # the cap is not called the optimum
+
+
+def test_the_tangent_iteration_keeps_its_best_profile_and_stops_when_it_no_longer_descends(two_dof_default,
+                                                                                          monkeypatch):
+    """The rate rows' tangent iteration on a time-optimal piece: the profile returned is the best of all solves
+    (the objective of the exact torques), the iteration ends at the first solve that does not lower it by more
+    than SCP_TOL, and every solve's profile meets the exact torque limits."""
+    import ecomotion.timing.socp as socp
+    from ecomotion.timing.constraints import grid_cost, grid_feasible
+
+    st = two_dof_default
+    r = st.robot
+    qa, qb = st.home, st.welds[0]
+    grid = piece_grid(r.model, qa, qb, 40, r.qd_max, friction=r.friction)
+    holds = gravity_rows(r.model, np.vstack([qa, qb]))
+    term = socp.RateTerm(r.torque_rate.limits, holds[0], holds[1], np.asarray(r.model.armature, float).copy())
+    seen = []
+
+    def recorded(g, b, objective):
+        out = grid_cost(g, b, objective)
+        seen.append((out[1], b.copy()))
+        return out
+
+    monkeypatch.setattr(socp, "grid_cost", recorded)
+    sol = socp.solve_piece(grid, r.u_max, Objective(c_e=0.0), rate=term)
+    Js = np.array([J for J, _ in seen])
+    assert len(seen) == sol.solves - 1 >= 2  # the first solve is without the rate rows (the first tangents)
+    assert sol.objective == Js.min()
+    np.testing.assert_array_equal(sol.b, seen[int(np.argmin(Js))][1])
+    assert np.all(Js[1:-1] < np.minimum.accumulate(Js)[:-2] * (1 - socp.SCP_TOL))  # every solve but the last descends
+    assert sol.solves < socp.SCP_MAX_ITERATIONS and sol.status == "optimal"
+    assert all(grid_feasible(grid, b, r.u_max, tol=1e-7) for _, b in seen)
 
 
 def test_braking_clip_is_active_in_the_brute_force_case(two_joint_drives):

@@ -310,10 +310,14 @@ def _settings(options: dict) -> clarabel.DefaultSettings:
     return s
 
 
-#: the tangent iteration (viscous friction) stops when the objective of the exact torques changed by
-#: less than SCP_TOL relative (the solver's own tolerance: where the optimum is flat the profile may
-#: still wander within it) or sqrt(b) by less than SCP_TOL of the speed scale sqrt(b_scale) at every
-#: node; or after SCP_MAX_ITERATIONS solves. Every solve's profile meets the exact torque limits.
+#: the tangent iteration (viscous friction, the torque-rate rows) is a descent: every solve's profile meets the
+#: exact limits, and the last profile is a point of the next program. It stops at the first solve that lowers
+#: the objective of the exact torques by no more than SCP_TOL relative (measured on stud_welding's 176 approach
+#: pieces: after the second or third solve, J wanders by 1e-6 to 1e-4 relative from solve to solve, the rows'
+#: feasibility tolerance amplified where the rate rows hold the time-optimal profile, and never settles) or
+#: moves sqrt(b) by less than SCP_TOL of the speed scale sqrt(b_scale) at every node, and keeps the best
+#: profile it found. After SCP_MAX_ITERATIONS solves that still descend the piece is ``acceptable``, not
+#: ``optimal``.
 SCP_TOL = 1e-7
 SCP_MAX_ITERATIONS = 20
 
@@ -358,8 +362,8 @@ def solve_piece(grid: PieceGrid, u_max: np.ndarray, objective: Objective, bounds
     b0 (K+1,): with viscous friction or a rate limit, the first tangent points (e.g. the profile of
     the previous grid at these nodes); default: with a rate limit the solution without it, else
     b_scale at every interior node. The tangent iteration then repeats the solve at the last profile
-    until it moves by less than :data:`SCP_TOL`; every solve's profile meets the exact limits (the
-    rows are inner approximations, exact at their tangent points). ``rate``: the torque-rate limit
+    until it no longer descends (:data:`SCP_TOL`) and keeps the best profile; every solve's profile meets
+    the exact limits (the rows are inner approximations, exact at their tangent points). ``rate``: the torque-rate limit
     (:class:`RateTerm`). Raises :class:`ConvexSolveError` if a solve neither converges nor does so
     after a retry with the other equilibration setting.
     """
@@ -398,12 +402,19 @@ def solve_piece(grid: PieceGrid, u_max: np.ndarray, objective: Objective, bounds
     bb, raw, status, b_scale = solve(b0, True)
     duration, J, E = grid_cost(grid, bb, objective)
     if grid.rows.speed is not None or rate is not None:  # sequential tangents: convex and conservative
+        best, still = (bb, raw, status, duration, J, E), False
         while solves < SCP_MAX_ITERATIONS:
-            b_prev, J_prev = bb, J
+            b_prev, J_prev = best[0], best[4]
             bb, raw, status, b_scale = solve(b_prev, True)
             duration, J, E = grid_cost(grid, bb, objective)
-            if abs(J - J_prev) <= SCP_TOL * abs(J_prev) or \
-                    np.max(np.abs(np.sqrt(bb) - np.sqrt(b_prev))) <= SCP_TOL * math.sqrt(b_scale):
+            if J < J_prev:
+                best = (bb, raw, status, duration, J, E)
+            still = J >= J_prev - SCP_TOL * abs(J_prev) or \
+                np.max(np.abs(np.sqrt(bb) - np.sqrt(b_prev))) <= SCP_TOL * math.sqrt(b_scale)
+            if still:
                 break
+        bb, raw, status, duration, J, E = best
+        if not still:  # the cap, while every solve still lowered J: not shown to be the optimum
+            status = "acceptable"
     return PieceSolution(grid, bb, duration, J, E, status, raw, iterations, (lo, hi), time.perf_counter() - t0,
                          solves)

@@ -1,6 +1,7 @@
 """The result of one piece's cone program (step ii): its solution and the statuses it can end with.
 
-``optimal`` (Clarabel "Solved") and ``acceptable`` ("AlmostSolved") are converged; anything else
+``optimal`` (Clarabel "Solved") and ``acceptable`` ("AlmostSolved", or a tangent iteration that still
+descended at its cap: :data:`~.socp.SCP_MAX_ITERATIONS`) are converged; anything else
 raises :class:`ConvexSolveError` with the solver's status in snake case (:func:`status_name`).
 """
 

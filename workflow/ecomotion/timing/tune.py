@@ -77,7 +77,8 @@ class TimingResult:
     convex_energy_nm2s: their energy sum dt tau^T tau on the s-grids [N^2 m^2 s].
     status: "optimal" if every piece's cone program was solved to Clarabel's full
         tolerances, "acceptable" if some only to its reduced ones (relative gap
-        5e-5); a solve that converged to neither raises :class:`ConvexSolveError`.
+        5e-5) or a piece's tangent iteration still descended at its cap
+        (:data:`~.socp.SCP_MAX_ITERATIONS`); a solve that converged to neither raises :class:`ConvexSolveError`.
     solve_time_s: wall time of the whole call (grids, cone programs, resampling) [s].
     grid_points: s-grid points of the last convex solutions, summed over the pieces.
     iterations: total interior-point iterations, all solves.
