@@ -52,7 +52,8 @@ TUNING_SUMMARY = _table(
     ("grid_points", "int", "grid points of all cone programs [-]"),
     ("iterations", "int", "interior-point iterations of all cone programs [-]"),
     ("solve_time_s", "float", "wall time of the solve [s]"),
-    ("solver_status", "str", "optimal, acceptable, or the cone program's failure (not_solved: no solve ran)"),
+    ("solver_status", "str", "optimal, acceptable (reduced tolerances, or a tangent iteration at its cap), or "
+                              "the cone program's failure (not_solved: no solve ran)"),
 )
 OCP_SUMMARY = _table(
     "solve_ocp/segNN/ce<c_e>_summary.parquet, ocp_summary.parquet",
@@ -310,7 +311,8 @@ MOVES = _table(
     ("peak_velocity_ratio", "float", "largest |qd| / qd_max (1 ms samples) [-]"),
     ("peak_torque_ratio", "float", "largest |u| / u_max (1 ms samples, RNEA) [-]"),
     ("peak_torque_rate_ratio", "float", "largest |rate| / rho of the gearbox torque profile (empty without a limit) [-]"),
-    ("solver_status", "str", "the cone programs' status (optimal, acceptable; not_solved where none ran)"),
+    ("solver_status", "str", "the cone programs' status (optimal, acceptable: reduced tolerances or a tangent "
+                              "iteration at its cap; not_solved where none ran)"),
 )
 
 # -- weld sequencing (sequence.order optimise: the jobs sweep_pair and order_welds) ----------------
