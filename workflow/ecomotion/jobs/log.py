@@ -11,6 +11,7 @@ It also freezes the garbage collector's view of what the start-up made (:func:`g
 modules, classes and functions of the libraries live as long as the job, and without it every
 later full collection, and those of the interpreter's exit, walked all of them again (0.05 to 0.1 s
 of every job's CPU; docs/performance.md, "Overhead"). What the job makes afterwards is collected as always.
+And it sets the C heap to keep what the solvers free (:mod:`.memory`), which the log's second line states.
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ import resource
 import sys
 import time
 from pathlib import Path
+
+from .memory import keep_freed_memory
 
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -60,8 +63,10 @@ def resource_line(startup_s: float) -> str:
 
 def start_log(log_path: str | None) -> None:
     """Send Python logging and the process's stdout/stderr (also C++ output) to the job's log; freeze
-    what the start-up made out of the garbage collector's passes (see the module docstring)."""
+    what the start-up made out of the garbage collector's passes; keep freed memory in the C heap (see the
+    module docstring)."""
     gc.freeze()
+    kept = keep_freed_memory()
     startup = process_age_s()
     if log_path:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)
@@ -73,4 +78,5 @@ def start_log(log_path: str | None) -> None:
         os.close(fd)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s", force=True)
     logging.info("threads: %s", thread_settings())
+    logging.info("heap: %s", "freed memory kept (ecomotion.jobs.memory)" if kept else "the C library's own settings")
     atexit.register(lambda: logging.info(resource_line(startup)))
