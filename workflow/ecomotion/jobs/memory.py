@@ -31,4 +31,4 @@ def keep_freed_memory() -> bool:
         return False
     mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
     mallopt.restype = ctypes.c_int
-    return all([mallopt(param, value) == 1 for param, value in SETTINGS])
+    return all([mallopt(param, value) == 1 for param, value in SETTINGS])  # a list: every setting is made

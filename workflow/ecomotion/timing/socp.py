@@ -403,8 +403,8 @@ def solve_piece(grid: PieceGrid, u_max: np.ndarray, objective: Objective, bounds
     duration, J, E = grid_cost(grid, bb, objective)
     if grid.rows.speed is not None or rate is not None:  # sequential tangents: convex and conservative
         best, still = (bb, raw, status, duration, J, E), False
-        while solves < SCP_MAX_ITERATIONS:
-            b_prev, J_prev = best[0], best[4]
+        while solves < SCP_MAX_ITERATIONS:  # on from here only after a descent: the last profile is the best
+            b_prev, J_prev = bb, J
             bb, raw, status, b_scale = solve(b_prev, True)
             duration, J, E = grid_cost(grid, bb, objective)
             if J < J_prev:
