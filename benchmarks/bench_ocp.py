@@ -3,7 +3,7 @@
 Starts from the velocity-tuned trajectories of a finished run (``results/<station>/<scenario>/
 tune_velocity``; run ``snakemake --cores 2 results/<station>/<scenario>/tuning_summary.parquet`` first),
 runs the trust-region iteration in this process and prints one line per segment and weight, then the
-station totals. The station's settings (drive model, objective) are the scenario's, read from the run's
+station totals. The station's settings (drive model, objective, step (iii)'s settings.optimization) are the scenario's, read from the run's
 ``prepare_station/station.json`` (``--scenario electrical --ce 1e-3``: c_el = 1e-3 s/J). No assertions. Optional comparisons, each printed as its own table:
 
 * ``--reference``: a long run of the same method (10 times the budget of accepted steps, relative
@@ -45,6 +45,7 @@ from ecomotion.results.io import read_trajectory  # noqa: E402
 from ecomotion.jobs.layout import ce_label  # noqa: E402
 from ecomotion.station.schema import station_path
 from ecomotion.ocp import OcpSettings, cached_solver, optimize  # noqa: E402
+from ecomotion.jobs.params import settings_of  # noqa: E402
 from ecomotion.ocp.trust_region import problem_for, regularized, solver_options  # noqa: E402
 from ecomotion.dynamics.wrist import direction_reversals, joint_travel  # noqa: E402
 from ecomotion.station.check import load_station  # noqa: E402
@@ -109,6 +110,8 @@ def main():
     res_dir = Path(a.results) if a.results else ROOT / "results" / a.station / a.scenario
     prepared = res_dir / "prepare_station" / "station.json"  # the scenario's settings (drives, objective)
     st = load_prepared(prepared) if prepared.is_file() else load_station(station_path(ROOT / "stations", a.station))
+    # step (iii)'s settings as the workflow's jobs get them: the scenario's settings.optimization over the defaults
+    defaults = settings_of(st.settings.optimization)
     cm, r = st.collision_model(), st.robot
     over = {}
     for kv in a.set:
@@ -117,7 +120,7 @@ def main():
         over[key] = value == "True" if kind is bool else kind(value)
     methods = {}
     for m in a.method:
-        settings = OcpSettings(method=m, trust_region=a.trust_region, **over)
+        settings = OcpSettings(**{**defaults, "method": m, "trust_region": a.trust_region, **over})
         options = solver_options(settings)
         if m == "sqp":
             options = {"qpsol": a.qpsol, "max_iter": 100}

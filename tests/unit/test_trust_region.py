@@ -317,3 +317,20 @@ def test_the_projection_onto_the_bounds_keeps_the_midpoint_equations(case):
     assert res["qd"] < 1e-12  # the velocity equations: exact again
     assert res["q"] <= 2e-8 * start.interval_h.max()  # the positions' equation: by the velocity's own change, h/2 x 2e-8
     assert np.array_equal(projected.q, start.q)
+
+
+def test_a_stations_optimization_settings_become_step_iiis_settings():
+    """settings.optimization over OcpSettings, as the jobs (jobs.params) and benchmarks/bench_ocp.py get them:
+    regularize false zeroes the four regularisation weights and nothing else, every other key overrides."""
+    from dataclasses import asdict
+
+    from ecomotion.jobs.params import REGULARIZATION_WEIGHTS, settings_of
+
+    built_in = asdict(OcpSettings())
+    assert settings_of(None) == built_in == settings_of({"regularize": True})
+    paper = settings_of({"regularize": False, "wrist_turns": False, "max_iterations": 7})
+    assert all(paper[k] == 0.0 for k in REGULARIZATION_WEIGHTS) and any(built_in[k] > 0 for k in REGULARIZATION_WEIGHTS)
+    assert (paper["wrist_turns"], paper["max_iterations"]) == (False, 7)
+    changed = {k for k in built_in if paper[k] != built_in[k]}
+    assert changed == {k for k in REGULARIZATION_WEIGHTS if built_in[k] != 0.0} | {"wrist_turns", "max_iterations"}
+    assert OcpSettings(**paper).wrist_turns is False

@@ -109,8 +109,13 @@ REGULARIZATION_WEIGHTS = ("regularization", "velocity_regularization", "accelera
 
 def optimization_settings(p: PreparedStation) -> dict:
     """Step (iii)'s settings: the built-in ones (OcpSettings) with the station's settings.optimization over them."""
+    return settings_of(p.settings.get("optimization"))
+
+
+def settings_of(optimization: dict | None) -> dict:
+    """Step (iii)'s settings (OcpSettings' fields) of a station's settings.optimization (None: the built-in ones)."""
     out = ocp_settings()
-    opt = dict(p.settings.get("optimization") or {})
+    opt = dict(optimization or {})
     if not opt.pop("regularize", True):
         out |= {k: 0.0 for k in REGULARIZATION_WEIGHTS}
     return out | opt
