@@ -3,8 +3,9 @@
 Starts from the velocity-tuned trajectories of a finished run (``results/<station>/<scenario>/
 tune_velocity``; run ``snakemake --cores 2 results/<station>/<scenario>/tuning_summary.parquet`` first),
 runs the trust-region iteration in this process and prints one line per segment and weight, then the
-station totals. The station's settings (drive model, objective, step (iii)'s settings.optimization) are the scenario's, read from the run's
-``prepare_station/station.json`` (``--scenario electrical --ce 1e-3``: c_el = 1e-3 s/J). No assertions. Optional comparisons, each printed as its own table:
+station totals. The station's settings (drive model, objective, step (iii)'s settings.optimization) are
+the scenario's, read from the run's ``prepare_station/station.json`` (``--scenario electrical --ce 1e-3``:
+c_el = 1e-3 s/J). No assertions. Optional comparisons, each printed as its own table:
 
 * ``--reference``: a long run of the same method (10 times the budget of accepted steps, relative
   tolerance 1e-7) from the same start; the difference of the objectives in %.
