@@ -39,6 +39,7 @@ from ..acceptance.verdict import LIMIT_TOL
 from ..dynamics.friction import rnea_rows
 from ..dynamics.torque_rate import gravity_rows, profile_parts, slopes
 from ..geometry.collision import CollisionModel
+from ..geometry.kinematics import tcp_positions
 from ..station.approach import exempt_length, exempt_models
 
 GRID_S = 1e-3  # the time samples of every check [s]
@@ -215,12 +216,7 @@ def check_piece(ctx: Context, piece, replayed, tolerance_rad, at_knots: bool = F
     j = int(np.argmax(over)) if np.any(over > 1.0) else int(np.argmax(dev.max(axis=0)))
     i = int(np.argmax(dev[:, j]))
     data = robot.model.createData()
-    tcp = 0.0
-    for k in np.nonzero(at)[0]:
-        pin.framesForwardKinematics(robot.model, data, q[k])
-        a = data.oMf[robot.tcp_frame].translation.copy()
-        pin.framesForwardKinematics(robot.model, data, qp[k])
-        tcp = max(tcp, float(np.linalg.norm(a - data.oMf[robot.tcp_frame].translation)))
+    tcp = float(np.max(np.linalg.norm(tcp_positions(robot, q[at]) - tcp_positions(robot, qp[at]), axis=1), initial=0.0))
     vr = np.abs(qd) / robot.qd_max
     direction = np.where(np.abs(qd) > MOVING_RAD_S, qd, qdd)
     tau = rnea_rows(robot.model, data, q, qd, qdd, robot.friction, direction)

@@ -26,7 +26,8 @@ from ..export.cycle import sample_motion  # noqa: E402
 from ..results.io import atomic_output  # noqa: E402
 from ..dynamics.trajectory import MidpointTrajectory  # noqa: E402
 from .cspace import clearance_grid, motion_bounds  # noqa: E402
-from .geometry import body_faces, body_lines, clip_polygon, densify, robot_points, tcp_positions  # noqa: E402
+from ..geometry.kinematics import tcp_positions  # noqa: E402
+from .geometry import body_faces, body_lines, clip_polygon, densify, robot_points  # noqa: E402
 from .tables import front, tradeoff, tradeoff_text  # noqa: E402
 
 STYLE = {"velocity_tuned": {"color": "tab:blue", "ls": "--", "label": "velocity tuned"},

@@ -137,12 +137,3 @@ def robot_points(robot, q: np.ndarray) -> np.ndarray:
     base[2] = 0.0 if base[2] > 0 else base[2]
     return np.vstack([base, pts])
 
-
-def tcp_positions(robot, configurations) -> np.ndarray:
-    """The TCP position (station frame) at each configuration, rows."""
-    data = robot.model.createData()
-    out = []
-    for q in configurations:
-        pin.framesForwardKinematics(robot.model, data, q)
-        out.append(data.oMf[robot.tcp_frame].translation.copy())
-    return np.array(out)
