@@ -57,13 +57,14 @@ try:  # the Snakemake process writes the package's bytecode (in a tree that does
     write_bytecode()
 except ImportError:
     pass
-from ecomotion.jobs.params import segment_params, station_part
+from ecomotion.jobs.params import segment_params, station_part, track_params
 from ecomotion.station.prepared import prepared_station
 p = prepared_station({station!r}, {{}}, "results/.cache")
 sg = p.segments()[0]
 c_e = float(p.settings["energy_weights"][-1])
 out = {{r: segment_params(r, p, sg, c_e) for r in {rules!r}}}
 out["station"] = station_part(p)
+out["track"] = track_params(p, c_e)
 out["N"], out["nq"] = int(p.settings["N"]), len(p.home)
 json.dump(out, open("params.json", "w"))
 """
@@ -237,7 +238,8 @@ def main():
             part = setup["station"]
             params = setup[rule] if rule in SEGMENT_RULES else \
                 {"station": part, "moves": part, "pair": setup["tune_velocity"]["timing"],
-                 "point": setup["tune_velocity"]["timing"]}  # a takt point's job loads its cell as tuning does
+                 "point": setup["tune_velocity"]["timing"],  # a takt point's job loads its cell as tuning does
+                 "track": setup["track"]}
             f = d / f"tmpbench.{rule}.py"  # Snakemake names its copy .snakemake/scripts/tmpXXXX.<rule>.py
             f.write_text(probe(rule, script, d, params, setup, search, rule in runners))
             argv = runner_argv(f, params, d) if rule in runners else [str(f)]
