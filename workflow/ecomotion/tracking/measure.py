@@ -17,7 +17,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
+
+from ..geometry.kinematics import tcp_positions
 
 STEP_M = 1.0e-3  #: the largest motion of any robot point between two clearance samples [m]
 
@@ -34,13 +35,7 @@ def deviation(robot, times: np.ndarray, q: np.ndarray, q_ref: np.ndarray) -> Dev
     """The largest joint and TCP deviation of a tracked motion from its reference."""
     err = np.abs(np.asarray(q) - np.asarray(q_ref))
     i = int(np.unravel_index(np.argmax(err), err.shape)[1]) if err.size else 0
-    data = robot.model.createData()
-    dist = np.empty(len(q))
-    for k, (a, b) in enumerate(zip(q, q_ref)):
-        pin.framesForwardKinematics(robot.model, data, a)
-        pa = data.oMf[robot.tcp_frame].translation.copy()
-        pin.framesForwardKinematics(robot.model, data, b)
-        dist[k] = np.linalg.norm(pa - data.oMf[robot.tcp_frame].translation)
+    dist = np.linalg.norm(tcp_positions(robot, q) - tcp_positions(robot, q_ref), axis=1)
     k = int(np.argmax(dist))
     return Deviation(float(err.max(initial=0.0)), i, float(dist[k]), float(times[k]))
 
