@@ -40,7 +40,7 @@ from ..dynamics.friction import rnea_rows
 from ..dynamics.torque_rate import gravity_rows, profile_parts, slopes
 from ..geometry.collision import CollisionModel
 from ..geometry.kinematics import tcp_positions
-from ..station.approach import exempt_length, exempt_models
+from ..station.approach import exempt_length, exempt_models, weld_height
 
 GRID_S = 1e-3  # the time samples of every check [s]
 STEP_M = 1e-3  # robot motion between two clearance samples, at most [m]
@@ -109,10 +109,7 @@ def _clearance(ctx: Context, piece, sample, times: np.ndarray) -> tuple[float, t
         best[3] += 1
         exempt = weld is not None and piece.kind == "weld"
         if weld is not None and not exempt:
-            T_weld = weld[0]
-            pin.framesForwardKinematics(robot.model, data, q)
-            p = data.oMf[robot.tcp_frame].translation
-            exempt = float(-(T_weld.rotation[:, 2] @ (p - T_weld.translation))) < exempt_length(ctx.d_c)
+            exempt = weld_height(robot, data, q, weld[0]) < exempt_length(ctx.d_c)
         c = min((m.clearance(q) for m in weld[1]), key=lambda x: x.phi) if exempt else track.clearance(q, moved)
         if c.phi < best[0]:
             best[:3] = [c.phi, c.pair, float(t)]

@@ -25,15 +25,8 @@ from ..geometry.collision import CollisionModel
 from ..geometry.kinematics import solve_ik
 from ..robot.robot import Robot
 from ..station.approach import (LINE_TOL_M, LINE_TOL_RAD, MAX_PIECES, MOVES, SAMPLE_SPACING_M, WeldApproach,
-                                approach_pose, exempt_length, exempt_models)
+                                approach_pose, exempt_length, exempt_models, weld_height)
 from ..timing import ConvexSolveError, TimingSettings, tune_velocity
-
-
-def _height(robot: Robot, data, q, T_weld: pin.SE3) -> float:
-    """The TCP's distance from the weld along the outward normal (-z of the weld's TCP frame) [m]."""
-    pin.framesForwardKinematics(robot.model, data, q)
-    p = data.oMf[robot.tcp_frame].translation
-    return float(-(T_weld.rotation[:, 2] @ (p - T_weld.translation)))
 
 
 def line_deviation(robot: Robot, path: np.ndarray, T_weld: pin.SE3, distance: float,
@@ -46,7 +39,7 @@ def line_deviation(robot: Robot, path: np.ndarray, T_weld: pin.SE3, distance: fl
     R0 = T_weld.rotation
     worst_p, worst_r, per = 0.0, 0.0, []
     for a, b in zip(path[:-1], path[1:]):
-        ha, hb = _height(robot, data, a, T_weld), _height(robot, data, b, T_weld)
+        ha, hb = weld_height(robot, data, a, T_weld), weld_height(robot, data, b, T_weld)
         n = max(16, int(math.ceil(abs(ha - hb) / spacing)))
         piece = 0.0
         for s in np.linspace(0.0, 1.0, n + 1):
@@ -82,7 +75,7 @@ def line_path(robot: Robot, q_approach: np.ndarray, q_weld: np.ndarray, T_weld: 
         out = [verts[0]]
         for k, (a, b) in enumerate(zip(verts[:-1], verts[1:])):
             if per[k] > tol_m or dev_r > tol_rad:
-                h = 0.5 * (_height(robot, data, a, T_weld) + _height(robot, data, b, T_weld))
+                h = 0.5 * (weld_height(robot, data, a, T_weld) + weld_height(robot, data, b, T_weld))
                 res = solve_ik(robot, approach_pose(T_weld, h), 0.5 * (a + b), 0.5 * (a + b), n_random=0)
                 if res.q is None:
                     raise EcomotionError(f"inverse kinematics failed on the line {h * 1000:.1f} mm from the weld: "
@@ -130,7 +123,7 @@ def exempt_start(robot: Robot, traj: MidpointTrajectory, T_weld: pin.SE3, length
     T = traj.duration
     times = np.append(np.arange(0.0, T, 1e-3), T)
     q, _, _ = traj.sample(times)
-    h = np.array([_height(robot, data, x, T_weld) for x in q])
+    h = np.array([weld_height(robot, data, x, T_weld) for x in q])
     below = h < length
     if not below.any():
         return T if towards else 0.0
@@ -142,7 +135,7 @@ def exempt_start(robot: Robot, traj: MidpointTrajectory, T_weld: pin.SE3, length
     lo, hi = (times[i - 1], times[i]) if towards else (times[i], times[i + 1])
 
     def above(tt):
-        return _height(robot, data, traj.sample(np.array([tt]))[0][0], T_weld) >= length
+        return weld_height(robot, data, traj.sample(np.array([tt]))[0][0], T_weld) >= length
 
     for _ in range(60):
         mid = 0.5 * (lo + hi)

@@ -204,6 +204,13 @@ def exempt_length(d_c: float) -> float:
     return d_c + EXEMPT_MARGIN_M
 
 
+def weld_height(robot: Robot, data, q, T_weld: pin.SE3) -> float:
+    """The TCP's distance from the weld along the outward normal (-z of the weld's TCP frame) [m]."""
+    pin.framesForwardKinematics(robot.model, data, q)
+    p = data.oMf[robot.tcp_frame].translation
+    return float(-(T_weld.rotation[:, 2] @ (p - T_weld.translation)))
+
+
 def approach_pose(T_weld: pin.SE3, distance: float) -> pin.SE3:
     """The weld's TCP pose moved back along the tool axis (the tool's z points into the part)."""
     return T_weld * pin.SE3(np.eye(3), np.array([0.0, 0.0, -float(distance)]))
